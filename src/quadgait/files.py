@@ -1,0 +1,83 @@
+"""How data files (robots, gaits) are read, validated and written safely.
+
+One place turns YAML and pydantic errors into messages that name the file, the field and what
+was expected, and one place writes files atomically (write to a temporary file, then rename).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, TypeVar
+
+import pydantic
+import yaml
+
+Model = TypeVar("Model", bound=pydantic.BaseModel)
+
+
+class DataFileError(ValueError):
+    """A data file is missing, is not valid YAML, or does not match its schema."""
+
+
+def describe_validation_error(error: pydantic.ValidationError, prefix: str = "") -> str:
+    """One line per problem: `field.path: message (got value)`."""
+    lines = []
+    for problem in error.errors():
+        field = ".".join(str(part) for part in problem["loc"]) or "(top level)"
+        got = problem.get("input")
+        shown = "" if isinstance(got, dict) else f" (got {got!r})"
+        lines.append(f"{prefix}{field}: {problem['msg']}{shown}")
+    return "\n".join(lines)
+
+
+def read_yaml(path: str | os.PathLike[str]) -> Any:
+    """Parse a YAML file, with errors that name the file (and the line where YAML knows it)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise DataFileError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise DataFileError(f"{path}: cannot be read: {error}") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise DataFileError(f"{path}: not valid YAML: {error}") from None
+
+
+def load_model(model: type[Model], path: str | os.PathLike[str]) -> Model:
+    """Read a YAML file and validate it against a pydantic model."""
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise DataFileError(f"{path}: expected a mapping of fields, got {type(data).__name__}")
+    try:
+        return model.model_validate(data)
+    except pydantic.ValidationError as error:
+        raise DataFileError(
+            f"{path}: invalid {model.__name__}:\n" + describe_validation_error(error, "  ")
+        ) from None
+
+
+def write_atomically(path: str | os.PathLike[str], text: str) -> None:
+    """Write text so that readers see either the old file or the whole new one, never a part."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    descriptor, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(descriptor, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def dump_yaml(data: Any, header: str = "") -> str:
+    """YAML text for plain data, keys in the order given, with an optional comment header."""
+    body = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True)
+    comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
+    return comment + body
