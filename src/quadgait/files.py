@@ -28,7 +28,8 @@ def describe_validation_error(error: pydantic.ValidationError, prefix: str = "")
         field = ".".join(str(part) for part in problem["loc"]) or "(top level)"
         got = problem.get("input")
         shown = "" if isinstance(got, dict) else f" (got {got!r})"
-        lines.append(f"{prefix}{field}: {problem['msg']}{shown}")
+        message = problem["msg"].removeprefix("Value error, ")
+        lines.append(f"{prefix}{field}: {message}{shown}")
     return "\n".join(lines)
 
 

@@ -110,6 +110,26 @@ class Body(_Strict):
     head_position: Vector3 = Field(description="head's centre of mass in the body frame, m")
 
 
+class GaitLimits(_Strict):
+    """The ranges a gait's posture parameters may take on this robot (paper §5 for the AIBO).
+
+    Each is a [lowest, highest] pair: shoulder heights above the floor (FH, BH), paw lift
+    heights (FrontZ, BackZ), stroke period.
+    """
+
+    height: tuple[Positive, Positive] = Field(description="FH, BH: shoulder height range, m")
+    lift: tuple[float, float] = Field(description="FrontZ, BackZ: lift height range, m")
+    period: tuple[Positive, Positive] = Field(description="stroke period range, s")
+
+    @model_validator(mode="after")
+    def _ranges_are_ordered(self) -> GaitLimits:
+        for field in ("height", "lift", "period"):
+            low, high = getattr(self, field)
+            if not 0 <= low < high:
+                raise ValueError(f"{field} must be [lowest, highest] with 0 <= lowest < highest")
+        return self
+
+
 class Robot(_Strict):
     """A whole robot description, as loaded from its data file."""
 
@@ -120,6 +140,7 @@ class Robot(_Strict):
     paw_radius: float = Field(ge=0, description="m")
     paw_friction: Positive = Field(description="sliding friction coefficient of the paw")
     body: Body
+    gait_limits: GaitLimits
     legs: dict[str, Leg]
 
     @model_validator(mode="before")
@@ -142,7 +163,9 @@ class Robot(_Strict):
     @model_validator(mode="after")
     def _four_legs_in_place(self) -> Robot:
         if tuple(sorted(self.legs)) != tuple(sorted(LEG_NAMES)):
-            raise ValueError(f"legs must be exactly {', '.join(LEG_NAMES)}; got {sorted(self.legs)}")
+            raise ValueError(
+                f"legs must be exactly {', '.join(LEG_NAMES)}; got {sorted(self.legs)}"
+            )
         for name, leg in self.legs.items():
             x, y, _ = leg.shoulder
             if (x > 0) != name.startswith("f") or (y > 0) != (name[1] == "l"):
@@ -197,6 +220,7 @@ __all__ = [
     "Body",
     "Chain",
     "DataFileError",
+    "GaitLimits",
     "Joint",
     "Leg",
     "Robot",

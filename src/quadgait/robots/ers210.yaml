@@ -19,6 +19,11 @@ body:
   head_mass: 0.20                  # [estimate] head with camera and three neck servos
   head_position: [0.095, 0.0, 0.065]   # [estimate] the head sits ahead of and above the front shoulders
 
+gait_limits:
+  height: [0.050, 0.150]   # [paper] §5: 50 mm <= FH, BH <= 150 mm
+  lift: [0.0, 0.035]       # [paper] §5: 0 mm <= FrontZ, BackZ <= 35 mm
+  period: [0.08, 4.0]      # [estimate] 10 motion frames up to a slow 4 s stroke
+
 # Limb figures shared by the legs (YAML anchors); each leg lists its own position and joints.
 # [sony] shoulder J1 axes at x = ±59.5 mm (119 mm front to rear) and y = ±59.2 mm (118.4 mm).
 # [sony] upper limb 64 mm from the shoulder axis to the knee; the knee sits 12.8 mm outboard of
