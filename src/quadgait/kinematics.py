@@ -42,6 +42,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Protocol
 
 import numpy as np
@@ -80,6 +81,37 @@ class LegSet:
     lower: np.ndarray
     upper: np.ndarray
     max_speed: np.ndarray
+
+    @property
+    def limb_squares(self) -> np.ndarray:
+        """l2² + l3² (n,), computed once."""
+        return self._constants[0]
+
+    @property
+    def limb_product(self) -> np.ndarray:
+        """2·l2·l3 (n,), computed once."""
+        return self._constants[1]
+
+    @cached_property
+    def _constants(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.l2 * self.l2 + self.l3 * self.l3, 2.0 * self.l2 * self.l3
+
+    def tiled(self, shape: tuple[int, ...]) -> LegSet:
+        """The same legs with every per-leg array repeated to `shape` (..., n), contiguous.
+
+        Lets the motion engine work on operands of one shape, which NumPy handles fastest.
+        """
+
+        def tile(value: np.ndarray) -> np.ndarray:
+            extra = value.shape[1:]
+            return np.ascontiguousarray(np.broadcast_to(value, shape + extra))
+
+        return LegSet(
+            self.name,
+            self.chain,
+            *(tile(v) for v in (self.l1, self.l2, self.l3, self.knee)),
+            *(tile(v) for v in (self.lower, self.upper, self.max_speed)),
+        )
 
     @classmethod
     def of(cls, legs: Sequence) -> LegSet:
@@ -150,43 +182,84 @@ def solve(
     """
     paw = np.asarray(paw, dtype=float)
     sign = leg.knee if knee is None else knee
-    x, y, z = paw[..., 0], paw[..., 1], paw[..., 2]
+    angles = np.empty(paw.shape)
+    theta1, theta2, theta3, reachable = solve_components(
+        leg, paw[..., 0], paw[..., 1], paw[..., 2], sign
+    )
+    angles[..., 0] = theta1
+    angles[..., 1] = theta2
+    angles[..., 2] = theta3
+    upper = getattr(leg, "upper", None)
+    if upper is not None and np.any(np.asarray(upper) > np.pi):
+        # A joint whose range reaches past π (the Go1's hip) takes the turn that fits it.
+        angles += _TWO_PI * ((angles < leg.lower) & (angles + _TWO_PI <= upper))
+    return angles, reachable
+
+
+def solve_components(
+    leg: LegGeometry,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    knee: int | np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The closed form behind `solve`, on separate coordinate arrays: θ1, θ2, θ3, reachable.
+
+    Angles come out in (−π, π]. The motion engine calls this directly: each NumPy call costs
+    about half a microsecond whatever the array size, twice that on strided or broadcast
+    operands, so it passes contiguous arrays of one shape (the leg's lengths included), and
+    differences of two angles are taken as one atan2 of the difference's sine and cosine.
+    """
     l1, l2, l3 = leg.l1, leg.l2, leg.l3
-    two_l2_l3 = 2.0 * l2 * l3
+    squares, product = _limb_constants(leg)  # l2² + l3², 2·l2·l3
     if leg.chain is Chain.ROTATOR_ABDUCTOR_KNEE:
         dy = y - l1
         xz2 = x * x + z * z
-        cos3 = (xz2 + dy * dy - l2 * l2 - l3 * l3) / two_l2_l3
-        reachable = np.abs(cos3) <= 1.0 + _TOLERANCE
-        cos3 = np.clip(cos3, -1.0, 1.0)
-        theta3 = sign * np.arccos(cos3)
+        cos3 = (xz2 + dy * dy - squares) / product
+        reachable = np.abs(cos3) <= _ONE_PLUS_TOLERANCE
+        cos3 = np.minimum(np.maximum(cos3, _MINUS_ONE), _ONE)
+        theta3 = np.arccos(cos3) * knee
         a = l2 + l3 * cos3
-        # a = 0 only when the limbs fold past 90° with l3 > l2; then only dy = 0 is reachable.
-        ratio = dy / np.where(np.abs(a) < 1e-12, 1e-12, a)
-        reachable &= np.abs(ratio) <= 1.0 + _TOLERANCE
-        theta2 = np.arcsin(np.clip(ratio, -1.0, 1.0))
-        theta1 = np.arctan2(x, -z) - np.arctan2(l3 * np.sin(theta3), a * np.cos(theta2))
+        # dy / a without dividing by zero (a = 0 only with the knee folded past 90°, l3 > l2).
+        ratio = dy * a / (a * a + _TINY)
+        reachable &= np.abs(ratio) <= _ONE_PLUS_TOLERANCE
+        theta2 = np.arcsin(np.minimum(np.maximum(ratio, _MINUS_ONE), _ONE))
+        # θ1 = atan2(x, −z) − atan2(b, A), with b = l3 sin θ3 and A = a cos θ2 (paper §3).
+        b = l3 * np.sin(theta3)
+        big_a = a * np.cos(theta2)
+        theta1 = np.arctan2(x * big_a + z * b, x * b - z * big_a)
         # x = z = 0: θ1 is free (paper §3); choose 0.
-        theta1 = theta1 * (xz2 > 1e-24)
-    else:
-        yz2 = y * y + z * z
-        plane2 = yz2 - l1 * l1
-        reachable = plane2 >= -_TOLERANCE * l1 * l1
-        plane = np.sqrt(np.maximum(plane2, 0.0))
-        theta1 = (np.arctan2(z, y) + np.arctan2(plane, l1)) * (yz2 > 1e-24)
-        cos3 = (x * x + plane * plane - l2 * l2 - l3 * l3) / two_l2_l3
-        reachable &= np.abs(cos3) <= 1.0 + _TOLERANCE
-        cos3 = np.clip(cos3, -1.0, 1.0)
-        theta3 = sign * np.arccos(cos3)
-        theta2 = np.arctan2(-x, plane) - np.arctan2(l3 * np.sin(theta3), l2 + l3 * cos3)
-    angles = np.stack((theta1, theta2, theta3), axis=-1)
-    # Differences of two atan2 values span (−2π, 2π); bring them back to [−π, π), then, for
-    # joints whose range reaches past π (the Go1's hip), into the range where a turn fits.
-    angles = (angles + np.pi) % (2 * np.pi) - np.pi
-    upper = getattr(leg, "upper", None)
-    if upper is not None and np.any(np.asarray(upper) > np.pi):
-        angles = angles + 2 * np.pi * ((angles < leg.lower) & (angles + 2 * np.pi <= upper))
-    return angles, reachable
+        return theta1 * (xz2 > _SINGULAR), theta2, theta3, reachable
+    yz2 = y * y + z * z
+    plane2 = yz2 - l1 * l1
+    reachable = plane2 >= -_TOLERANCE * l1 * l1
+    plane = np.sqrt(np.maximum(plane2, _ZERO))
+    # θ1 = atan2(z, y) + atan2(plane, l1).
+    theta1 = np.arctan2(z * l1 + y * plane, y * l1 - z * plane)
+    cos3 = (x * x + plane2 - squares) / product
+    reachable &= np.abs(cos3) <= _ONE_PLUS_TOLERANCE
+    cos3 = np.minimum(np.maximum(cos3, _MINUS_ONE), _ONE)
+    theta3 = np.arccos(cos3) * knee
+    # θ2 = atan2(−x, plane) − atan2(b, A), with b = l3 sin θ3 and A = l2 + l3 cos θ3.
+    b = l3 * np.sin(theta3)
+    big_a = l2 + l3 * cos3
+    theta2 = np.arctan2(-x * big_a - plane * b, plane * big_a - x * b)
+    return theta1 * (yz2 > _SINGULAR), theta2, theta3, reachable
+
+
+_ZERO = np.array(0.0)
+_ONE = np.array(1.0)
+_MINUS_ONE = np.array(-1.0)
+_ONE_PLUS_TOLERANCE = np.array(1.0 + _TOLERANCE)
+_TINY = np.array(1e-300)
+_SINGULAR = np.array(1e-24)
+_TWO_PI = np.array(2 * np.pi)
+
+
+def _limb_constants(leg: LegGeometry) -> tuple[np.ndarray | float, np.ndarray | float]:
+    if isinstance(leg, LegSet):
+        return leg.limb_squares, leg.limb_product
+    return leg.l2 * leg.l2 + leg.l3 * leg.l3, 2.0 * leg.l2 * leg.l3
 
 
 def inverse(leg: LegGeometry, paw: np.ndarray, knee: int | np.ndarray | None = None) -> np.ndarray:

@@ -1,0 +1,99 @@
+"""Benchmark of the gait core: one motion frame, a batched frame, batched inverse kinematics.
+
+Run:  .venv/bin/python bench/bench_core.py   (or `make bench`)
+
+Prints each figure with its target; nothing here is asserted by the test suite. Also times the
+same machine's cost of one tiny NumPy multiply, so figures from noisy machines can be compared
+as ratios.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+
+from quadgait import gait, kinematics, robots
+from quadgait.engine import BatchEngine, Engine
+from quadgait.walk import Command
+
+
+def median_time(function, repeats: int, inner: int) -> float:
+    """Median over `repeats` of the mean time of `inner` calls, in seconds."""
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(inner):
+            function()
+        samples.append((time.perf_counter() - start) / inner)
+    return statistics.median(samples)
+
+
+def main() -> None:
+    robot = robots.load("ers210")
+    trot = gait.preset("trot")
+    results: dict[str, float] = {}
+
+    tiny_a, tiny_b = np.random.rand(1, 4), np.random.rand(1, 4)
+    results["numpy_multiply_us"] = median_time(lambda: tiny_a * tiny_b, 50, 2000) * 1e6
+
+    engine = Engine(robot, trot)
+    command = Command(0.1, 0.02, 0.3)
+    for _ in range(200):
+        engine.step(command)
+    results["frame_us"] = median_time(lambda: engine.step(command), 50, 400) * 1e6
+
+    # A command that changes every frame (a joystick): the stroke vectors are recomputed.
+    commands = [Command(0.1 + 1e-4 * (k % 50), 0.0, 0.2) for k in range(400)]
+    iterator = iter(commands * 1000)
+    results["frame_new_command_us"] = (
+        median_time(lambda: engine.step(next(iterator)), 50, 400) * 1e6
+    )
+
+    batch = BatchEngine(robot, [trot] * 1024)
+    batch_commands = np.tile([0.1, 0.02, 0.3], (1024, 1))
+    for _ in range(20):
+        batch.step(batch_commands)
+    results["batch_1024_frame_ms"] = median_time(lambda: batch.step(batch_commands), 30, 10) * 1e3
+
+    legs = kinematics.LegSet.of(list(robot.legs.values()))
+    rng = np.random.default_rng(0)
+    angles = rng.uniform(legs.lower, legs.upper, size=(250_000, 4, 3))
+    angles[..., 2] = np.abs(angles[..., 2])
+    paws = kinematics.forward(legs, angles)
+    seconds = median_time(lambda: kinematics.solve(legs, paws), 7, 1)
+    results["ik_million_per_s"] = paws.shape[0] * 4 / seconds / 1e6
+
+    targets = {
+        "frame_us": ("<=", 30.0),
+        "batch_1024_frame_ms": ("<=", 2.0),
+        "ik_million_per_s": (">=", 5.0),
+    }
+    print(
+        f"quadgait gait-core benchmark, {datetime.date.today()}, {platform.processor() or platform.machine()}"
+    )
+    print(f"python {platform.python_version()}, numpy {np.__version__}")
+    for key, value in results.items():
+        target = targets.get(key)
+        verdict = ""
+        if target:
+            sign, bound = target
+            ok = value <= bound if sign == "<=" else value >= bound
+            verdict = f"   target {sign} {bound:g}: {'met' if ok else 'NOT met'}"
+        print(f"{key:24s} {value:10.3f}{verdict}")
+    print(
+        f"frame / numpy multiply   {results['frame_us'] / results['numpy_multiply_us']:10.1f}  (cost in tiny-NumPy-call units)"
+    )
+    print(json.dumps({k: round(v, 4) for k, v in results.items()}))
+
+
+if __name__ == "__main__":
+    main()

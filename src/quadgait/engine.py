@@ -1,0 +1,317 @@
+"""What are the twelve joint targets this motion frame? The motion engine.
+
+One motion frame (8 ms on the ERS-210), following the paper from the walk command to the servos:
+
+    clock        the gait clock advances by frame / period (so a new period keeps the phase)
+    gait         each leg's phase = clock + its α/φ offset (paper §5)
+    walk         command -> per-leg stroke vectors, scaled into the step limits (paper §6)
+    stroke       paw position at that phase on its stroke (paper §4), level frame
+    posture      level frame -> each leg's frame (FH/BH pitch, right side and rear mirrored)
+    kinematics   closed-form inverse kinematics (paper §3) -> 12 angles
+    servo limits each target moves at most max_speed × frame from the last one and stays in
+                 its joint range; a non-finite result keeps the last target
+
+`BatchEngine` runs N robots at once with arrays (for the simulator and the tuner); `Engine` is
+the same code for one robot. Gait and command changes take effect at the next frame; the rate
+limit makes them smooth (no target jumps), and the clock stays continuous.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from quadgait import kinematics, stroke
+from quadgait.gait import Gait, GaitError, check
+from quadgait.robots import Robot
+from quadgait.walk import (
+    COMMAND_BOUNDS,
+    Command,
+    CommandError,
+    GaitArrays,
+    step_limits,
+    stroke_vectors,
+    why_stuck,
+)
+
+_COMMAND_BOUND = np.array(list(COMMAND_BOUNDS.values()))
+_ONE = np.array(1.0)
+
+
+class BatchEngine:
+    """The motion engine for N robots of one kind, each with its own gait and command."""
+
+    def __init__(self, robot: Robot, gaits: Sequence[Gait], frame: float | None = None) -> None:
+        if not gaits:
+            raise ValueError("a BatchEngine needs at least one gait")
+        self.robot = robot
+        self.frame = float(frame if frame is not None else robot.motion_frame)
+        if not self.frame > 0:
+            raise ValueError(f"frame must be a positive number of seconds, got {frame!r}")
+        self.joint_names = robot.joint_names
+        self.size = len(gaits)
+        legs = kinematics.LegSet.of(list(robot.legs.values()))
+        self.legs = legs
+        # Per-leg figures repeated to (N, 4): the frame's arrays then all share one shape.
+        self._legs = legs.tiled((self.size, 4))
+        self._speed_step = (self._legs.max_speed * self.frame).reshape(self.size, 12)
+        self._lower = self._legs.lower.reshape(self.size, 12)
+        self._upper = self._legs.upper.reshape(self.size, 12)
+        self.frame_index = 0
+        self.time = 0.0
+        self._phase = np.zeros((self.size, 4))
+        self._command_seen: object = None
+        self.requested = np.zeros((self.size, 3))
+        self.set_gaits(gaits)
+        # Start in the pose of the current phase, inside the joint ranges.
+        self.targets = np.empty((self.size, 12))
+        self.targets[:] = self._frame_targets()
+        np.clip(self.targets, self._lower, self._upper, out=self.targets)
+
+    # -- changes -------------------------------------------------------------------------------
+
+    def set_gaits(self, gaits: Sequence[Gait]) -> None:
+        """Replace every robot's gait from the next frame on (validated; on error nothing changes).
+
+        Raises `GaitError` if a gait lies outside the robot's ranges, or if at its posture some
+        leg cannot even step in place (`quadgait.walk.why_stuck` says why). The gait clock keeps
+        running: each leg's phase becomes the clock plus its new α/φ offset.
+        """
+        gaits = tuple(gaits)
+        if len(gaits) != self.size:
+            raise ValueError(f"expected {self.size} gaits, got {len(gaits)}")
+        for gait in gaits:
+            check(gait, self.robot)
+        arrays = GaitArrays.of(self.robot, gaits)
+        limits = step_limits(self.robot, arrays)
+        stuck = ~np.any(limits.length > 0, axis=-1)  # (N, 4)
+        if stuck.any():
+            row, leg = np.argwhere(stuck)[0]
+            name = self.legs.name[leg]
+            reason = why_stuck(self.robot, arrays, row, leg)
+            raise GaitError(f"gait {gaits[row].name!r}: leg {name} cannot step in place: {reason}")
+        clock = self.clock
+        self.gaits = arrays
+        self.step_limits = limits
+        shape = (self.size, 4)
+        self._phase = np.ascontiguousarray((clock[:, None] + arrays.offsets) % 1.0)
+        self._phase_step = np.ascontiguousarray(
+            np.broadcast_to((self.frame / arrays.period)[:, None], shape)
+        )
+        self._beta = np.ascontiguousarray(np.broadcast_to(arrays.power_ratio[:, None], shape))
+        self._lift = np.ascontiguousarray(arrays.lift)
+        shapes = arrays.shapes
+        self._groups = [
+            (shape, np.array([s is shape for s in shapes])) for shape in dict.fromkeys(shapes)
+        ]
+        self._apply_command(self.requested)
+
+    def set_gait(self, row: int, gait: Gait) -> None:
+        """Replace one robot's gait (validated; on error nothing changes)."""
+        gaits = list(self.gaits.gaits)
+        gaits[row] = gait
+        self.set_gaits(gaits)
+
+    def _apply_command(self, command: np.ndarray) -> None:
+        """New stroke vectors: scale them into the step limits, precompute the frame's terms."""
+        gaits = self.gaits
+        vectors = stroke_vectors(command, gaits.centres, gaits.stance_time)
+        self.scale = self.step_limits.scale(vectors)
+        self.requested = command
+        self.command = command * self.scale[:, None]
+        self.clipped = self.scale < 1.0
+        self._landing, leaving = gaits.stroke_ends(vectors * self.scale[:, None, None])
+        step = leaving - self._landing
+        self._step_length = np.ascontiguousarray(np.hypot(step[..., 0], step[..., 1]))
+        self._step = step
+        # paw = landing + along·step + height·ẑ (level frame) is affine, so in each leg's frame
+        # it is origin + along·(M step) + height·(M ẑ), with M the posture's map: precompute.
+        posture = gaits.posture
+        origin = posture.leg_frame(self._landing)
+        along = (posture.to_leg @ step[..., None])[..., 0]
+        up = posture.to_leg[..., 2]
+        self._terms = tuple(
+            np.ascontiguousarray(term[..., axis])
+            for axis in range(3)
+            for term in (origin, along, up)
+        )
+
+    # -- the motion frame ----------------------------------------------------------------------
+
+    def step(self, commands: np.ndarray | Sequence[Command] | None = None) -> np.ndarray:
+        """Advance one motion frame and return the joint targets (N, 12) rad.
+
+        `commands` (N, 3) (vx, vy, wz) or a sequence of `Command`; None keeps the last ones.
+        A command beyond the step limits is scaled down (see `scale`, `clipped`).
+        """
+        if commands is not None and commands is not self._command_seen:
+            self._set_commands(commands)
+        phase = self._phase
+        phase += self._phase_step
+        np.remainder(phase, _ONE, out=phase)
+        raw = self._frame_targets()
+        previous = self.targets
+        # Servo limits: at most max_speed × frame from the last target, inside the joint range.
+        low = np.maximum(previous - self._speed_step, self._lower)
+        high = np.minimum(previous + self._speed_step, self._upper)
+        targets = np.minimum(np.maximum(raw, low), high)
+        if not np.isfinite(targets).all():  # never send NaN to a servo: keep the last target
+            targets = np.where(np.isfinite(targets), targets, previous)
+        self.targets = targets
+        self.frame_index += 1
+        self.time += self.frame
+        return targets
+
+    def _frame_targets(self) -> np.ndarray:
+        """Joint angles (N, 12) for the present leg phases, before the servo limits."""
+        if len(self._groups) == 1:
+            along, height = stroke.progress(
+                self._groups[0][0], self._phase, self._step_length, self._lift, self._beta
+            )
+        else:
+            along, height = np.empty_like(self._phase), np.empty_like(self._phase)
+            for shape, rows in self._groups:
+                along[rows], height[rows] = stroke.progress(
+                    shape,
+                    self._phase[rows],
+                    self._step_length[rows],
+                    self._lift[rows],
+                    self._beta[rows],
+                )
+        self._along, self._height = along, height
+        ox, ax, ux, oy, ay, uy, oz, az, uz = self._terms
+        theta1, theta2, theta3, self.reachable = kinematics.solve_components(
+            self._legs,
+            ox + along * ax + height * ux,
+            oy + along * ay + height * uy,
+            oz + along * az + height * uz,
+            self._legs.knee,
+        )
+        angles = np.empty((self.size, 4, 3))
+        angles[..., 0] = theta1
+        angles[..., 1] = theta2
+        angles[..., 2] = theta3
+        return angles.reshape(self.size, 12)
+
+    def _set_commands(self, commands: np.ndarray | Sequence[Command]) -> None:
+        if len(commands) and isinstance(commands[0], Command):
+            array = np.array([command.as_array() for command in commands])
+        else:
+            array = np.asarray(commands, dtype=float)
+        if array.shape != (self.size, 3):
+            raise CommandError(f"commands must have shape ({self.size}, 3), got {array.shape}")
+        bad = ~(np.abs(array) <= _COMMAND_BOUND)  # NaN fails too
+        if bad.any():
+            row, column = np.argwhere(bad)[0]
+            field = list(COMMAND_BOUNDS)[column]
+            raise CommandError(
+                f"command {row}: {field} = {array[row, column]!r} is outside "
+                f"-{_COMMAND_BOUND[column]:g} to {_COMMAND_BOUND[column]:g}"
+            )
+        self._command_seen = commands
+        if not np.array_equal(array, self.requested):
+            self._apply_command(array.copy())
+
+    # -- state -----------------------------------------------------------------------------------
+
+    @property
+    def clock(self) -> np.ndarray:
+        """(N,) the gait clock's phase in [0, 1): the front-left leg's phase (its offset is 0)."""
+        return self._phase[:, 0].copy()
+
+    @property
+    def leg_phases(self) -> np.ndarray:
+        """(N, 4) each leg's phase in [0, 1); 0 is touchdown."""
+        return self._phase.copy()
+
+    @property
+    def stance(self) -> np.ndarray:
+        """(N, 4) True where a paw is on the floor this frame."""
+        return self._phase < self._beta
+
+    @property
+    def paws(self) -> np.ndarray:
+        """(N, 4, 3) this frame's paw targets in the level frame, m (before the servo limits)."""
+        paws = self._landing + self._along[..., None] * self._step
+        paws[..., 2] += self._height
+        return paws
+
+
+class Engine:
+    """The motion engine for one robot: `Engine(spec, gait)`, then `step(command)` each frame.
+
+    `step` returns the 12 joint targets (rad) in the order of `joint_names` (the robot file's).
+    """
+
+    def __init__(self, robot: Robot, gait: Gait, frame: float | None = None) -> None:
+        self._batch = BatchEngine(robot, [gait], frame)
+        self.robot = robot
+        self.joint_names = self._batch.joint_names
+        self.frame = self._batch.frame
+        self._command_seen: object = None
+        self._commands = np.zeros((1, 3))
+
+    @property
+    def gait(self) -> Gait:
+        return self._batch.gaits.gaits[0]
+
+    @gait.setter
+    def gait(self, gait: Gait) -> None:
+        self.set_gait(gait)
+
+    def set_gait(self, gait: Gait) -> None:
+        """Use this gait from the next frame on (validated; on error the old gait stays)."""
+        self._batch.set_gaits([gait])
+
+    def step(self, command: Command | Sequence[float] | np.ndarray | None = None) -> np.ndarray:
+        """Advance one motion frame; return the 12 joint targets (rad)."""
+        if command is not None and command is not self._command_seen:
+            vector = command.as_array() if isinstance(command, Command) else command
+            self._commands = np.asarray(vector, dtype=float).reshape(1, 3)
+            self._command_seen = command
+        return self._batch.step(self._commands)[0]
+
+    @property
+    def targets(self) -> np.ndarray:
+        """The last frame's 12 joint targets, rad."""
+        return self._batch.targets[0]
+
+    @property
+    def paws(self) -> np.ndarray:
+        """The last frame's paw targets (4, 3) in the level frame, m."""
+        return self._batch.paws[0]
+
+    @property
+    def stance(self) -> np.ndarray:
+        return self._batch.stance[0]
+
+    @property
+    def command(self) -> np.ndarray:
+        """The command applied (after scaling into the step limits): vx, vy, wz."""
+        return self._batch.command[0]
+
+    @property
+    def scale(self) -> float:
+        """How much the last requested command was scaled down (1.0: not at all)."""
+        return float(self._batch.scale[0])
+
+    @property
+    def clipped(self) -> bool:
+        return bool(self._batch.clipped[0])
+
+    @property
+    def step_limits(self):
+        return self._batch.step_limits
+
+    @property
+    def frame_index(self) -> int:
+        return self._batch.frame_index
+
+    @property
+    def time(self) -> float:
+        return self._batch.time
+
+    @property
+    def clock(self) -> float:
+        return float(self._batch.clock[0])

@@ -1,0 +1,242 @@
+"""What is a gait, and when is each leg on the floor? (paper §5, Fig. 3)
+
+A gait holds every parameter of the paper's §5, in SI units:
+
+=====================  ======  ==========================================================
+field                  paper   meaning
+=====================  ======  ==========================================================
+``front_foot``         foot    front paws' stroke centre (x forward, y outward) relative to
+``back_foot``          pos.    the shoulder, on the floor, in the level body frame, m
+``front_height``       FH      height of the front shoulders above the floor, m
+``back_height``        BH      height of the rear shoulders above the floor, m
+``power_ratio``        β       fraction of the period each paw is on the floor, 0–1
+``diagonal_phase``     φ       phase difference from the front-left to the rear-right leg
+``left_right_phase``   α       phase difference from the left to the right legs, 0–1
+``period``             Phase   duration of one stroke, s
+``stroke``             Stroke  swing shape: rectangle, hermite, half_ellipse, bezier
+``front_lift``         FrontZ  lift height of the front paws, m
+``back_lift``          BackZ   lift height of the rear paws, m
+=====================  ======  ==========================================================
+
+The paper's symbols (``FH``, ``beta``, ``phi``, ``alpha``, ``FrontZ``, ...) are accepted as
+aliases on input. `Gait` checks what holds for any robot; `check` adds the ranges of a
+particular robot (for the ERS-210 the paper's: FH, BH 50–150 mm, FrontZ, BackZ 0–35 mm). Every
+reader of gaits — files, CLI, protocol, studio — goes through `parse`.
+
+Leg timing: each leg's phase is the gait clock plus an offset. Phase 0 is touchdown; the paw is
+on the floor for phases [0, β). The offsets follow the paper's definitions of α and φ:
+fl 0, fr α, rr φ, rl φ − α (modulo 1). Walk, trot, pace, bound and gallop are presets.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pydantic
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from quadgait.files import DataFileError, describe_validation_error, dump_yaml, read_yaml
+from quadgait.files import write_atomically as _write_atomically
+from quadgait.robots import Robot
+from quadgait.stroke import Shape
+
+PRESETS_DIR = Path(__file__).parent / "gaits"
+PRESET_NAMES: tuple[str, ...] = ("walk", "trot", "pace", "bound", "gallop")
+
+FootPosition = tuple[float, float]
+
+# Ranges every robot shares: field -> (paper symbol, lowest, highest, unit). A robot narrows the
+# posture ranges further (`check`); the paper's ranges for the ERS-210 live in its robot file.
+BOUNDS: dict[str, tuple[str, float, float, str]] = {
+    "front_height": ("FH", 0.001, 1.0, "m"),
+    "back_height": ("BH", 0.001, 1.0, "m"),
+    "power_ratio": ("beta", 0.0, 1.0, ""),
+    "diagonal_phase": ("phi", 0.0, 1.0, ""),
+    "left_right_phase": ("alpha", 0.0, 1.0, ""),
+    "period": ("period", 0.001, 60.0, "s"),
+    "front_lift": ("FrontZ", 0.0, 0.5, "m"),
+    "back_lift": ("BackZ", 0.0, 0.5, "m"),
+}
+FOOT_BOUND = 0.5
+"""Largest |x| or |y| of a foot position relative to its shoulder, m, for any robot."""
+
+
+class GaitError(ValueError):
+    """A gait parameter is missing, of the wrong type, or outside its allowed range."""
+
+
+class Gait(BaseModel):
+    """One gait: every parameter of the paper's §5 (SI units). Immutable; see `replace`."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str = "custom"
+    description: str = ""
+    expected_feasible: dict[str, bool] = Field(
+        default_factory=dict,
+        description="robot name -> whether that robot is expected to manage this gait",
+    )
+    front_foot: FootPosition = Field(description="front stroke centre (x, y outward), m")
+    back_foot: FootPosition = Field(description="rear stroke centre (x, y outward), m")
+    front_height: float = Field(description="FH: front shoulder height above floor, m")
+    back_height: float = Field(description="BH: rear shoulder height above floor, m")
+    power_ratio: float = Field(description="beta: fraction of the period on the floor")
+    diagonal_phase: float = Field(description="phi: phase from fl to rr")
+    left_right_phase: float = Field(description="alpha: phase from left to right")
+    period: float = Field(description="duration of one stroke, s")
+    stroke: Shape = Field(description="swing shape")
+    front_lift: float = Field(description="FrontZ: front paw lift height, m")
+    back_lift: float = Field(description="BackZ: rear paw lift height, m")
+
+    @field_validator(*BOUNDS)
+    @classmethod
+    def _in_range(cls, value: float, info: pydantic.ValidationInfo) -> float:
+        _, low, high, unit = BOUNDS[info.field_name]
+        if not low <= value <= high:  # also rejects NaN
+            unit = f" {unit}" if unit else ""
+            raise ValueError(f"{value:g}{unit} is outside {low:g} to {high:g}{unit}")
+        return value
+
+    @field_validator("front_foot", "back_foot")
+    @classmethod
+    def _foot_in_range(cls, value: FootPosition) -> FootPosition:
+        if not all(abs(coordinate) <= FOOT_BOUND for coordinate in value):
+            raise ValueError(f"each coordinate must be within ±{FOOT_BOUND:g} m")
+        return value
+
+    @field_validator("stroke", mode="before")
+    @classmethod
+    def _known_shape(cls, value: object) -> object:
+        if isinstance(value, str) and value not in {shape.value for shape in Shape}:
+            allowed = ", ".join(shape.value for shape in Shape)
+            raise ValueError(f"unknown stroke shape {value!r}; allowed: {allowed}")
+        return value
+
+    def replace(self, **changes: Any) -> Gait:
+        """A validated copy with some parameters changed (names or the paper's symbols)."""
+        return parse({**self.model_dump(), **normalise(changes)})
+
+    @property
+    def leg_phase_offsets(self) -> np.ndarray:
+        """(4,) phase offsets of legs fl, fr, rl, rr from α and φ (modulo 1)."""
+        return phase_offsets(self.left_right_phase, self.diagonal_phase)
+
+    def to_yaml(self) -> str:
+        data = self.model_dump(mode="json")
+        return dump_yaml(data, header=f"quadgait gait: {self.name}")
+
+
+SYMBOLS: dict[str, str] = {symbol: name for name, (symbol, *_) in BOUNDS.items() if symbol != name}
+"""The paper's symbols (FH, BH, beta, phi, alpha, FrontZ, BackZ) -> field names."""
+
+
+def normalise(data: dict[str, Any]) -> dict[str, Any]:
+    """Rename the paper's symbols to field names (a later key wins over an earlier one)."""
+    return {SYMBOLS.get(key, key): value for key, value in data.items()}
+
+
+def phase_offsets(left_right_phase: Any, diagonal_phase: Any) -> np.ndarray:
+    """Phase offsets (..., 4) of legs fl, fr, rl, rr: 0, α, φ − α, φ (modulo 1).
+
+    α is the phase difference from each left leg to the right leg beside it, φ from the
+    front-left to the rear-right leg (paper §5).
+    """
+    alpha = np.asarray(left_right_phase, dtype=float)
+    phi = np.asarray(diagonal_phase, dtype=float)
+    return np.stack((np.zeros_like(alpha), alpha, phi - alpha, phi), axis=-1) % 1.0
+
+
+def parse(data: dict[str, Any] | Gait, robot: Robot | None = None) -> Gait:
+    """The one validation layer for gaits: a mapping (file, CLI, protocol, studio) -> `Gait`.
+
+    With a robot, also checks that robot's ranges. Raises `GaitError` naming each offending
+    field, the value given and the range allowed.
+    """
+    if isinstance(data, Gait):
+        gait = data
+    else:
+        if not isinstance(data, dict):
+            raise GaitError(f"a gait is a mapping of parameters, got {type(data).__name__}")
+        try:
+            gait = Gait.model_validate(normalise(data))
+        except pydantic.ValidationError as error:
+            raise GaitError("invalid gait:\n" + describe_validation_error(error, "  ")) from None
+    if robot is not None:
+        check(gait, robot)
+    return gait
+
+
+def check(gait: Gait, robot: Robot) -> None:
+    """Raise `GaitError` if the gait's posture lies outside the robot's gait limits."""
+    limits = robot.gait_limits
+    problems = []
+    for field, symbol, (low, high), unit in (
+        ("front_height", "FH", limits.height, "m"),
+        ("back_height", "BH", limits.height, "m"),
+        ("front_lift", "FrontZ", limits.lift, "m"),
+        ("back_lift", "BackZ", limits.lift, "m"),
+        ("period", "period", limits.period, "s"),
+    ):
+        value = getattr(gait, field)
+        if not low <= value <= high:
+            problems.append(
+                f"  {field} ({symbol}) = {value:g} {unit} is outside the {robot.name} range "
+                f"{low:g} to {high:g} {unit}"
+            )
+    if problems:
+        raise GaitError(f"gait {gait.name!r} does not suit {robot.name}:\n" + "\n".join(problems))
+
+
+def load(path: str | os.PathLike[str], robot: Robot | None = None) -> Gait:
+    """Read a gait file (YAML); with a robot, also check that robot's ranges."""
+    try:
+        data = read_yaml(path)
+    except DataFileError as error:
+        raise GaitError(str(error)) from None
+    try:
+        return parse(data, robot)
+    except GaitError as error:
+        raise GaitError(f"{path}: {error}") from None
+
+
+def save(gait: Gait, path: str | os.PathLike[str]) -> None:
+    """Write a gait file atomically: readers see the old file or the whole new one."""
+    _write_atomically(path, gait.to_yaml())
+
+
+def preset(name: str) -> Gait:
+    """A shipped gait by name: walk, trot, pace, bound, gallop, or any file in `gaits/`."""
+    path = PRESETS_DIR / f"{name}.yaml"
+    if not path.exists():
+        shipped = ", ".join(sorted(p.stem for p in PRESETS_DIR.glob("*.yaml")))
+        raise GaitError(f"unknown gait {name!r}; shipped gaits are {shipped} (or give a path)")
+    return load(path)
+
+
+def resolve(name_or_path: str | os.PathLike[str], robot: Robot | None = None) -> Gait:
+    """A preset name or a gait file path -> `Gait` (checked against the robot if given)."""
+    text = str(name_or_path)
+    if text.endswith((".yaml", ".yml")) or os.sep in text:
+        return load(name_or_path, robot)
+    gait = preset(text)
+    if robot is not None:
+        check(gait, robot)
+    return gait
+
+
+def in_air(phase: np.ndarray, power_ratio: Any) -> np.ndarray:
+    """True where a leg at this phase is swinging (the paper's Fig. 3 is nonzero there)."""
+    return np.asarray(phase) % 1.0 >= power_ratio
+
+
+def timing_diagram(gait: Gait, samples: int = 200) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's Fig. 3 as data: clock phases (samples,) and swing flags (4, samples).
+
+    Row i is leg fl, fr, rl, rr; True while that paw is in the air.
+    """
+    clock = np.arange(samples) / samples
+    phases = (clock[None, :] + gait.leg_phase_offsets[:, None]) % 1.0
+    return clock, in_air(phases, gait.power_ratio)

@@ -1,0 +1,140 @@
+"""The motion engine: one frame from command to twelve joint targets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from quadgait import gait, kinematics, robots
+from quadgait.engine import BatchEngine, Engine
+from quadgait.walk import Command, CommandError
+
+ERS210 = robots.load("ers210")
+GO1 = robots.load("go1")
+TROT = gait.preset("trot")
+
+
+def run(engine: Engine, command, frames: int) -> np.ndarray:
+    return np.array([engine.step(command) for _ in range(frames)])
+
+
+def test_step_returns_twelve_targets_named_as_in_the_robot_file():
+    engine = Engine(ERS210, TROT)
+    targets = engine.step(Command(0.1))
+    assert targets.shape == (12,)
+    assert engine.joint_names == ERS210.joint_names
+    assert engine.joint_names[2] == "fl_knee"
+    assert engine.frame == 0.008
+
+
+def test_targets_put_the_paws_where_the_stroke_says():
+    engine = Engine(ERS210, TROT)
+    run(engine, Command(0.05), 200)  # long enough for the rate limit to have caught up
+    legs = kinematics.LegSet.of(list(ERS210.legs.values()))
+    paws_leg = kinematics.forward(legs, engine.targets.reshape(4, 3))
+    posture = engine._batch.gaits.posture
+    expected = posture.leg_frame(engine.paws[None])[0]
+    np.testing.assert_allclose(paws_leg, expected, atol=2e-3)
+
+
+def test_stance_paws_move_backward_at_the_commanded_speed():
+    engine = Engine(ERS210, TROT)
+    speed = 0.1
+    run(engine, Command(speed), 100)
+    previous_paws, previous_stance = engine.paws.copy(), engine.stance.copy()
+    engine.step()
+    both = previous_stance & engine.stance
+    assert both.any()
+    velocity = (engine.paws - previous_paws) / engine.frame
+    np.testing.assert_allclose(velocity[both, 0], -speed, atol=1e-9)
+    np.testing.assert_allclose(velocity[both, 1:], 0.0, atol=1e-9)
+
+
+def test_no_target_moves_faster_than_its_joint_allows_even_when_everything_changes():
+    engine = Engine(ERS210, TROT)
+    limit = ERS210.joint_array("max_speed").reshape(12) * engine.frame
+    history = [engine.targets.copy()]
+    commands = [Command(0.2), Command(-0.2, 0.1, 1.5), Command(0.0, 0.0, -2.0), Command()]
+    for index in range(400):
+        if index == 120:
+            engine.set_gait(gait.preset("pace").replace(power_ratio=0.45, period=0.5))
+        if index == 260:
+            engine.set_gait(gait.preset("walk"))
+        history.append(engine.step(commands[(index // 50) % 4]).copy())
+    moves = np.abs(np.diff(np.array(history), axis=0))
+    assert np.all(moves <= limit + 1e-12)
+
+
+def test_targets_stay_inside_the_joint_ranges():
+    engine = Engine(ERS210, TROT)
+    targets = run(engine, Command(5.0, 3.0, 10.0), 300)
+    lower = ERS210.joint_array("lower").reshape(12)
+    upper = ERS210.joint_array("upper").reshape(12)
+    assert np.all(targets >= lower) and np.all(targets <= upper)
+    assert np.isfinite(targets).all()
+
+
+def test_a_command_beyond_the_step_limits_is_scaled_and_reported():
+    engine = Engine(ERS210, TROT)
+    engine.step(Command(3.0))
+    assert engine.clipped
+    assert 0 < engine.scale < 1
+    np.testing.assert_allclose(engine.command, [3.0 * engine.scale, 0.0, 0.0])
+    engine.step(Command(0.01))
+    assert not engine.clipped and engine.scale == 1.0
+
+
+def test_changing_the_period_keeps_the_clock_continuous():
+    engine = Engine(ERS210, TROT)
+    run(engine, Command(0.1), 30)
+    before = engine.clock
+    engine.set_gait(TROT.replace(period=0.8))
+    engine.step()
+    assert np.isclose(engine.clock, before + engine.frame / 0.8)
+
+
+def test_an_invalid_gait_change_keeps_the_old_gait():
+    engine = Engine(ERS210, TROT)
+    with pytest.raises(gait.GaitError, match="front_height"):
+        engine.set_gait(TROT.replace(front_height=0.3))
+    with pytest.raises(gait.GaitError, match="cannot step in place"):
+        engine.set_gait(TROT.replace(front_foot=(0.12, 0.0)))
+    assert engine.gait == TROT
+    assert np.isfinite(engine.step(Command(0.1))).all()
+
+
+def test_bad_commands_raise_and_leave_the_command_unchanged():
+    engine = Engine(ERS210, TROT)
+    engine.step(Command(0.1))
+    with pytest.raises(CommandError, match="vx"):
+        engine.step([np.nan, 0.0, 0.0])
+    np.testing.assert_allclose(engine.command, [0.1, 0.0, 0.0])
+
+
+def test_batch_engine_equals_single_engines():
+    gaits = [TROT, gait.preset("walk"), gait.preset("pace").replace(stroke="bezier")]
+    commands = np.array([[0.1, 0.0, 0.0], [0.0, 0.05, 0.3], [-0.08, 0.0, -0.5]])
+    batch = BatchEngine(ERS210, gaits)
+    singles = [Engine(ERS210, g) for g in gaits]
+    for _ in range(120):
+        together = batch.step(commands)
+        apart = np.array([e.step(c) for e, c in zip(singles, commands, strict=True)])
+        np.testing.assert_allclose(together, apart, atol=1e-12)
+
+
+def test_the_go1_walks_with_its_own_trot():
+    go1_trot = TROT.replace(
+        name="go1-trot",
+        front_height=0.30,
+        back_height=0.30,
+        front_foot=(0.0, 0.0),
+        back_foot=(0.0, 0.0),
+        front_lift=0.06,
+        back_lift=0.06,
+        period=0.4,
+    )
+    engine = Engine(GO1, go1_trot)
+    targets = run(engine, Command(0.5), 200)
+    assert np.isfinite(targets).all()
+    assert not engine.clipped
+    assert targets[:, 2].max() < 0  # the Go1's knees bend the negative way
