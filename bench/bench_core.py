@@ -77,9 +77,8 @@ def main() -> None:
         "batch_1024_frame_ms": ("<=", 2.0),
         "ik_million_per_s": (">=", 5.0),
     }
-    print(
-        f"quadgait gait-core benchmark, {datetime.date.today()}, {platform.processor() or platform.machine()}"
-    )
+    machine = platform.processor() or platform.machine()
+    print(f"quadgait gait-core benchmark, {datetime.date.today()}, {machine}")
     print(f"python {platform.python_version()}, numpy {np.__version__}")
     for key, value in results.items():
         target = targets.get(key)
@@ -89,9 +88,8 @@ def main() -> None:
             ok = value <= bound if sign == "<=" else value >= bound
             verdict = f"   target {sign} {bound:g}: {'met' if ok else 'NOT met'}"
         print(f"{key:24s} {value:10.3f}{verdict}")
-    print(
-        f"frame / numpy multiply   {results['frame_us'] / results['numpy_multiply_us']:10.1f}  (cost in tiny-NumPy-call units)"
-    )
+    units = results["frame_us"] / results["numpy_multiply_us"]
+    print(f"frame / numpy multiply   {units:10.1f}  (the frame in tiny-NumPy-call units)")
     print(json.dumps({k: round(v, 4) for k, v in results.items()}))
 
 

@@ -59,7 +59,7 @@ def test_phase_offsets_follow_the_papers_definitions():
 
 def test_timing_diagram_marks_each_leg_in_the_air_for_one_minus_beta():
     walk = gait.preset("walk")
-    clock, in_air = gait.timing_diagram(walk, samples=400)
+    _, in_air = gait.timing_diagram(walk, samples=400)
     assert in_air.shape == (4, 400)
     np.testing.assert_allclose(in_air.mean(axis=1), 1 - walk.power_ratio, atol=1 / 400)
     # A walk keeps three paws on the floor: never more than one in the air.
@@ -162,5 +162,5 @@ def test_broken_gait_files_name_the_file_and_the_problem(tmp_path, text, expecte
 
 
 def test_unknown_preset_lists_the_shipped_gaits():
-    with pytest.raises(gait.GaitError, match="shipped gaits are .*trot"):
+    with pytest.raises(gait.GaitError, match=r"shipped gaits are .*trot"):
         gait.resolve("moonwalk")

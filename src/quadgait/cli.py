@@ -83,7 +83,7 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument(
         "figure",
         choices=("timing", "stroke", "steps"),
-        help="timing: Fig. 3 timing diagram; stroke: Fig. 2 stroke shapes; steps: Fig. 7 step limits",
+        help="timing: Fig. 3 timing diagram; stroke: Fig. 2 stroke shapes; steps: Fig. 7 limits",
     )
     plot.add_argument("--gait", default="trot", help="preset name or gait file (default: trot)")
     robot_option(plot)
