@@ -57,7 +57,7 @@ def test_stance_paw_moves_in_a_straight_line_at_constant_speed(shape, ends):
     expected = landing + (phases / beta)[:, None] * (leaving - landing)
     np.testing.assert_allclose(paws, expected, rtol=0, atol=1e-12)
     steps = np.diff(paws, axis=0)
-    np.testing.assert_allclose(steps, steps[0] + 0 * steps, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(steps, np.broadcast_to(steps[0], steps.shape), rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("shape", SHAPES)
@@ -99,7 +99,7 @@ def test_stroke_is_a_closed_path(shape, ends):
     np.testing.assert_allclose(at(1 - eps), landing, rtol=0, atol=1e-8)  # touchdown
     np.testing.assert_allclose(at(beta - eps), leaving, rtol=0, atol=1e-8)  # lift-off
     np.testing.assert_allclose(at(beta + eps), leaving, rtol=0, atol=1e-8)
-    # No jumps anywhere: consecutive samples close in on each other as sampling gets denser.
+    # No jumps anywhere: consecutive samples are no further apart than a bounded speed allows.
     n = 4000
     paws = at(np.arange(n + 1) / n)  # the last sample wraps to phase 0
     jumps = np.linalg.norm(np.diff(paws, axis=0), axis=-1)
@@ -133,6 +133,18 @@ def test_swing_reaches_exactly_the_lift_height_and_never_goes_below_the_ground(s
     # s = 1/2 is the apex of every shape (the middle of the across segment for the rectangle).
     apex = paw_position(shape, swing_phase(0.5, beta), landing, leaving, lift, beta)
     assert apex[2] - landing[2] == pytest.approx(lift, rel=1e-9)
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+def test_lift_height_is_measured_from_the_line_between_leaving_and_landing(shape):
+    landing, leaving = np.array([0.05, 0.0, -0.08]), np.array([-0.05, 0.0, -0.1])  # uphill
+    beta, lift = 0.5, 0.02
+    phases, paws = sample(shape, landing, leaving, lift, beta, n=1000)
+    stance = in_stance(phases, beta)
+    expected = landing + (phases[stance] / beta)[:, None] * (leaving - landing)
+    np.testing.assert_allclose(paws[stance], expected, atol=1e-15)
+    apex = paw_position(shape, swing_phase(0.5, beta), landing, leaving, lift, beta)
+    np.testing.assert_allclose(apex, (landing + leaving) / 2 + [0.0, 0.0, lift], atol=1e-15)
 
 
 @pytest.mark.parametrize("shape", SHAPES)
@@ -287,23 +299,27 @@ def test_bezier_below_its_minimum_power_ratio_stays_near_the_stroke():
 
 
 @pytest.mark.parametrize("shape", SHAPES)
-def test_batched_equals_elementwise(shape):
+@pytest.mark.parametrize("rows", [7, 40])  # 40 × 4 phases take the large-array path
+def test_batched_equals_elementwise(shape, rows):
     rng = np.random.default_rng(7)
-    phase = rng.uniform(-2, 2, (7, 4))
-    landing = rng.uniform(-0.2, 0.2, (7, 4, 3))
-    leaving = rng.uniform(-0.2, 0.2, (7, 4, 3))
+    phase = rng.uniform(-2, 2, (rows, 4))
+    phase[2] = [-1.0, 0.0, 1.0, 3.0]
+    landing = rng.uniform(-0.2, 0.2, (rows, 4, 3))
+    leaving = rng.uniform(-0.2, 0.2, (rows, 4, 3))
     leaving[..., 2] = landing[..., 2]
-    lift = rng.uniform(0, 0.04, (7, 4))
-    beta = rng.uniform(0, 1, (7, 4))
+    lift = rng.uniform(0, 0.04, (rows, 4))
+    beta = rng.uniform(0, 1, (rows, 4))
     beta[0] = [0.0, 1.0, 0.5, 0.5]
     leaving[1, 0] = landing[1, 0]
     batch = paw_position(shape, phase, landing, leaving, lift, beta)
-    assert batch.shape == (7, 4, 3)
-    for index in np.ndindex(7, 4):
+    assert batch.shape == (rows, 4, 3)
+    stance = in_stance(phase, beta)
+    for index in np.ndindex(rows, 4):
         one = paw_position(
             shape, phase[index], landing[index], leaving[index], lift[index], beta[index]
         )
         np.testing.assert_allclose(batch[index], one, rtol=0, atol=1e-15)
+        assert stance[index] == in_stance(phase[index], beta[index])
 
 
 @pytest.mark.parametrize("shape", SHAPES)

@@ -55,6 +55,7 @@ class BatchEngine:
         self.legs = legs
         # Per-leg figures repeated to (N, 4): the frame's arrays then all share one shape.
         self._legs = legs.tiled((self.size, 4))
+        self._knee = None if np.all(legs.knee == 1) else self._legs.knee
         self._speed_step = (self._legs.max_speed * self.frame).reshape(self.size, 12)
         self._lower = self._legs.lower.reshape(self.size, 12)
         self._upper = self._legs.upper.reshape(self.size, 12)
@@ -181,12 +182,13 @@ class BatchEngine:
                 )
         self._along, self._height = along, height
         ox, ax, ux, oy, ay, uy, oz, az, uz = self._terms
-        theta1, theta2, theta3, self.reachable = kinematics.solve_components(
+        theta1, theta2, theta3, _ = kinematics.solve_components(
             self._legs,
             ox + along * ax + height * ux,
             oy + along * ay + height * uy,
             oz + along * az + height * uz,
-            self._legs.knee,
+            self._knee,
+            check=False,
         )
         angles = np.empty((self.size, 4, 3))
         angles[..., 0] = theta1
@@ -229,6 +231,12 @@ class BatchEngine:
     def stance(self) -> np.ndarray:
         """(N, 4) True where a paw is on the floor this frame."""
         return self._phase < self._beta
+
+    @property
+    def reachable(self) -> np.ndarray:
+        """(N, 4) whether this frame's paw targets lie inside each leg's workspace."""
+        leg_frame = self.gaits.posture.leg_frame(self.paws)
+        return kinematics.solve(self.legs, leg_frame)[1]
 
     @property
     def paws(self) -> np.ndarray:

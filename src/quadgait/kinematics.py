@@ -201,14 +201,18 @@ def solve_components(
     x: np.ndarray,
     y: np.ndarray,
     z: np.ndarray,
-    knee: int | np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    knee: int | np.ndarray | None,
+    check: bool = True,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The closed form behind `solve`, on separate coordinate arrays: θ1, θ2, θ3, reachable.
 
-    Angles come out in (−π, π]. The motion engine calls this directly: each NumPy call costs
-    about half a microsecond whatever the array size, twice that on strided or broadcast
-    operands, so it passes contiguous arrays of one shape (the leg's lengths included), and
-    differences of two angles are taken as one atan2 of the difference's sine and cosine.
+    `knee` None means +1 everywhere. With `check` False the reachable mask is not computed
+    (None); unreachable points still get finite, stretched poses. Angles come out in (−π, π].
+
+    The motion engine calls this directly: each NumPy call costs about half a microsecond
+    whatever the array size, twice that on strided or broadcast operands, so it passes
+    contiguous arrays of one shape (the leg's lengths included), and differences of two angles
+    are taken as one atan2 of the difference's sine and cosine.
     """
     l1, l2, l3 = leg.l1, leg.l2, leg.l3
     squares, product = _limb_constants(leg)  # l2² + l3², 2·l2·l3
@@ -216,13 +220,15 @@ def solve_components(
         dy = y - l1
         xz2 = x * x + z * z
         cos3 = (xz2 + dy * dy - squares) / product
-        reachable = np.abs(cos3) <= _ONE_PLUS_TOLERANCE
+        reachable = np.abs(cos3) <= _ONE_PLUS_TOLERANCE if check else None
         cos3 = np.minimum(np.maximum(cos3, _MINUS_ONE), _ONE)
-        theta3 = np.arccos(cos3) * knee
+        theta3 = np.arccos(cos3) if knee is None else np.arccos(cos3) * knee
         a = l2 + l3 * cos3
-        # dy / a without dividing by zero (a = 0 only with the knee folded past 90°, l3 > l2).
-        ratio = dy * a / (a * a + _TINY)
-        reachable &= np.abs(ratio) <= _ONE_PLUS_TOLERANCE
+        # dy / a; a = 0 only with the knee folded past 90° (l3 > l2), and then the tiny offset
+        # turns 0 / 0 into a finite ratio that the clamp below brings to ±1.
+        ratio = dy / (a + _TINY)
+        if check:
+            reachable &= np.abs(ratio) <= _ONE_PLUS_TOLERANCE
         theta2 = np.arcsin(np.minimum(np.maximum(ratio, _MINUS_ONE), _ONE))
         # θ1 = atan2(x, −z) − atan2(b, A), with b = l3 sin θ3 and A = a cos θ2 (paper §3).
         b = l3 * np.sin(theta3)
@@ -232,14 +238,15 @@ def solve_components(
         return theta1 * (xz2 > _SINGULAR), theta2, theta3, reachable
     yz2 = y * y + z * z
     plane2 = yz2 - l1 * l1
-    reachable = plane2 >= -_TOLERANCE * l1 * l1
+    reachable = plane2 >= -_TOLERANCE * l1 * l1 if check else None
     plane = np.sqrt(np.maximum(plane2, _ZERO))
     # θ1 = atan2(z, y) + atan2(plane, l1).
     theta1 = np.arctan2(z * l1 + y * plane, y * l1 - z * plane)
     cos3 = (x * x + plane2 - squares) / product
-    reachable &= np.abs(cos3) <= _ONE_PLUS_TOLERANCE
+    if check:
+        reachable &= np.abs(cos3) <= _ONE_PLUS_TOLERANCE
     cos3 = np.minimum(np.maximum(cos3, _MINUS_ONE), _ONE)
-    theta3 = np.arccos(cos3) * knee
+    theta3 = np.arccos(cos3) if knee is None else np.arccos(cos3) * knee
     # θ2 = atan2(−x, plane) − atan2(b, A), with b = l3 sin θ3 and A = l2 + l3 cos θ3.
     b = l3 * np.sin(theta3)
     big_a = l2 + l3 * cos3

@@ -92,7 +92,11 @@ _hypot = np.hypot
 
 
 def _rectangle(
-    u: np.ndarray, s: np.ndarray, length: ArrayLike, lift: ArrayLike, power_ratio: ArrayLike
+    u: np.ndarray,
+    s: np.ndarray,
+    length: ArrayLike | None,
+    lift: ArrayLike,
+    power_ratio: ArrayLike,
 ) -> tuple[np.ndarray, np.ndarray]:
     # Fig. 2's rectangle: up by lift, across parallel to the chord, down by lift, at constant
     # speed. So the swing time splits by path length 2 lift + D, with D the chord's horizontal
@@ -110,7 +114,11 @@ def _rectangle(
 
 
 def _hermite(
-    u: np.ndarray, s: np.ndarray, length: ArrayLike, lift: ArrayLike, power_ratio: ArrayLike
+    u: np.ndarray,
+    s: np.ndarray,
+    length: ArrayLike | None,
+    lift: ArrayLike,
+    power_ratio: ArrayLike,
 ) -> tuple[np.ndarray, np.ndarray]:
     # Fig. 2's Hermite curve through leaving P0, apex P1 (chord midpoint + lift·z) and landing
     # P2. It is two cubic Hermite segments p(t) = h00 Pa + h10 ma + h01 Pb + h11 mb, t in
@@ -127,7 +135,11 @@ def _hermite(
 
 
 def _half_ellipse(
-    u: np.ndarray, s: np.ndarray, length: ArrayLike, lift: ArrayLike, power_ratio: ArrayLike
+    u: np.ndarray,
+    s: np.ndarray,
+    length: ArrayLike | None,
+    lift: ArrayLike,
+    power_ratio: ArrayLike,
 ) -> tuple[np.ndarray, np.ndarray]:
     # Half-ellipse locus: (1 − cos πs) / 2 along the chord from leaving, height lift · sin πs.
     # c = u (1 + cos πs) / 2 is u in stance (s = 0) and (1 + cos πs) / 2 in the swing (u = 1).
@@ -136,7 +148,11 @@ def _half_ellipse(
 
 
 def _bezier(
-    u: np.ndarray, s: np.ndarray, length: ArrayLike, lift: ArrayLike, power_ratio: ArrayLike
+    u: np.ndarray,
+    s: np.ndarray,
+    length: ArrayLike | None,
+    lift: ArrayLike,
+    power_ratio: ArrayLike,
 ) -> tuple[np.ndarray, np.ndarray]:
     # Quartic Bezier B(s) = Σ Pi · C(4, i) s^i (1 − s)^(4 − i). Its control points, written as
     # (fraction of the chord from leaving toward landing, fraction of lift), with r = (1 − β) / β:
@@ -157,7 +173,8 @@ def _bezier(
 
 
 _Swing = Callable[
-    [np.ndarray, np.ndarray, ArrayLike, ArrayLike, ArrayLike], tuple[np.ndarray, np.ndarray]
+    [np.ndarray, np.ndarray, ArrayLike | None, ArrayLike, ArrayLike],
+    tuple[np.ndarray, np.ndarray],
 ]
 _SWINGS: dict[str, _Swing] = {
     Shape.RECTANGLE: _rectangle,
