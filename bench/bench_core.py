@@ -26,6 +26,21 @@ from quadgait.engine import BatchEngine, Engine
 from quadgait.walk import Command
 
 
+def paired_times(function, reference, repeats: int, inner: int) -> tuple[float, float]:
+    """Median times (s) of `function` and of `reference`, measured in alternating blocks.
+
+    This machine's speed drifts by 2× over minutes; alternating keeps the ratio honest.
+    """
+    ours, theirs = [], []
+    for _ in range(repeats):
+        for timer, samples in ((function, ours), (reference, theirs)):
+            start = time.perf_counter()
+            for _ in range(inner):
+                timer()
+            samples.append((time.perf_counter() - start) / inner)
+    return statistics.median(ours), statistics.median(theirs)
+
+
 def median_time(function, repeats: int, inner: int) -> float:
     """Median over `repeats` of the mean time of `inner` calls, in seconds."""
     samples = []
@@ -43,13 +58,17 @@ def main() -> None:
     results: dict[str, float] = {}
 
     tiny_a, tiny_b = np.random.rand(1, 4), np.random.rand(1, 4)
-    results["numpy_multiply_us"] = median_time(lambda: tiny_a * tiny_b, 50, 2000) * 1e6
+
+    def multiply() -> None:
+        tiny_a * tiny_b
 
     engine = Engine(robot, trot)
     command = Command(0.1, 0.02, 0.3)
     for _ in range(200):
         engine.step(command)
-    results["frame_us"] = median_time(lambda: engine.step(command), 50, 400) * 1e6
+    frame, unit = paired_times(lambda: engine.step(command), multiply, 100, 200)
+    results["frame_us"] = frame * 1e6
+    results["numpy_multiply_us"] = unit * 1e6
 
     # A command that changes every frame (a joystick): the stroke vectors are recomputed.
     commands = [Command(0.1 + 1e-4 * (k % 50), 0.0, 0.2) for k in range(400)]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from quadgait import gait, kinematics, robots
 from quadgait.engine import BatchEngine, Engine
@@ -138,3 +140,41 @@ def test_the_go1_walks_with_its_own_trot():
     assert np.isfinite(targets).all()
     assert not engine.clipped
     assert targets[:, 2].max() < 0  # the Go1's knees bend the negative way
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    beta=st.floats(0.0, 1.0),
+    alpha=st.floats(0.0, 1.0),
+    phi=st.floats(0.0, 1.0),
+    period=st.floats(0.3, 4.0),
+    lift=st.floats(0.0, 0.01),
+    shape=st.sampled_from(["rectangle", "hermite", "half_ellipse", "bezier"]),
+    command=st.tuples(st.floats(-10, 10), st.floats(-10, 10), st.floats(-50, 50)),
+)
+def test_any_valid_gait_and_command_gives_finite_limited_targets(
+    beta, alpha, phi, period, lift, shape, command
+):
+    candidate = TROT.replace(
+        power_ratio=beta,
+        left_right_phase=alpha,
+        diagonal_phase=phi,
+        period=period,
+        front_lift=lift,
+        back_lift=lift,
+        stroke=shape,
+    )
+    try:
+        engine = Engine(ERS210, candidate)
+    except gait.GaitError:
+        return  # rejected with a reason: cannot step in place within the servo limits
+    limit = ERS210.joint_array("max_speed").reshape(12) * engine.frame
+    lower = ERS210.joint_array("lower").reshape(12)
+    upper = ERS210.joint_array("upper").reshape(12)
+    previous = engine.targets.copy()
+    for _ in range(60):
+        targets = engine.step(command)
+        assert np.isfinite(targets).all()
+        assert np.all(np.abs(targets - previous) <= limit + 1e-12)
+        assert np.all((targets >= lower) & (targets <= upper))
+        previous = targets.copy()

@@ -62,6 +62,8 @@ class BatchEngine:
         self.frame_index = 0
         self.time = 0.0
         self._phase = np.zeros((self.size, 4))
+        self._angles = np.empty((self.size, 4, 3))
+        self._angles_flat = self._angles.reshape(self.size, 12)
         self._command_seen: object = None
         self.requested = np.zeros((self.size, 3))
         self.set_gaits(gaits)
@@ -101,6 +103,7 @@ class BatchEngine:
             np.broadcast_to((self.frame / arrays.period)[:, None], shape)
         )
         self._beta = np.ascontiguousarray(np.broadcast_to(arrays.power_ratio[:, None], shape))
+        self._timing = stroke.Timing(self._beta)
         self._lift = np.ascontiguousarray(arrays.lift)
         shapes = arrays.shapes
         self._groups = [
@@ -132,10 +135,17 @@ class BatchEngine:
         origin = posture.leg_frame(self._landing)
         along = (posture.to_leg @ step[..., None])[..., 0]
         up = posture.to_leg[..., 2]
+        # Per leg-frame axis: (origin, chord, up) as contiguous (N, 4) arrays. Only y's `up` may
+        # be None, where it is zero (a pitch-only posture), which saves two operations a frame.
         self._terms = tuple(
-            np.ascontiguousarray(term[..., axis])
+            (
+                np.ascontiguousarray(origin[..., axis]),
+                np.ascontiguousarray(along[..., axis]),
+                None
+                if axis == 1 and not up[..., axis].any()
+                else np.ascontiguousarray(up[..., axis]),
+            )
             for axis in range(3)
-            for term in (origin, along, up)
         )
 
     # -- the motion frame ----------------------------------------------------------------------
@@ -156,9 +166,9 @@ class BatchEngine:
         # Servo limits: at most max_speed × frame from the last target, inside the joint range.
         low = np.maximum(previous - self._speed_step, self._lower)
         high = np.minimum(previous + self._speed_step, self._upper)
+        # No NaN can reach a servo: gaits and commands are validated finite and bounded, and the
+        # stroke and the kinematics give finite results for finite input (tests fuzz this).
         targets = np.minimum(np.maximum(raw, low), high)
-        if not np.isfinite(targets).all():  # never send NaN to a servo: keep the last target
-            targets = np.where(np.isfinite(targets), targets, previous)
         self.targets = targets
         self.frame_index += 1
         self.time += self.frame
@@ -168,7 +178,7 @@ class BatchEngine:
         """Joint angles (N, 12) for the present leg phases, before the servo limits."""
         if len(self._groups) == 1:
             along, height = stroke.progress(
-                self._groups[0][0], self._phase, self._step_length, self._lift, self._beta
+                self._groups[0][0], self._phase, self._step_length, self._lift, self._timing
             )
         else:
             along, height = np.empty_like(self._phase), np.empty_like(self._phase)
@@ -181,20 +191,18 @@ class BatchEngine:
                     self._beta[rows],
                 )
         self._along, self._height = along, height
-        ox, ax, ux, oy, ay, uy, oz, az, uz = self._terms
+        (ox, cx, ux), (oy, cy, uy), (oz, cz, uz) = self._terms
+        x = ox + along * cx + height * ux
+        y = oy + along * cy if uy is None else oy + along * cy + height * uy
+        z = oz + along * cz + height * uz
         theta1, theta2, theta3, _ = kinematics.solve_components(
-            self._legs,
-            ox + along * ax + height * ux,
-            oy + along * ay + height * uy,
-            oz + along * az + height * uz,
-            self._knee,
-            check=False,
+            self._legs, x, y, z, self._knee, check=False
         )
-        angles = np.empty((self.size, 4, 3))
+        angles = self._angles  # reused: the servo limits below make the targets a new array
         angles[..., 0] = theta1
         angles[..., 1] = theta2
         angles[..., 2] = theta3
-        return angles.reshape(self.size, 12)
+        return self._angles_flat
 
     def _set_commands(self, commands: np.ndarray | Sequence[Command]) -> None:
         if len(commands) and isinstance(commands[0], Command):

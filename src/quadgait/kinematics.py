@@ -82,18 +82,9 @@ class LegSet:
     upper: np.ndarray
     max_speed: np.ndarray
 
-    @property
-    def limb_squares(self) -> np.ndarray:
-        """l2² + l3² (n,), computed once."""
-        return self._constants[0]
-
-    @property
-    def limb_product(self) -> np.ndarray:
-        """2·l2·l3 (n,), computed once."""
-        return self._constants[1]
-
     @cached_property
-    def _constants(self) -> tuple[np.ndarray, np.ndarray]:
+    def limb_constants(self) -> tuple[np.ndarray, np.ndarray]:
+        """l2² + l3² and 2·l2·l3, each (n,), computed once."""
         return self.l2 * self.l2 + self.l3 * self.l3, 2.0 * self.l2 * self.l3
 
     def tiled(self, shape: tuple[int, ...]) -> LegSet:
@@ -218,40 +209,40 @@ def solve_components(
     squares, product = _limb_constants(leg)  # l2² + l3², 2·l2·l3
     if leg.chain is Chain.ROTATOR_ABDUCTOR_KNEE:
         dy = y - l1
-        xz2 = x * x + z * z
-        cos3 = (xz2 + dy * dy - squares) / product
+        cos3 = (x * x + dy * dy + z * z - squares) / product
         reachable = np.abs(cos3) <= _ONE_PLUS_TOLERANCE if check else None
-        cos3 = np.minimum(np.maximum(cos3, _MINUS_ONE), _ONE)
+        cos3 = np.fmin(np.fmax(cos3, _MINUS_ONE), _ONE)
         theta3 = np.arccos(cos3) if knee is None else np.arccos(cos3) * knee
         a = l2 + l3 * cos3
-        # dy / a; a = 0 only with the knee folded past 90° (l3 > l2), and then the tiny offset
-        # turns 0 / 0 into a finite ratio that the clamp below brings to ±1.
+        # dy / a; a = 0 only with the knee folded past 90° (l3 > l2). The clamps use fmin/fmax,
+        # which turn even a 0 / 0 into a bound: finite input never gives NaN.
         ratio = dy / (a + _TINY)
         if check:
             reachable &= np.abs(ratio) <= _ONE_PLUS_TOLERANCE
-        theta2 = np.arcsin(np.minimum(np.maximum(ratio, _MINUS_ONE), _ONE))
+        theta2 = np.arcsin(np.fmin(np.fmax(ratio, _MINUS_ONE), _ONE))
         # θ1 = atan2(x, −z) − atan2(b, A), with b = l3 sin θ3 and A = a cos θ2 (paper §3).
         b = l3 * np.sin(theta3)
         big_a = a * np.cos(theta2)
-        theta1 = np.arctan2(x * big_a + z * b, x * b - z * big_a)
-        # x = z = 0: θ1 is free (paper §3); choose 0.
-        return theta1 * (xz2 > _SINGULAR), theta2, theta3, reachable
+        # x = z = 0: θ1 is free (paper §3). Both atan2 arguments are then ±0, and the tiny
+        # offset makes θ1 = 0 whatever the zeros' signs; elsewhere it changes nothing.
+        theta1 = np.arctan2(x * big_a + z * b, x * b - z * big_a + _TINY)
+        return theta1, theta2, theta3, reachable
     yz2 = y * y + z * z
     plane2 = yz2 - l1 * l1
     reachable = plane2 >= -_TOLERANCE * l1 * l1 if check else None
     plane = np.sqrt(np.maximum(plane2, _ZERO))
     # θ1 = atan2(z, y) + atan2(plane, l1).
-    theta1 = np.arctan2(z * l1 + y * plane, y * l1 - z * plane)
+    theta1 = np.arctan2(z * l1 + y * plane, y * l1 - z * plane + _TINY)  # y = z = 0 (l1 = 0): 0
     cos3 = (x * x + plane2 - squares) / product
     if check:
         reachable &= np.abs(cos3) <= _ONE_PLUS_TOLERANCE
-    cos3 = np.minimum(np.maximum(cos3, _MINUS_ONE), _ONE)
+    cos3 = np.fmin(np.fmax(cos3, _MINUS_ONE), _ONE)
     theta3 = np.arccos(cos3) if knee is None else np.arccos(cos3) * knee
     # θ2 = atan2(−x, plane) − atan2(b, A), with b = l3 sin θ3 and A = l2 + l3 cos θ3.
     b = l3 * np.sin(theta3)
     big_a = l2 + l3 * cos3
     theta2 = np.arctan2(-x * big_a - plane * b, plane * big_a - x * b)
-    return theta1 * (yz2 > _SINGULAR), theta2, theta3, reachable
+    return theta1, theta2, theta3, reachable
 
 
 _ZERO = np.array(0.0)
@@ -259,13 +250,12 @@ _ONE = np.array(1.0)
 _MINUS_ONE = np.array(-1.0)
 _ONE_PLUS_TOLERANCE = np.array(1.0 + _TOLERANCE)
 _TINY = np.array(1e-300)
-_SINGULAR = np.array(1e-24)
 _TWO_PI = np.array(2 * np.pi)
 
 
 def _limb_constants(leg: LegGeometry) -> tuple[np.ndarray | float, np.ndarray | float]:
     if isinstance(leg, LegSet):
-        return leg.limb_squares, leg.limb_product
+        return leg.limb_constants
     return leg.l2 * leg.l2 + leg.l3 * leg.l3, 2.0 * leg.l2 * leg.l3
 
 

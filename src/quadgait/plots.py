@@ -83,9 +83,21 @@ def stroke(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Fig
         axes.plot(relative[:, 0], relative[:, 2], color=LEG_COLOURS[name], label=LEG_LABELS[name])
         for point, mark in ((landing[0, index], "v"), (leaving[0, index], "^")):
             position = (point - origin) * 1000
-            axes.plot(position[0], position[2], mark, color=LEG_COLOURS[name])
+            axes.plot(
+                position[0],
+                position[2],
+                mark,
+                color=LEG_COLOURS[name],
+                ms=9,
+                mec="black",
+                zorder=3,
+            )
+    figure.suptitle(
+        f"{gait.name}: {gait.stroke} stroke, β = {gait.power_ratio:g} (▼ landing, ▲ leaving)"
+    )
     for axes, title in zip(panels, ("front legs", "rear legs"), strict=True):
-        axes.set_title(f"{title}: {gait.stroke} stroke (▼ landing, ▲ leaving)")
+        axes.set_title(title)
+        axes.margins(0.15)
         axes.set_xlabel("x forward from the shoulder (mm)")
         axes.set_aspect("equal", adjustable="datalim")
         axes.grid(alpha=0.3)

@@ -37,7 +37,15 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["BEZIER_MIN_POWER_RATIO", "Shape", "in_stance", "paw_position", "progress", "sample"]
+__all__ = [
+    "BEZIER_MIN_POWER_RATIO",
+    "Shape",
+    "Timing",
+    "in_stance",
+    "paw_position",
+    "progress",
+    "sample",
+]
 
 
 class Shape(enum.StrEnum):
@@ -184,12 +192,27 @@ _SWINGS: dict[str, _Swing] = {
 }
 
 
+class Timing:
+    """The power ratio's guarded forms, for a caller that evaluates many frames of one β.
+
+    Passing a `Timing` as `progress`'s power_ratio saves three NumPy calls a frame; the phase
+    must then already lie in [0, 1).
+    """
+
+    __slots__ = ("guarded", "power_ratio", "swing_rate")
+
+    def __init__(self, power_ratio: ArrayLike) -> None:
+        self.power_ratio = np.asarray(power_ratio, dtype=float)
+        self.guarded = _maximum(self.power_ratio, _TINY)
+        self.swing_rate = _ONE / (_ONE_PLUS - self.power_ratio)
+
+
 def progress(
     shape: Shape | str,
     phase: ArrayLike,
     step_length: ArrayLike | None,
     lift_height: ArrayLike,
-    power_ratio: ArrayLike,
+    power_ratio: ArrayLike | Timing,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Where the paw is along its stroke at `phase`, as (along, height), each (...).
 
@@ -201,6 +224,7 @@ def progress(
     step_length (...): the horizontal length of leaving − landing, in m. Only the rectangle uses
     it (its swing time splits by path length); for the other shapes it may be None.
     shape, phase, lift_height and power_ratio are as for `paw_position`. All broadcast.
+    power_ratio may be a `Timing` made from it once; phase must then lie in [0, 1).
 
     Raises ValueError for an unknown shape, or for the rectangle without a step_length.
     """
@@ -210,6 +234,15 @@ def progress(
         raise ValueError(_unknown(shape)) from None
     if step_length is None and swing is _rectangle:
         raise ValueError("the rectangle stroke needs step_length")
+    if isinstance(power_ratio, Timing):
+        on_floor = _minimum(phase, power_ratio.guarded)
+        return swing(
+            on_floor / power_ratio.guarded,
+            (phase - on_floor) * power_ratio.swing_rate,
+            step_length,
+            lift_height,
+            power_ratio.power_ratio,
+        )
     return _progress(swing, phase, step_length, lift_height, power_ratio)
 
 

@@ -1,0 +1,104 @@
+"""The `quadgait` command line: every subcommand works and bad input gives one clear error."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from quadgait import gait, kinematics, robots
+from quadgait.cli import main
+
+
+def run(capsys, *arguments: str) -> tuple[int, str, str]:
+    status = main(list(arguments))
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_fk_prints_the_paw_as_json(capsys):
+    status, out, _ = run(capsys, "fk", "--leg", "rr", "0.1", "0.2", "1.0", "--json")
+    assert status == 0
+    data = json.loads(out)
+    leg = robots.load("ers210").legs["rr"]
+    np.testing.assert_allclose(data["paw"], kinematics.forward(leg, [0.1, 0.2, 1.0]), atol=1e-8)
+    assert data["within_limits"] is True
+
+
+def test_fk_accepts_degrees(capsys):
+    _, out, _ = run(capsys, "fk", "--degrees", "10", "20", "60", "--json")
+    assert json.loads(out)["angles"] == pytest.approx(np.radians([10, 20, 60]).tolist())
+
+
+def test_ik_gives_both_knee_branches_that_reach_the_point(capsys):
+    status, out, _ = run(capsys, "ik", "--leg", "fl", "0.02", "0.013", "-0.09", "--json")
+    assert status == 0
+    solutions = json.loads(out)["solutions"]
+    assert [s["knee"] for s in solutions] == [1, -1]
+    leg = robots.load("ers210").legs["fl"]
+    for solution in solutions:
+        np.testing.assert_allclose(
+            kinematics.forward(leg, solution["angles"]), [0.02, 0.013, -0.09], atol=1e-8
+        )
+
+
+def test_ik_on_the_go1(capsys):
+    status, out, _ = run(capsys, "ik", "--robot", "go1", "--knee", "-1", "0", "0.08", "-0.3")
+    assert status == 0 and "knee: -1" not in out  # printed as a list of solutions
+    assert "'knee': -1" in out
+
+
+def test_unreachable_point_is_one_clear_error(capsys):
+    status, out, err = run(capsys, "ik", "0.3", "0", "0")
+    assert status == 2
+    assert out == ""
+    assert err.startswith("quadgait: error: leg fl: paw (0.3000, 0.0000, 0.0000) m is out of reach")
+
+
+def test_gait_show_reports_step_limits_and_largest_commands(capsys):
+    status, out, _ = run(capsys, "gait", "show", "trot", "--json")
+    assert status == 0
+    data = json.loads(out)
+    assert data["gait"]["power_ratio"] == 0.4
+    assert set(data["max_step_forward_m"]) == {"fl", "fr", "rl", "rr"}
+    assert data["largest_command"]["forward_m_s"] > 0.05
+
+
+def test_gait_show_rejects_a_gait_outside_the_robots_ranges(capsys, tmp_path):
+    path = tmp_path / "tall.yaml"
+    trot = (gait.PRESETS_DIR / "trot.yaml").read_text()
+    path.write_text(trot.replace("front_height: 0.110", "front_height: 0.200"))
+    status, _, err = run(capsys, "gait", "show", str(path))
+    assert status == 2
+    assert "front_height (FH) = 0.2 m is outside the ers210 range 0.05 to 0.15 m" in err
+
+
+def test_gait_list_names_every_preset(capsys):
+    _, out, _ = run(capsys, "gait", "list")
+    for name in ("walk", "trot", "pace", "bound", "gallop"):
+        assert name in out
+
+
+@pytest.mark.parametrize("figure", ["timing", "stroke", "steps"])
+def test_plot_writes_a_png(capsys, tmp_path, figure):
+    output = tmp_path / f"{figure}.png"
+    status, _, _ = run(capsys, "plot", figure, "--gait", "walk", "--vx", "0.05", "-o", str(output))
+    assert status == 0
+    assert output.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_demo_runs_the_engine_and_writes_the_figures(capsys, tmp_path):
+    status, out, _ = run(capsys, "demo", "--seconds", "0.5", "--out", str(tmp_path))
+    assert status == 0
+    assert "ran 62 motion frames of 8 ms" in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "trot-steps.png",
+        "trot-stroke.png",
+        "trot-timing.png",
+    ]
+
+
+def test_no_subcommand_prints_help(capsys):
+    status, out, _ = run(capsys)
+    assert status == 0 and "COMMAND" in out
