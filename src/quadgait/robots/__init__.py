@@ -100,6 +100,19 @@ class Leg(_Strict):
         return np.array([joint.max_speed for joint in self.joints])
 
 
+class Servo(_Strict):
+    """Position-servo figures shared by the robot's joints (the simulator's; estimates).
+
+    The servo applies clip(kp·(target − q) − kv·q̇, ±max_torque) and the motor's back-EMF
+    acts as joint damping max_torque / no_load_speed, so the torque it can deliver falls to zero
+    at the no-load speed, as in a DC servo.
+    """
+
+    kp: Positive = Field(description="position gain, N·m/rad")
+    kv: float = Field(ge=0, description="velocity gain, N·m·s/rad")
+    armature: float = Field(ge=0, description="reflected rotor inertia, kg·m²")
+
+
 class Body(_Strict):
     """The torso as a box, and the head as a point mass where it sits."""
 
@@ -139,6 +152,7 @@ class Robot(_Strict):
     paw_radius: float = Field(ge=0, description="m")
     paw_friction: Positive = Field(description="sliding friction coefficient of the paw")
     body: Body
+    servo: Servo
     gait_limits: GaitLimits
     legs: dict[str, Leg]
 
@@ -223,6 +237,7 @@ __all__ = [
     "Joint",
     "Leg",
     "Robot",
+    "Servo",
     "available",
     "load",
 ]

@@ -19,6 +19,14 @@ body:
   head_mass: 0.20                  # [estimate] head with camera and three neck servos
   head_position: [0.095, 0.0, 0.065]   # [estimate] the head sits ahead of and above the front shoulders
 
+servo:
+  # [estimate] Sony publishes no servo gains. kp saturates the 0.5 N·m torque at 0.04 rad of
+  # error, stiff as the ERS-210's position servos feel; kv adds light damping; the armature is a
+  # small geared rotor's reflected inertia. The same figures walked in a feasibility model.
+  kp: 12.0
+  kv: 0.15
+  armature: 0.001
+
 gait_limits:
   height: [0.050, 0.150]   # [paper] §5: 50 mm <= FH, BH <= 150 mm
   lift: [0.0, 0.035]       # [paper] §5: 0 mm <= FrontZ, BackZ <= 35 mm

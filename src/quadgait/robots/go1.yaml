@@ -43,6 +43,14 @@ body:
 #     l2 + l3 = 0.426 m; [guide] trots with a 0.08 m swing height.
 #   period: [guide] trots with a 0.45 s period (0.4 s "running trot", 1.1 s crawl); shortest
 #     0.2 s, half the running trot, longest a slow 4 s stroke as for the AIBO.
+servo:
+  # [estimate] joint PD gains as commonly used for the Go1 in position control (kp 20–40,
+  # kd 0.5–1 in Unitree's examples and RL training setups); armature: the rotor's reflected
+  # inertia through the 6.33:1 gearbox, ≈ 0.01 kg·m² as in MuJoCo Menagerie's go1.xml.
+  kp: 40.0
+  kv: 1.0
+  armature: 0.01
+
 gait_limits:
   height: [0.15, 0.38]
   lift: [0.0, 0.11]

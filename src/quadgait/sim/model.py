@@ -1,0 +1,213 @@
+"""What does the simulated robot look like to MuJoCo? The model, built from the robot file.
+
+The model is made with `mujoco.MjSpec` from a `quadgait.robots.Robot`, never kept as hand-written
+XML: a free torso (box) with the head's mass where the head is, four 3-joint legs whose joint
+axes and signs agree with `quadgait.kinematics.forward`, a paw sphere on each leg, and a floor.
+
+Leg frames and MuJoCo: the kinematics' leg frame is the body frame seen through D = diag(±1 for
+`mirror_x`, side, 1), a reflection for the right legs. A rotation by θ about axis a in the leg
+frame is, in the body frame, a rotation by θ about det(D)·D·a, and an offset v is D·v; so each
+hinge gets axis det(D)·D·a and each link offset D·v.
+
+Servos (physical honesty): each joint has a position actuator applying
+clip(kp·(target − q) − kv·q̇, ±max_torque·strength), inside the joint's range, and the motor's
+back-EMF as joint damping max_torque·strength / no_load_speed. The torque a servo can deliver
+therefore falls linearly to zero at the no-load speed, as in a DC servo, so impacts and
+back-driving cannot spin a joint arbitrarily fast. Targets reach the servos rate-limited to the
+recommended joint speeds by the motion engine.
+
+Contacts: only the paws, torso and head touch the floor. The floor has priority in contacts,
+so its friction coefficient (a run parameter, by default the robot file's `paw_friction`) is
+the paw–floor friction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from quadgait.robots import Chain, Leg, Robot
+
+DEFAULT_TIMESTEP = 0.002
+"""Physics time step, s (4 steps per 8 ms motion frame)."""
+
+_LEG_AXES = {
+    # Joint axes and link offsets in the leg frame (kinematics module docstring).
+    Chain.ROTATOR_ABDUCTOR_KNEE: ((0.0, -1.0, 0.0), (1.0, 0.0, 0.0), (0.0, -1.0, 0.0)),
+    Chain.ABDUCTOR_HIP_KNEE: ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0)),
+}
+
+
+@dataclass(frozen=True)
+class Variation:
+    """How one simulated robot differs from the nominal one (for calibration, robust tuning).
+
+    ``strength`` scales each servo's torque limit (12 values, or one for all); ``com_offset``
+    moves the torso's centre of mass (m, body frame); ``extra_mass`` adds to the torso (kg);
+    ``floor_friction`` replaces the robot file's paw friction.
+    """
+
+    strength: float | tuple[float, ...] = 1.0
+    com_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    extra_mass: float = 0.0
+    floor_friction: float | None = None
+    timestep: float = DEFAULT_TIMESTEP
+    no_load_speed_scale: float = 1.0
+    extra: dict = field(default_factory=dict, compare=False)
+
+    def strengths(self) -> np.ndarray:
+        values = np.broadcast_to(np.asarray(self.strength, dtype=float), (12,))
+        if not np.all(values > 0):
+            raise ValueError(f"strength must be positive, got {self.strength!r}")
+        return values
+
+
+def mirror(leg: Leg) -> np.ndarray:
+    """D, the diagonal (3,) taking leg-frame vectors to body-frame vectors."""
+    return np.array([-1.0 if leg.mirror_x else 1.0, float(leg.side), 1.0])
+
+
+def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
+    """The MuJoCo model of a robot as an `MjSpec` (compile it with `.compile()`)."""
+    variation = variation or Variation()
+    if not variation.timestep > 0:
+        raise ValueError(f"timestep must be positive, got {variation.timestep!r}")
+    friction = variation.floor_friction or robot.paw_friction
+    if not friction > 0:
+        raise ValueError(f"floor_friction must be positive, got {friction!r}")
+    spec = mujoco.MjSpec()
+    spec.modelname = robot.name
+    spec.compiler.degree = False  # every angle in quadgait is in radians
+    spec.option.timestep = variation.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.visual.global_.offwidth = 1280
+    spec.visual.global_.offheight = 720
+
+    world = spec.worldbody
+    world.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
+    floor = world.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0, 0, 0.05],
+        friction=[friction, 0.005, 0.0001],
+        priority=1,
+        rgba=[0.8, 0.8, 0.75, 1],
+    )
+    floor.condim = 3
+
+    body = robot.body
+    torso = world.add_body(name="torso", pos=[0, 0, 0.3])
+    torso.add_freejoint(name="root")
+    torso.add_site(name="imu", pos=[0, 0, 0])
+    half = [size / 2 for size in body.size]
+    torso.add_geom(
+        name="torso",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=half,
+        mass=body.mass + variation.extra_mass,
+        pos=list(variation.com_offset),
+        rgba=[0.9, 0.9, 0.92, 1],
+    )
+    if body.head_mass > 0:
+        torso.add_geom(
+            name="head",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[min(half[1], half[2]), 0, 0],
+            pos=list(body.head_position),
+            mass=body.head_mass,
+            rgba=[0.9, 0.9, 0.92, 1],
+        )
+
+    strengths = variation.strengths().reshape(4, 3)
+    for index, leg in enumerate(robot.legs.values()):
+        _add_leg(spec, torso, robot, leg, strengths[index], variation)
+    return spec
+
+
+def _add_leg(
+    spec: mujoco.MjSpec,
+    torso: mujoco.MjsBody,
+    robot: Robot,
+    leg: Leg,
+    strengths: np.ndarray,
+    variation: Variation,
+) -> None:
+    flip = mirror(leg)
+    handedness = float(np.prod(flip))  # det(D)
+    axes = [handedness * flip * np.array(axis) for axis in _LEG_AXES[leg.chain]]
+    offsets = [flip * np.array(v) for v in ((0, leg.l1, 0), (0, 0, -leg.l2), (0, 0, -leg.l3))]
+    thin = 0.25 * robot.paw_radius + 0.002
+    limb = {"contype": 0, "conaffinity": 0, "rgba": [0.3, 0.3, 0.35, 1]}
+
+    first = torso.add_body(name=f"{leg.name}_1", pos=list(leg.shoulder))
+    second = first.add_body(name=f"{leg.name}_2", pos=list(offsets[0]))
+    third = second.add_body(name=f"{leg.name}_3", pos=list(offsets[1]))
+    bodies = (first, second, third)
+    # Masses: a tenth of the upper limb's in the first joint's hub (a moving body needs mass),
+    # the rest between the second joint and the knee; the lower limb's along it and in the paw.
+    first.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[thin * 2, 0, 0], mass=0.1 * leg.upper_mass, **limb
+    )
+    second.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=[0, 0, 0, *offsets[1]],
+        size=[thin, 0, 0],
+        mass=0.9 * leg.upper_mass,
+        **limb,
+    )
+    third.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=[0, 0, 0, *offsets[2]],
+        size=[thin, 0, 0],
+        mass=0.5 * leg.lower_mass,
+        **limb,
+    )
+    paw = third.add_geom(
+        name=f"{leg.name}_paw",
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[robot.paw_radius, 0, 0],
+        pos=list(offsets[2]),
+        mass=0.5 * leg.lower_mass,
+        rgba=[0.2, 0.2, 0.2, 1],
+    )
+    paw.condim = 3
+    third.add_site(name=f"{leg.name}_paw", pos=list(offsets[2]))
+
+    servo = robot.servo
+    for joint, axis, parent, strength in zip(leg.joints, axes, bodies, strengths, strict=True):
+        torque = joint.max_torque * strength
+        speed = joint.no_load_speed * variation.no_load_speed_scale
+        parent.add_joint(
+            name=joint.name,
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=list(axis),
+            range=[joint.lower, joint.upper],
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            damping=torque / speed,  # back-EMF: delivered torque reaches 0 at no-load speed
+            armature=servo.armature,
+        )
+        actuator = spec.add_actuator(
+            name=joint.name,
+            target=joint.name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+        )
+        actuator.set_to_position(kp=servo.kp, kv=servo.kv)
+        actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        actuator.forcerange = [-torque, torque]
+        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        actuator.ctrlrange = [joint.lower, joint.upper]
+
+
+def compile_model(robot: Robot, variation: Variation | None = None) -> mujoco.MjModel:
+    """Build and compile the model."""
+    return build(robot, variation).compile()
+
+
+def to_mjcf(robot: Robot, variation: Variation | None = None) -> str:
+    """The model as MJCF (XML) text, for replaying runs in plain MuJoCo."""
+    spec = build(robot, variation)
+    spec.compile()
+    return spec.to_xml()

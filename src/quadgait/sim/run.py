@@ -1,0 +1,303 @@
+"""How does a gait really walk? Runs of the simulated robot, and what is measured on its body.
+
+`walk_batch` runs N simulated robots at once — each its own gait, command and `Variation` —
+with the batched motion engine computing every robot's frame in one call and
+`mujoco.batch.Batch` stepping the physics on a thread pool. `walk` is one such run. Every
+figure is measured on the simulated torso after a settling time, never computed from the
+command:
+
+* vx, vy (m/s) and wz (rad/s): the torso's mean velocity in its own heading frame;
+* distance (m), heading drift (rad, measured yaw change less the commanded one);
+* roll and pitch (rad, RMS and largest magnitude), whether it fell;
+* foot slip: mean horizontal speed of paws touching the floor (m/s);
+* joint speeds (99th percentile of |q̇|, rad/s) and servo torques (99th percentile of |τ|,
+  N·m), each against its limit from the robot file.
+
+A robot has fallen when its torso drops below 40% of the gait's body height or tilts past 60°.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import mujoco
+import mujoco.batch
+import numpy as np
+
+from quadgait.engine import BatchEngine
+from quadgait.gait import Gait
+from quadgait.robots import Robot
+from quadgait.sim.model import Variation, compile_model
+
+FELL_HEIGHT = 0.4
+"""Fallen: torso centre below this fraction of the gait's body height."""
+FELL_TILT = np.radians(60.0)
+"""Fallen: roll or pitch beyond this."""
+
+
+@dataclass
+class WalkResult:
+    """What one run measured on the simulated robot (SI units; angles in rad)."""
+
+    vx: float
+    vy: float
+    wz: float
+    distance: float
+    heading_drift: float
+    roll_rms: float
+    roll_max: float
+    pitch_rms: float
+    pitch_max: float
+    fell: bool
+    fell_at: float | None
+    slip: float
+    joint_speed_p99: list[float]
+    joint_speed_limit: list[float]
+    joint_speed_over_limit: float
+    torque_p99: list[float]
+    torque_limit: list[float]
+    commanded: list[float]
+    applied: list[float]
+    seconds: float
+    settle: float
+    timestep: float
+    floor_friction: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class Recording:
+    """Time series of one run: time (T,), torso pose (T, 7: x y z, quaternion w x y z),
+    joint positions and joint targets (T, 12)."""
+
+    time: np.ndarray
+    torso: np.ndarray
+    joints: np.ndarray
+    targets: np.ndarray
+
+    def save(self, path: str | os.PathLike[str], joint_names: Sequence[str]) -> None:
+        """Write an .npz atomically (temporary file, then rename)."""
+        path = os.fspath(path)
+        temporary = f"{path}.partial.npz"
+        np.savez_compressed(
+            temporary,
+            time=self.time,
+            torso=self.torso,
+            joints=self.joints,
+            targets=self.targets,
+            joint_names=np.array(joint_names),
+        )
+        os.replace(temporary, path)
+
+
+def walk(
+    robot: Robot,
+    gait: Gait,
+    command: Sequence[float] = (0.0, 0.0, 0.0),
+    seconds: float = 5.0,
+    settle: float = 1.0,
+    variation: Variation | None = None,
+    record: bool = False,
+) -> tuple[WalkResult, Recording | None]:
+    """Run one simulated robot; return what was measured (and the recording if asked)."""
+    results, recordings = walk_batch(
+        robot, [gait], [command], seconds, settle, [variation or Variation()], record
+    )
+    return results[0], (recordings[0] if recordings else None)
+
+
+def walk_batch(
+    robot: Robot,
+    gaits: Sequence[Gait],
+    commands: Sequence[Sequence[float]],
+    seconds: float = 5.0,
+    settle: float = 1.0,
+    variations: Sequence[Variation] | None = None,
+    record: bool = False,
+    threads: int = 0,
+) -> tuple[list[WalkResult], list[Recording]]:
+    """Run N simulated robots at once; N results (and recordings), identical to N single runs.
+
+    `threads`: the physics thread pool's size (0: all CPUs). The command ramps up over the
+    first half of the settling time; measurements cover the time after settling.
+    """
+    count = len(gaits)
+    variations = list(variations) if variations is not None else [Variation()] * count
+    commands = np.asarray(commands, dtype=float).reshape(count, 3)
+    if len(variations) != count:
+        raise ValueError(f"need {count} variations, got {len(variations)}")
+    if not 0 <= settle < seconds:
+        raise ValueError(f"settle ({settle}) must lie in [0, seconds = {seconds})")
+    engine = BatchEngine(robot, gaits)
+    frame = engine.frame
+    substeps = []
+    for variation in variations:
+        ratio = frame / variation.timestep
+        if abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError(
+                f"the physics time step {variation.timestep} s must divide the "
+                f"{frame} s motion frame"
+            )
+        substeps.append(round(ratio))
+    models = [compile_model(robot, variation) for variation in variations]
+    batch = mujoco.batch.Batch(models[0], count, nthread=threads)
+    batch.set_models(models)
+    qpos, qvel, ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
+    force = batch.bind("actuator_force")
+    site_xpos = batch.bind("site_xpos")
+    _place_on_floor(robot, models[0], engine, qpos)
+    batch.forward()
+
+    paw_sites = [models[0].site(f"{name}_paw").id for name in robot.legs]
+    groups = {k: np.flatnonzero(np.array(substeps) == k) for k in sorted(set(substeps))}
+    frames = round(seconds / frame)
+    settle_frames = round(settle / frame)
+    ramp_frames = max(1, settle_frames // 2)
+    height = engine.gaits.posture.height
+
+    torso = np.empty((frames + 1, count, 7))
+    joints = np.empty((frames + 1, count, 12))
+    joint_speed = np.empty((frames, count, 12))
+    torque = np.empty((frames, count, 12))
+    targets_log = np.empty((frames + 1, count, 12))
+    paws = np.empty((frames + 1, count, 4, 3))
+    torso[0], joints[0], targets_log[0] = qpos[:, :7], qpos[:, 7:], engine.targets
+    paws[0] = site_xpos[:, paw_sites]
+    for index in range(frames):
+        ramp = min(1.0, (index + 1) / ramp_frames)
+        targets = engine.step(commands * ramp)
+        ctrl[:] = targets
+        for steps, ids in groups.items():
+            batch.step(ids, nstep=steps)
+        torso[index + 1] = qpos[:, :7]
+        joints[index + 1] = qpos[:, 7:]
+        targets_log[index + 1] = targets
+        joint_speed[index] = qvel[:, 6:]
+        torque[index] = force
+        paws[index + 1] = site_xpos[:, paw_sites]
+
+    limits = robot.joint_array("max_speed").reshape(12)
+    torque_limits = robot.joint_array("max_torque").reshape(12)
+    results = [
+        _measure(
+            torso[:, row],
+            joint_speed[:, row],
+            torque[:, row],
+            paws[:, row],
+            frame,
+            settle_frames,
+            float(height[row]),
+            robot.paw_radius,
+            commands[row],
+            engine.command[row],
+            limits,
+            torque_limits * variations[row].strengths(),
+            seconds,
+            settle,
+            variations[row].timestep,
+            variations[row].floor_friction or robot.paw_friction,
+        )
+        for row in range(count)
+    ]
+    recordings = []
+    if record:
+        time = np.arange(frames + 1) * frame
+        recordings = [
+            Recording(time, torso[:, row], joints[:, row], targets_log[:, row])
+            for row in range(count)
+        ]
+    return results, recordings
+
+
+def _place_on_floor(robot: Robot, model: mujoco.MjModel, engine: BatchEngine, qpos) -> None:
+    """Torso pitched as the gait says, joints at the engine's first targets, paws on the floor."""
+    data = mujoco.MjData(model)
+    pitch = engine.gaits.posture.pitch
+    for row in range(qpos.shape[0]):
+        data.qpos[:] = 0
+        data.qpos[3:7] = [np.cos(pitch[row] / 2), 0, np.sin(pitch[row] / 2), 0]
+        data.qpos[7:] = engine.targets[row]
+        mujoco.mj_kinematics(model, data)
+        lowest = min(data.site(f"{name}_paw").xpos[2] for name in robot.legs)
+        data.qpos[2] = robot.paw_radius - lowest + 1e-4
+        qpos[row] = data.qpos
+
+
+def yaw_roll_pitch(quaternions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Z-Y-X Euler angles (yaw, pitch, roll order as REP-103) of quaternions (..., 4) w x y z."""
+    w, x, y, z = (quaternions[..., i] for i in range(4))
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return yaw, roll, pitch
+
+
+def _measure(
+    torso: np.ndarray,
+    joint_speed: np.ndarray,
+    torque: np.ndarray,
+    paws: np.ndarray,
+    frame: float,
+    settle_frames: int,
+    height: float,
+    paw_radius: float,
+    commanded: np.ndarray,
+    applied: np.ndarray,
+    speed_limits: np.ndarray,
+    torque_limits: np.ndarray,
+    seconds: float,
+    settle: float,
+    timestep: float,
+    friction: float,
+) -> WalkResult:
+    yaw, roll, pitch = yaw_roll_pitch(torso[:, 3:7])
+    yaw = np.unwrap(yaw)
+    fallen = (
+        (torso[:, 2] < FELL_HEIGHT * height)
+        | (np.abs(roll) > FELL_TILT)
+        | (np.abs(pitch) > FELL_TILT)
+    )
+    fell_at = float(np.argmax(fallen) * frame) if fallen.any() else None
+    window = slice(settle_frames, None)
+    moves = np.diff(torso[window, :2], axis=0)  # world-frame displacement per frame
+    heading = yaw[settle_frames:-1]
+    cos, sin = np.cos(heading), np.sin(heading)
+    forward = cos * moves[:, 0] + sin * moves[:, 1]
+    left = -sin * moves[:, 0] + cos * moves[:, 1]
+    duration = len(moves) * frame
+    turned = yaw[-1] - yaw[settle_frames]
+    # Slip: horizontal paw speed while the paw touches the floor (its centre within 2 mm).
+    paw_moves = np.linalg.norm(np.diff(paws[window, :, :2], axis=0), axis=-1) / frame
+    touching = paws[settle_frames + 1 :, :, 2] < paw_radius + 0.002
+    slip = float(paw_moves[touching].mean()) if touching.any() else 0.0
+    speeds = np.percentile(np.abs(joint_speed[settle_frames:]), 99, axis=0)
+    torques = np.percentile(np.abs(torque[settle_frames:]), 99, axis=0)
+    return WalkResult(
+        vx=float(forward.sum() / duration),
+        vy=float(left.sum() / duration),
+        wz=float(turned / duration),
+        distance=float(np.linalg.norm(torso[-1, :2] - torso[settle_frames, :2])),
+        heading_drift=float(turned - applied[2] * duration),
+        roll_rms=float(np.sqrt(np.mean(roll[window] ** 2))),
+        roll_max=float(np.abs(roll[window]).max()),
+        pitch_rms=float(np.sqrt(np.mean(pitch[window] ** 2))),
+        pitch_max=float(np.abs(pitch[window]).max()),
+        fell=bool(fallen.any()),
+        fell_at=fell_at,
+        slip=slip,
+        joint_speed_p99=speeds.round(4).tolist(),
+        joint_speed_limit=speed_limits.tolist(),
+        joint_speed_over_limit=float(np.max(speeds / speed_limits)),
+        torque_p99=torques.round(4).tolist(),
+        torque_limit=torque_limits.tolist(),
+        commanded=commanded.tolist(),
+        applied=np.asarray(applied).round(5).tolist(),
+        seconds=seconds,
+        settle=settle,
+        timestep=timestep,
+        floor_friction=friction,
+    )
