@@ -91,6 +91,42 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument("-o", "--output", required=True, help="output file (.png, .svg, .pdf)")
     plot.set_defaults(run=_plot)
 
+    walk_parser = commands.add_parser(
+        "walk", help="walk the simulated robot (MuJoCo) and report what its body did"
+    )
+    walk_parser.add_argument("--gait", default="trot", help="preset name or gait file")
+    robot_option(walk_parser)
+    _command_options(walk_parser)
+    walk_parser.add_argument(
+        "--max",
+        choices=("forward", "backward", "sideways", "turn"),
+        help="command the largest step the step limits allow in this direction "
+        "(sideways: to the right, turn: clockwise, as the paper's positive signs)",
+    )
+    walk_parser.add_argument("--seconds", type=float, default=5.0, help="simulated time (5 s)")
+    walk_parser.add_argument(
+        "--settle", type=float, default=1.0, help="seconds left out of the measurement (1 s)"
+    )
+    walk_parser.add_argument(
+        "--robust",
+        action="store_true",
+        help="run at physics steps 2 and 1 ms and floor frictions 0.8 and 1.0; report the worst",
+    )
+    walk_parser.add_argument("--timestep", type=float, default=0.002, help="physics step, s")
+    walk_parser.add_argument("--friction", type=float, help="floor friction (robot file's)")
+    walk_parser.add_argument(
+        "--strength", type=float, default=1.0, help="scale every servo's torque limit"
+    )
+    walk_parser.add_argument("--json", action="store_true", help="print one JSON object")
+    walk_parser.add_argument("--record", help="save time, torso pose, joints, targets (.npz)")
+    walk_parser.set_defaults(run=_walk)
+
+    export = commands.add_parser("export", help="write a robot's simulation model")
+    export.add_argument("format", choices=("mjcf",), help="mjcf: MuJoCo XML")
+    robot_option(export)
+    export.add_argument("-o", "--output", required=True, help="output file (.xml)")
+    export.set_defaults(run=_export)
+
     demo = commands.add_parser("demo", help="run the motion engine on a gait and draw its figures")
     demo.add_argument("--gait", default="trot", help="preset name or gait file (default: trot)")
     robot_option(demo)
@@ -198,6 +234,81 @@ def _command(arguments: argparse.Namespace) -> walk.Command | None:
     if arguments.vx == arguments.vy == arguments.wz == 0.0:
         return None
     return walk.Command(arguments.vx, arguments.vy, arguments.wz)
+
+
+def _walk(arguments: argparse.Namespace) -> None:
+    from quadgait.sim import run
+    from quadgait.sim.model import Variation
+
+    robot = robots.load(arguments.robot)
+    gait = gait_module.resolve(arguments.gait, robot)
+    if arguments.max:
+        arrays = walk.GaitArrays.of(robot, [gait])
+        limits = walk.step_limits(robot, arrays)
+        command = walk.largest_command(arrays, limits, arguments.max)[0]
+    else:
+        command = walk.Command(arguments.vx, arguments.vy, arguments.wz).as_array()
+    variation = Variation(
+        strength=arguments.strength,
+        floor_friction=arguments.friction,
+        timestep=arguments.timestep,
+    )
+    if arguments.robust:
+        if arguments.record:
+            raise ValueError("--record records one run; leave out --robust to record")
+        result, _ = run.walk_robust(
+            robot, gait, command, arguments.seconds, arguments.settle, variation
+        )
+        recording = None
+    else:
+        result, recording = run.walk(
+            robot,
+            gait,
+            command,
+            arguments.seconds,
+            arguments.settle,
+            variation,
+            record=bool(arguments.record),
+        )
+    data = {"robot": robot.name, "gait": gait.name, "robust": arguments.robust, **result.as_dict()}
+    if recording is not None:
+        recording.save(arguments.record, robot.joint_names)
+        data["record"] = arguments.record
+    if arguments.json:
+        print(json.dumps(data))
+        return
+    print(
+        f"{robot.title}, gait {gait.name!r}{' (worst of 4 conditions)' if arguments.robust else ''}"
+    )
+    print(f"commanded (vx, vy, wz): {np.round(command, 4).tolist()}  applied: {result.applied}")
+    print(
+        f"measured: vx {result.vx * 1000:.1f} mm/s, vy {result.vy * 1000:.1f} mm/s, "
+        f"wz {result.wz:.3f} rad/s over {result.seconds - result.settle:g} s after settling"
+    )
+    print(f"distance {result.distance:.3f} m, heading drift {result.heading_drift:.3f} rad")
+    print(
+        f"roll rms/max {np.degrees(result.roll_rms):.1f}/{np.degrees(result.roll_max):.1f}°, "
+        f"pitch rms/max {np.degrees(result.pitch_rms):.1f}/{np.degrees(result.pitch_max):.1f}°"
+    )
+    print(f"fell: {'yes, at %.2f s' % result.fell_at if result.fell else 'no'}")
+    print(f"foot slip {result.slip * 1000:.1f} mm/s")
+    print("joint        speed p99 / limit (rad/s)   torque p99 / limit (N·m)")
+    for index, name in enumerate(robot.joint_names):
+        print(
+            f"{name:12s} {result.joint_speed_p99[index]:8.3f} / {result.joint_speed_limit[index]:.3f}"
+            f"       {result.torque_p99[index]:8.3f} / {result.torque_limit[index]:.3f}"
+        )
+    if recording is not None:
+        print(f"wrote {arguments.record}")
+
+
+def _export(arguments: argparse.Namespace) -> None:
+    from quadgait.files import write_atomically
+    from quadgait.sim.model import to_mjcf
+
+    robot = robots.load(arguments.robot)
+    write_atomically(arguments.output, to_mjcf(robot))
+    print(f"wrote {arguments.output}")
 
 
 def _plot(arguments: argparse.Namespace) -> None:

@@ -301,3 +301,67 @@ def _measure(
         timestep=timestep,
         floor_friction=friction,
     )
+
+
+ROBUST_CONDITIONS: tuple[tuple[float, float], ...] = (
+    (0.002, 0.8),
+    (0.002, 1.0),
+    (0.001, 0.8),
+    (0.001, 1.0),
+)
+"""(physics time step s, floor friction) pairs a figure must hold across to count."""
+
+
+def walk_robust(
+    robot: Robot,
+    gait: Gait,
+    command: Sequence[float],
+    seconds: float = 5.0,
+    settle: float = 1.0,
+    variation: Variation | None = None,
+) -> tuple[WalkResult, list[WalkResult]]:
+    """The same walk at every `ROBUST_CONDITIONS` pair, in one batch; (worst, all four)."""
+    base = variation or Variation()
+    variations = [
+        Variation(
+            strength=base.strength,
+            com_offset=base.com_offset,
+            extra_mass=base.extra_mass,
+            floor_friction=friction,
+            timestep=timestep,
+            no_load_speed_scale=base.no_load_speed_scale,
+        )
+        for timestep, friction in ROBUST_CONDITIONS
+    ]
+    count = len(variations)
+    results, _ = walk_batch(robot, [gait] * count, [command] * count, seconds, settle, variations)
+    return worst(results, command), results
+
+
+def worst(results: Sequence[WalkResult], command: Sequence[float]) -> WalkResult:
+    """One result holding the worst value of each key over several runs of one command.
+
+    Speeds: the least progress in the commanded direction (for a zero command, the largest
+    drift); fell: any; angles, slip, joint speeds and torques: the largest.
+    """
+    command = np.asarray(command, dtype=float)
+    picked = dict(results[0].as_dict())
+    for index, key in enumerate(("vx", "vy", "wz")):
+        values = np.array([getattr(result, key) for result in results])
+        sign = np.sign(command[index])
+        if sign == 0:
+            picked[key] = float(values[np.argmax(np.abs(values))])
+        else:
+            picked[key] = float(values[np.argmin(values * sign)])
+    for key in ("roll_rms", "roll_max", "pitch_rms", "pitch_max", "slip", "joint_speed_over_limit"):
+        picked[key] = max(getattr(result, key) for result in results)
+    picked["distance"] = min(result.distance for result in results)
+    picked["heading_drift"] = max((r.heading_drift for r in results), key=abs)
+    picked["fell"] = any(result.fell for result in results)
+    falls = [result.fell_at for result in results if result.fell_at is not None]
+    picked["fell_at"] = min(falls) if falls else None
+    for key in ("joint_speed_p99", "torque_p99"):
+        picked[key] = np.max([getattr(result, key) for result in results], axis=0).tolist()
+    picked["timestep"] = min(result.timestep for result in results)
+    picked["floor_friction"] = min(result.floor_friction for result in results)
+    return WalkResult(**picked)

@@ -1,0 +1,162 @@
+"""The simulated robot: model agrees with the kinematics, servos are physically limited,
+batched runs equal single runs, and measurements come from the simulated body."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from quadgait import gait, kinematics, robots
+from quadgait.cli import main
+from quadgait.sim import model as sim_model
+from quadgait.sim import run
+
+ERS210 = robots.load("ers210")
+GO1 = robots.load("go1")
+TROT = gait.preset("trot")
+
+
+@pytest.mark.parametrize("robot", [ERS210, GO1], ids=["ers210", "go1"])
+def test_paw_sites_agree_with_the_kinematics(robot):
+    model = sim_model.compile_model(robot)
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(4)
+    legs = list(robot.legs.values())
+    for _ in range(20):
+        angles = np.array([rng.uniform(leg.lower, leg.upper) for leg in legs])
+        data.qpos[:] = 0
+        data.qpos[3] = 1.0
+        data.qpos[7:] = angles.reshape(12)
+        mujoco.mj_kinematics(model, data)
+        for index, leg in enumerate(legs):
+            site = data.site(f"{leg.name}_paw").xpos - data.body("torso").xpos
+            expected = np.array(leg.shoulder) + sim_model.mirror(leg) * kinematics.forward(
+                leg, angles[index]
+            )
+            np.testing.assert_allclose(site, expected, atol=1e-12)
+
+
+def test_model_carries_the_robot_files_ranges_torques_and_masses():
+    model = sim_model.compile_model(ERS210)
+    assert model.opt.timestep == 0.002
+    assert np.isclose(model.body_mass.sum(), ERS210.total_mass)
+    for index, name in enumerate(ERS210.joint_names):
+        joint = ERS210.legs[name[:2]].joints[index % 3]
+        np.testing.assert_allclose(model.joint(name).range, [joint.lower, joint.upper])
+        np.testing.assert_allclose(model.actuator(name).forcerange, [-0.5, 0.5])
+        # Back-EMF damping: the torque the servo can deliver is zero at the no-load speed.
+        assert np.isclose(model.joint(name).damping[0] * joint.no_load_speed, joint.max_torque)
+
+
+def test_servo_cannot_drive_a_joint_past_its_no_load_speed():
+    """A target far away, with no rate limit in between: the joint still stays below ω0."""
+    model = sim_model.compile_model(ERS210)
+    data = mujoco.MjData(model)
+    data.qpos[:7] = [0, 0, 1.0, 1, 0, 0, 0]
+    start = np.tile([-1.5, 0.0, 2.3], 4)
+    data.qpos[7:] = start
+    data.ctrl[:] = -start  # a jump of up to 4.6 rad
+    fastest = 0.0
+    for _ in range(1000):
+        data.qpos[:7] = [0, 0, 1.0, 1, 0, 0, 0]  # hold the torso in the air
+        data.qvel[:6] = 0
+        mujoco.mj_step(model, data)
+        fastest = max(fastest, np.abs(data.qvel[6:]).max())
+    assert fastest <= 4.0 * 1.02  # ERS-210 no-load speed estimate, 4 rad/s
+    assert fastest > 2.0  # and it did move fast: the limit is the servo, not a stall
+
+
+def test_the_trot_walks_forward_and_backward_without_falling():
+    forward, _ = run.walk(ERS210, TROT, (0.1, 0.0, 0.0), seconds=2.5, settle=1.0)
+    backward, _ = run.walk(ERS210, TROT, (-0.1, 0.0, 0.0), seconds=2.5, settle=1.0)
+    assert not forward.fell and not backward.fell
+    assert forward.vx > 0.02
+    assert backward.vx < -0.02
+    assert forward.torque_p99[0] <= forward.torque_limit[0] + 1e-9
+
+
+def test_turning_in_place_turns_the_body_the_commanded_way():
+    left, _ = run.walk(ERS210, TROT, (0.0, 0.0, 1.0), seconds=2.5, settle=1.0)
+    right, _ = run.walk(ERS210, TROT, (0.0, 0.0, -1.0), seconds=2.5, settle=1.0)
+    assert left.wz > 0.2 and right.wz < -0.2
+
+
+def test_weak_servos_cannot_hold_the_robot_up():
+    weak, _ = run.walk(
+        ERS210,
+        TROT,
+        (0.1, 0.0, 0.0),
+        seconds=2.0,
+        settle=0.5,
+        variation=sim_model.Variation(strength=0.1),
+    )
+    assert weak.fell
+    assert weak.fell_at is not None
+
+
+def test_a_batch_gives_the_same_results_as_single_runs():
+    gaits = [TROT, gait.preset("walk"), TROT.replace(power_ratio=0.45)]
+    commands = [(0.1, 0.0, 0.0), (0.0, 0.03, 0.0), (0.0, 0.0, -0.8)]
+    variations = [
+        sim_model.Variation(),
+        sim_model.Variation(timestep=0.001, floor_friction=0.8),
+        sim_model.Variation(strength=1.2),
+    ]
+    together, _ = run.walk_batch(ERS210, gaits, commands, 1.5, 0.5, variations, threads=2)
+    for index in range(3):
+        alone, _ = run.walk(ERS210, gaits[index], commands[index], 1.5, 0.5, variations[index])
+        assert together[index] == alone
+
+
+def test_robust_reports_the_worst_of_four_conditions():
+    worst, all_four = run.walk_robust(ERS210, TROT, (0.1, 0.0, 0.0), seconds=2.0, settle=0.5)
+    assert len(all_four) == 4
+    assert {(r.timestep, r.floor_friction) for r in all_four} == set(run.ROBUST_CONDITIONS)
+    assert worst.vx == min(r.vx for r in all_four)
+    assert worst.roll_max == max(r.roll_max for r in all_four)
+    assert worst.fell == any(r.fell for r in all_four)
+
+
+def test_bad_run_parameters_are_refused_clearly():
+    with pytest.raises(ValueError, match="must divide"):
+        run.walk(ERS210, TROT, seconds=2.0, variation=sim_model.Variation(timestep=0.003))
+    with pytest.raises(ValueError, match="settle"):
+        run.walk(ERS210, TROT, seconds=1.0, settle=2.0)
+    with pytest.raises(ValueError, match="strength"):
+        sim_model.compile_model(ERS210, sim_model.Variation(strength=0.0))
+
+
+def test_walk_command_prints_the_measured_keys_as_json(capsys):
+    status = main(["walk", "--max", "forward", "--seconds", "1.5", "--settle", "0.5", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert status == 0
+    for key in ("vx", "vy", "wz", "fell", "roll_max", "pitch_max"):
+        assert key in data
+    assert data["commanded"][0] > 0 and data["vx"] > 0
+
+
+def test_an_exported_model_replays_a_recording_in_plain_mujoco(tmp_path, capsys):
+    record = tmp_path / "run.npz"
+    xml = tmp_path / "ers210.xml"
+    assert (
+        main(
+            ["walk", "--vx", "0.1", "--seconds", "1.0", "--settle", "0.2", "--record", str(record)]
+        )
+        == 0
+    )
+    assert main(["export", "mjcf", "-o", str(xml)]) == 0
+    capsys.readouterr()
+    recorded = np.load(record)
+    model = mujoco.MjModel.from_xml_path(str(xml))
+    data = mujoco.MjData(model)
+    data.qpos[:7] = recorded["torso"][0]
+    data.qpos[7:] = recorded["joints"][0]
+    substeps = round(0.008 / model.opt.timestep)
+    for frame in range(1, len(recorded["time"])):
+        data.ctrl[:] = recorded["targets"][frame]
+        mujoco.mj_step(model, data, nstep=substeps)
+        np.testing.assert_allclose(data.qpos[:3], recorded["torso"][frame, :3], atol=1e-6)
+    assert list(recorded["joint_names"]) == list(ERS210.joint_names)
