@@ -290,14 +290,13 @@ def _walk(arguments: argparse.Namespace) -> None:
         f"roll rms/max {np.degrees(result.roll_rms):.1f}/{np.degrees(result.roll_max):.1f}°, "
         f"pitch rms/max {np.degrees(result.pitch_rms):.1f}/{np.degrees(result.pitch_max):.1f}°"
     )
-    print(f"fell: {'yes, at %.2f s' % result.fell_at if result.fell else 'no'}")
+    print(f"fell: yes, at {result.fell_at:.2f} s" if result.fell else "fell: no")
     print(f"foot slip {result.slip * 1000:.1f} mm/s")
     print("joint        speed p99 / limit (rad/s)   torque p99 / limit (N·m)")
     for index, name in enumerate(robot.joint_names):
-        print(
-            f"{name:12s} {result.joint_speed_p99[index]:8.3f} / {result.joint_speed_limit[index]:.3f}"
-            f"       {result.torque_p99[index]:8.3f} / {result.torque_limit[index]:.3f}"
-        )
+        speed, speed_limit = result.joint_speed_p99[index], result.joint_speed_limit[index]
+        torque, torque_limit = result.torque_p99[index], result.torque_limit[index]
+        print(f"{name:12s} {speed:8.3f} / {speed_limit:.3f}       {torque:8.3f} / {torque_limit:.3f}")
     if recording is not None:
         print(f"wrote {arguments.record}")
 
