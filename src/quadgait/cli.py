@@ -296,7 +296,7 @@ def _walk(arguments: argparse.Namespace) -> None:
     for index, name in enumerate(robot.joint_names):
         speed, speed_limit = result.joint_speed_p99[index], result.joint_speed_limit[index]
         torque, torque_limit = result.torque_p99[index], result.torque_limit[index]
-        print(f"{name:12s} {speed:8.3f} / {speed_limit:.3f}       {torque:8.3f} / {torque_limit:.3f}")
+        print(f"{name:12s} {speed:8.3f} / {speed_limit:.3f}   {torque:8.3f} / {torque_limit:.3f}")
     if recording is not None:
         print(f"wrote {arguments.record}")
 
