@@ -198,10 +198,12 @@ def _gait_show(arguments: argparse.Namespace) -> None:
     gait = gait_module.resolve(arguments.gait, robot)
     arrays = walk.GaitArrays.of(robot, [gait])
     limits = walk.step_limits(robot, arrays)
+    directions = ("forward", "backward", "sideways", "turn")
     top = {
         name: float(np.abs(walk.largest_command(arrays, limits, name)[0]).max())
-        for name in ("forward", "backward", "sideways", "turn")
+        for name in directions
     }
+    physical = {name: float(walk.stance_speed_limit(robot, arrays, name)[0]) for name in directions}
     data = {
         "gait": gait.model_dump(mode="json"),
         "robot": robot.name,
@@ -217,17 +219,22 @@ def _gait_show(arguments: argparse.Namespace) -> None:
             "sideways_m_s": top["sideways"],
             "turn_rad_s": top["turn"],
         },
+        "stance_speed_limit": {
+            "forward_m_s": physical["forward"],
+            "backward_m_s": physical["backward"],
+            "sideways_m_s": physical["sideways"],
+            "turn_rad_s": physical["turn"],
+        },
     }
     if arguments.json:
         print(json.dumps(data))
         return
     print(gait.to_yaml(), end="")
     print(f"# on {robot.name}:")
-    for key in ("leg_phase_offsets", "max_step_forward_m", "largest_command"):
+    for key in ("leg_phase_offsets", "max_step_forward_m", "largest_command", "stance_speed_limit"):
         print(f"#   {key}: {data[key]}")
-    print(
-        "#   (largest_command: what the step limits allow; the simulator measures the real speed)"
-    )
+    print("#   (largest_command: what the step limits allow; stance_speed_limit: what the")
+    print("#   joint speed limits allow a stance paw here; `quadgait walk` measures real speed)")
 
 
 def _command(arguments: argparse.Namespace) -> walk.Command | None:

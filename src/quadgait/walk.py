@@ -352,3 +352,31 @@ def why_stuck(robot: Robot, gaits: GaitArrays, row: int, leg: int) -> str:
         f"{sampler.legs.max_speed[leg][index]:.3f} rad/s: lower the lift height, or give the "
         "swing more time (longer period, smaller power ratio), or choose a smoother stroke"
     )
+
+
+def stance_speed_limit(
+    robot: Robot, gaits: GaitArrays, direction: str | Sequence[float] = "forward"
+) -> np.ndarray:
+    """The physical limit of walking speed at each gait's posture (N,), m/s (or rad/s).
+
+    In stance a paw moves against the body's motion; through the leg's Jacobian that paw speed
+    needs joint speeds, and the recommended joint speed limits bound it. This is the largest
+    speed along `direction` (a name from `DIRECTIONS` or a unit command) for which every leg,
+    at its stroke centre, needs no joint faster than its limit. Swing, reach and dynamics are
+    left out: no gait can walk faster than this, whatever its stroke.
+    """
+    if isinstance(direction, str):
+        direction = DIRECTIONS[direction]
+    unit = np.asarray(direction, dtype=float)
+    legs = kinematics.LegSet.of(list(robot.legs.values()))
+    centres = gaits.posture.neutral  # (N, 4, 3)
+    angles, _ = kinematics.solve(legs, gaits.posture.leg_frame(centres))
+    jacobian = kinematics.jacobian(legs, angles)  # (N, 4, 3, 3)
+    # Paw velocity in the level frame for a unit command: −(v + ω × r), horizontal.
+    velocity = np.zeros(centres.shape)
+    velocity[..., 0] = -(unit[0] - unit[2] * centres[..., 1])
+    velocity[..., 1] = -(unit[1] + unit[2] * centres[..., 0])
+    in_leg = (gaits.posture.to_leg @ velocity[..., None])[..., 0]
+    rates = np.linalg.solve(jacobian, in_leg[..., None])[..., 0]  # joint rad/s per unit command
+    allowed = legs.max_speed / np.maximum(np.abs(rates), 1e-12)
+    return allowed.min(axis=(-1, -2))
