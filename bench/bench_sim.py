@@ -28,10 +28,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from quadgait import gait, robots  # noqa: E402
-from quadgait.engine import BatchEngine, Engine  # noqa: E402
-from quadgait.sim.model import compile_model  # noqa: E402
-from quadgait.sim.run import _place_on_floor  # noqa: E402
+from quadgait import gait, robots
+from quadgait.engine import BatchEngine, Engine
+from quadgait.sim.model import compile_model
+from quadgait.sim.run import _place_on_floor
 
 SIMS = 64
 FRAMES = 125  # one simulated second per block

@@ -44,11 +44,13 @@ body:
 #   period: [guide] trots with a 0.45 s period (0.4 s "running trot", 1.1 s crawl); shortest
 #     0.2 s, half the running trot, longest a slow 4 s stroke as for the AIBO.
 servo:
-  # [estimate] joint PD gains as commonly used for the Go1 in position control (kp 20–40,
-  # kd 0.5–1 in Unitree's examples and RL training setups); armature: the rotor's reflected
-  # inertia through the 6.33:1 gearbox, ≈ 0.01 kg·m² as in MuJoCo Menagerie's go1.xml.
-  kp: 40.0
-  kv: 1.0
+  # [estimate] position-mode joint gains. kp 100 N·m/rad holds the 12 kg robot within ~0.05 rad
+  # of its targets at the 5–10 N·m a trot needs; at kp 40 the simulated Go1 sagged 13° nose-down
+  # and could not walk (checked in simulation, see docs/performance.md). kv damps the servo;
+  # armature: the rotor's reflected inertia through the 6.33:1 gearbox, ≈ 0.01 kg·m² as in
+  # MuJoCo Menagerie's go1.xml.
+  kp: 100.0
+  kv: 2.0
   armature: 0.01
 
 gait_limits:

@@ -270,9 +270,9 @@ def _measure(
     left = -sin * moves[:, 0] + cos * moves[:, 1]
     duration = len(moves) * frame
     turned = yaw[-1] - yaw[settle_frames]
-    # Slip: horizontal paw speed while the paw touches the floor (its centre within 2 mm).
+    # Slip: horizontal paw speed while the paw touches the floor (its centre within 1 mm).
     paw_moves = np.linalg.norm(np.diff(paws[window, :, :2], axis=0), axis=-1) / frame
-    touching = paws[settle_frames + 1 :, :, 2] < paw_radius + 0.002
+    touching = paws[settle_frames + 1 :, :, 2] < paw_radius + 0.001
     slip = float(paw_moves[touching].mean()) if touching.any() else 0.0
     speeds = np.percentile(np.abs(joint_speed[settle_frames:]), 99, axis=0)
     torques = np.percentile(np.abs(torque[settle_frames:]), 99, axis=0)
