@@ -119,7 +119,20 @@ def _parser() -> argparse.ArgumentParser:
     )
     walk_parser.add_argument("--json", action="store_true", help="print one JSON object")
     walk_parser.add_argument("--record", help="save time, torso pose, joints, targets (.npz)")
+    walk_parser.add_argument(
+        "--video", help="render the run offscreen: .mp4 (needs imageio-ffmpeg), .gif, or a folder"
+    )
     walk_parser.set_defaults(run=_walk)
+
+    preview = commands.add_parser(
+        "preview", help="kinematic preview without physics: the engine's targets, rendered"
+    )
+    preview.add_argument("--gait", default="trot", help="preset name or gait file")
+    robot_option(preview)
+    _command_options(preview, default_vx=0.1)
+    preview.add_argument("--seconds", type=float, default=3.0, help="time to preview (3 s)")
+    preview.add_argument("--video", required=True, help=".mp4, .gif, or a folder for PNG frames")
+    preview.set_defaults(run=_preview)
 
     export = commands.add_parser("export", help="write a robot's simulation model")
     export.add_argument("format", choices=("mjcf",), help="mjcf: MuJoCo XML")
@@ -261,8 +274,8 @@ def _walk(arguments: argparse.Namespace) -> None:
         timestep=arguments.timestep,
     )
     if arguments.robust:
-        if arguments.record:
-            raise ValueError("--record records one run; leave out --robust to record")
+        if arguments.record or arguments.video:
+            raise ValueError("--record and --video show one run; leave out --robust for them")
         result, _ = run.walk_robust(
             robot, gait, command, arguments.seconds, arguments.settle, variation
         )
@@ -275,12 +288,17 @@ def _walk(arguments: argparse.Namespace) -> None:
             arguments.seconds,
             arguments.settle,
             variation,
-            record=bool(arguments.record),
+            record=bool(arguments.record or arguments.video),
         )
     data = {"robot": robot.name, "gait": gait.name, "robust": arguments.robust, **result.as_dict()}
-    if recording is not None:
+    if recording is not None and arguments.record:
         recording.save(arguments.record, robot.joint_names)
         data["record"] = arguments.record
+    if recording is not None and arguments.video:
+        from quadgait.sim.render import render
+
+        data["video_frames"] = render(robot, recording, arguments.video)
+        data["video"] = arguments.video
     if arguments.json:
         print(json.dumps(data))
         return
@@ -304,8 +322,20 @@ def _walk(arguments: argparse.Namespace) -> None:
         speed, speed_limit = result.joint_speed_p99[index], result.joint_speed_limit[index]
         torque, torque_limit = result.torque_p99[index], result.torque_limit[index]
         print(f"{name:12s} {speed:8.3f} / {speed_limit:.3f}   {torque:8.3f} / {torque_limit:.3f}")
-    if recording is not None:
-        print(f"wrote {arguments.record}")
+    for key in ("record", "video"):
+        if key in data:
+            print(f"wrote {data[key]}")
+
+
+def _preview(arguments: argparse.Namespace) -> None:
+    from quadgait.sim.render import preview, render
+
+    robot = robots.load(arguments.robot)
+    gait = gait_module.resolve(arguments.gait, robot)
+    command = walk.Command(arguments.vx, arguments.vy, arguments.wz).as_array()
+    recording = preview(robot, gait, command, arguments.seconds)
+    frames = render(robot, recording, arguments.video)
+    print(f"wrote {arguments.video} ({frames} images, kinematic preview, no physics)")
 
 
 def _export(arguments: argparse.Namespace) -> None:
