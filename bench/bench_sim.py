@@ -41,23 +41,31 @@ REPEATS = 5
 def make_batch(robot, threads: int):
     model = compile_model(robot)
     batch = mujoco.batch.Batch(model, SIMS, nthread=threads)
-    engine = BatchEngine(robot, [gait.preset("trot")] * SIMS)
     qpos = batch.bind("qpos")
-    _place_on_floor(robot, model, engine, qpos)
+    _place_on_floor(robot, model, new_engine(robot), qpos)
     batch.forward()
-    return batch, engine
+    return batch, batch.state.copy()
 
 
-def raw_block(batch, engine, commands) -> float:
+def new_engine(robot) -> BatchEngine:
+    return BatchEngine(robot, [gait.preset("trot")] * SIMS)
+
+
+def raw_block(batch, start_state, targets) -> float:
+    """Physics alone, replaying the engine's targets computed beforehand."""
+    batch.state[:] = start_state
     ctrl = batch.bind("ctrl")
-    ctrl[:] = engine.targets
     start = time.perf_counter()
-    for _ in range(FRAMES):
+    for frame_targets in targets:
+        ctrl[:] = frame_targets
         batch.step(nstep=4)
     return time.perf_counter() - start
 
 
-def engine_block(batch, engine, commands) -> float:
+def engine_block(batch, start_state, robot, commands) -> float:
+    """The same physics with the batched engine computing each frame's targets."""
+    batch.state[:] = start_state
+    engine = new_engine(robot)
     ctrl = batch.bind("ctrl")
     start = time.perf_counter()
     for _ in range(FRAMES):
@@ -84,12 +92,14 @@ def main() -> None:
     robot = robots.load("ers210")
     commands = np.tile([0.1, 0.0, 0.0], (SIMS, 1))
     results = {}
+    engine = new_engine(robot)
+    targets = np.array([engine.step(commands).copy() for _ in range(FRAMES)])
     for threads in (1, 2):
-        batch, engine = make_batch(robot, threads)
+        batch, start_state = make_batch(robot, threads)
         raw, with_engine = [], []
         for _ in range(REPEATS):
-            raw.append(raw_block(batch, engine, commands))
-            with_engine.append(engine_block(batch, engine, commands))
+            raw.append(raw_block(batch, start_state, targets))
+            with_engine.append(engine_block(batch, start_state, robot, commands))
         simulated = SIMS * FRAMES * engine.frame
         results[f"raw_{threads}thread_sim_s_per_s"] = simulated / statistics.median(raw)
         results[f"engine_{threads}thread_sim_s_per_s"] = simulated / statistics.median(with_engine)
