@@ -107,9 +107,7 @@ def main() -> None:
         print(row(label, *result, "m/s"))
         sys.stdout.flush()
 
-    print(
-        "\n### The Go1's own trot (`quadgait walk --robot go1 --gait go1-trot --max DIR --robust`)\n"
-    )
+    print("\n### The Go1 trot (`quadgait walk --robot go1 --gait go1-trot --max DIR --robust`)\n")
     go1_trot = gait_module.resolve("go1-trot", go1)
     print(header)
     for direction in ("forward", "backward", "sideways", "turn"):
