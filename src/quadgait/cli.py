@@ -117,6 +117,15 @@ def _parser() -> argparse.ArgumentParser:
     walk_parser.add_argument(
         "--strength", type=float, default=1.0, help="scale every servo's torque limit"
     )
+    walk_parser.add_argument(
+        "--com-offset",
+        type=float,
+        nargs=3,
+        default=(0.0, 0.0, 0.0),
+        metavar=("X", "Y", "Z"),
+        help="move the torso's centre of mass, m (body frame)",
+    )
+    walk_parser.add_argument("--extra-mass", type=float, default=0.0, help="add to the torso, kg")
     walk_parser.add_argument("--json", action="store_true", help="print one JSON object")
     walk_parser.add_argument("--record", help="save time, torso pose, joints, targets (.npz)")
     walk_parser.add_argument(
@@ -270,6 +279,8 @@ def _walk(arguments: argparse.Namespace) -> None:
         command = walk.Command(arguments.vx, arguments.vy, arguments.wz).as_array()
     variation = Variation(
         strength=arguments.strength,
+        com_offset=tuple(arguments.com_offset),
+        extra_mass=arguments.extra_mass,
         floor_friction=arguments.friction,
         timestep=arguments.timestep,
     )

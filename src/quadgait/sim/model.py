@@ -74,6 +74,11 @@ def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
     variation = variation or Variation()
     if not variation.timestep > 0:
         raise ValueError(f"timestep must be positive, got {variation.timestep!r}")
+    if not robot.body.mass + variation.extra_mass > 0:
+        raise ValueError(
+            f"extra_mass {variation.extra_mass!r} kg leaves the torso without mass "
+            f"(it has {robot.body.mass} kg)"
+        )
     friction = variation.floor_friction or robot.paw_friction
     if not friction > 0:
         raise ValueError(f"floor_friction must be positive, got {friction!r}")
