@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from quadgait import gait, robots
 from quadgait.engine import BatchEngine, Engine
 from quadgait.sim.model import compile_model
-from quadgait.sim.run import _place_on_floor
+from quadgait.sim.run import place_on_floor
 
 SIMS = 64
 FRAMES = 125  # one simulated second per block
@@ -42,7 +42,7 @@ def make_batch(robot, threads: int):
     model = compile_model(robot)
     batch = mujoco.batch.Batch(model, SIMS, nthread=threads)
     qpos = batch.bind("qpos")
-    _place_on_floor(robot, model, new_engine(robot), qpos)
+    place_on_floor(robot, model, new_engine(robot), qpos)
     batch.forward()
     return batch, batch.state.copy()
 

@@ -142,3 +142,31 @@ def test_an_impossible_posture_has_zero_step_limits():
     arrays = walk.GaitArrays.of(ERS210, [crouch])
     limits = walk.step_limits(ERS210, arrays)
     assert np.all(limits.length[0, :2] == 0.0)
+
+
+@pytest.mark.parametrize("direction", ["forward", "backward", "sideways", "turn"])
+def test_largest_command_sits_exactly_on_the_step_limits(trot, limits, direction):
+    command = walk.largest_command(trot, limits, direction)
+    vectors = walk.stroke_vectors(command, trot.centres, trot.stance_time)
+    assert limits.scale(vectors)[0] == pytest.approx(1.0)
+    assert limits.scale(vectors * 1.05)[0] < 1.0
+    unit = np.array(walk.DIRECTIONS[direction])
+    assert np.allclose(command[0] / np.abs(command[0]).max(), unit)
+
+
+def test_stance_speed_limit_is_where_the_first_joint_reaches_its_speed_limit(trot):
+    speed = walk.stance_speed_limit(ERS210, trot, "forward")[0]
+    legs = kinematics.LegSet.of(list(ERS210.legs.values()))
+    centres = trot.posture.neutral[0]
+    angles = kinematics.inverse(legs, trot.posture.leg_frame(trot.posture.neutral)[0])
+    # Paw moving backward at `speed` in stance: finite-difference the joints along that line.
+    step = 1e-5
+    behind = centres - np.array([step, 0.0, 0.0])
+    later = kinematics.inverse(legs, trot.posture.leg_frame(behind[None])[0])
+    rates = np.abs(later - angles) / (step / speed)
+    assert np.max(rates / legs.max_speed) == pytest.approx(1.0, rel=1e-3)
+
+
+def test_unknown_direction_names_the_choices(trot, limits):
+    with pytest.raises(ValueError, match="choose from forward"):
+        walk.largest_command(trot, limits, "upward")

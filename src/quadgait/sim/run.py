@@ -149,7 +149,7 @@ def walk_batch(
     qpos, qvel, ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
     force = batch.bind("actuator_force")
     site_xpos = batch.bind("site_xpos")
-    _place_on_floor(robot, models[0], engine, qpos)
+    place_on_floor(robot, models[0], engine, qpos)
     batch.forward()
 
     paw_sites = [models[0].site(f"{name}_paw").id for name in robot.legs]
@@ -213,7 +213,7 @@ def walk_batch(
     return results, recordings
 
 
-def _place_on_floor(robot: Robot, model: mujoco.MjModel, engine: BatchEngine, qpos) -> None:
+def place_on_floor(robot: Robot, model: mujoco.MjModel, engine: BatchEngine, qpos) -> None:
     """Torso pitched as the gait says, joints at the engine's first targets, paws on the floor."""
     data = mujoco.MjData(model)
     pitch = engine.gaits.posture.pitch
