@@ -1,0 +1,228 @@
+"""What do the robot and its clients say to each other? The live-tuning protocol, version 1.
+
+TCP, one JSON object per line (UTF-8, at most `MAX_LINE` bytes with its newline), so `nc`
+works for debugging. The full description is docs/protocol.md. This module is the codec and
+the validation of requests; it knows nothing of sockets or of the robot.
+
+A request is ``{"type": "...", "id": ..., ...fields}``; `decode` turns one line into a
+`Request` whose fields are validated (a gait change through `quadgait.gait.parse`, the same
+validation as gait files), or raises `ProtocolError` with a code and a message naming the
+offending field. `reply`, `failure` and `telemetry` build the robot's messages; `encode`
+writes any message as one line and refuses NaN and infinity.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from quadgait.gait import GaitError
+from quadgait.walk import COMMAND_BOUNDS
+
+VERSION = 1
+MAX_LINE = 64 * 1024
+"""Longest accepted line in bytes, newline included."""
+MAX_TELEMETRY_RATE = 125.0
+"""Telemetry can be sent at most once per 8 ms motion frame, Hz."""
+
+GAIT_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+"""Names of gaits kept on the robot: safe as file names."""
+
+TYPES = (
+    "hello",
+    "set_gait",
+    "set_command",
+    "get_state",
+    "subscribe",
+    "save_gait",
+    "load_gait",
+    "stop",
+    "reset",
+)
+
+
+class ProtocolError(ValueError):
+    """A request the robot will not act on. `code` is one of the codes in docs/protocol.md."""
+
+    def __init__(self, code: str, message: str, field: str | None = None) -> None:
+        super().__init__(message)
+        self.code = code
+        self.message = message
+        self.field = field
+        self.request_id: Any = None  # the request's id, when the line had one
+
+
+@dataclass(frozen=True)
+class Request:
+    """A decoded, validated request."""
+
+    type: str
+    id: Any = None
+    fields: dict[str, Any] = field(default_factory=dict)
+
+
+def decode(line: bytes) -> Request:
+    """One received line (bytes, newline optional) -> `Request`, or `ProtocolError`.
+
+    The error carries the request's id when the line was a JSON object with one, so that the
+    reply can echo it (`ProtocolError.request_id`).
+    """
+    if len(line) > MAX_LINE:
+        raise ProtocolError("line_too_long", f"a line may hold at most {MAX_LINE} bytes")
+    try:
+        text = line.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ProtocolError("bad_encoding", f"a line must be UTF-8: {error.reason}") from None
+    try:
+        message = json.loads(text, parse_constant=_no_constants)
+    except (json.JSONDecodeError, RecursionError) as error:
+        reason = error.msg if isinstance(error, json.JSONDecodeError) else "nested too deeply"
+        raise ProtocolError("bad_json", f"not valid JSON: {reason}") from None
+    except ProtocolError:
+        raise
+    if not isinstance(message, dict):
+        raise ProtocolError("not_an_object", 'a request is a JSON object {"type": ...}')
+    request_id = message.get("id")
+    try:
+        if not (request_id is None or isinstance(request_id, str | int | float)):
+            raise ProtocolError("bad_field", "id must be a string or a number", "id")
+        kind = message.get("type")
+        if kind not in TYPES:
+            raise ProtocolError(
+                "unknown_type",
+                f"type must be one of {', '.join(TYPES)}; got {kind!r}",
+                "type",
+            )
+        fields = {key: value for key, value in message.items() if key not in ("type", "id")}
+        return Request(kind, request_id, _VALIDATORS[kind](fields))
+    except ProtocolError as error:
+        error.request_id = request_id
+        raise
+
+
+def encode(message: dict[str, Any]) -> bytes:
+    """A message as one UTF-8 JSON line. Raises ValueError for NaN or infinite numbers."""
+    return (json.dumps(message, allow_nan=False, separators=(",", ":")) + "\n").encode("utf-8")
+
+
+def reply(request: Request, **result: Any) -> dict[str, Any]:
+    return {"type": "reply", "id": request.id, "ok": True, "result": result}
+
+
+def failure(error: ProtocolError, request_id: Any = None) -> dict[str, Any]:
+    detail = {"code": error.code, "message": error.message}
+    if error.field is not None:
+        detail["field"] = error.field
+    if error.request_id is not None:
+        request_id = error.request_id
+    return {"type": "reply", "id": request_id, "ok": False, "error": detail}
+
+
+def telemetry(**values: Any) -> dict[str, Any]:
+    return {"type": "telemetry", **values}
+
+
+def _no_constants(name: str) -> None:
+    raise ProtocolError("bad_json", f"{name} is not a number JSON allows")
+
+
+def _only(fields: dict[str, Any], allowed: tuple[str, ...], kind: str) -> None:
+    for key in fields:
+        if key not in allowed:
+            expected = ", ".join(allowed) if allowed else "no other fields"
+            raise ProtocolError("bad_field", f"{kind} takes {expected}; got {key!r}", key)
+
+
+def _number(fields: dict[str, Any], key: str, low: float, high: float, default: float) -> float:
+    value = fields.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ProtocolError("bad_field", f"{key} must be a number, got {value!r}", key)
+    if not (math.isfinite(value) and low <= value <= high):
+        raise ProtocolError(
+            "out_of_range", f"{key} = {value!r} is outside {low:g} to {high:g}", key
+        )
+    return float(value)
+
+
+def _hello(fields: dict[str, Any]) -> dict[str, Any]:
+    _only(fields, ("version", "token", "client"), "hello")
+    version = fields.get("version", VERSION)
+    if version != VERSION:
+        raise ProtocolError(
+            "unsupported_version",
+            f"this robot speaks protocol {VERSION}, not {version!r}",
+            "version",
+        )
+    for key in ("token", "client"):
+        if key in fields and not isinstance(fields[key], str):
+            raise ProtocolError("bad_field", f"{key} must be a string", key)
+    return dict(fields)
+
+
+def _set_gait(fields: dict[str, Any]) -> dict[str, Any]:
+    _only(fields, ("gait",), "set_gait")
+    changes = fields.get("gait")
+    if not isinstance(changes, dict) or not changes:
+        raise ProtocolError(
+            "bad_field",
+            'gait must be an object of parameters to change, e.g. {"beta": 0.5}',
+            "gait",
+        )
+    return {"gait": changes}
+
+
+def _set_command(fields: dict[str, Any]) -> dict[str, Any]:
+    _only(fields, tuple(COMMAND_BOUNDS), "set_command")
+    return {key: _number(fields, key, -bound, bound, 0.0) for key, bound in COMMAND_BOUNDS.items()}
+
+
+def _subscribe(fields: dict[str, Any]) -> dict[str, Any]:
+    _only(fields, ("rate",), "subscribe")
+    return {"rate": _number(fields, "rate", 0.0, MAX_TELEMETRY_RATE, 10.0)}
+
+
+def _named(kind: str):
+    def validate(fields: dict[str, Any]) -> dict[str, Any]:
+        _only(fields, ("name",), kind)
+        name = fields.get("name")
+        if not isinstance(name, str) or not GAIT_NAME.match(name):
+            raise ProtocolError(
+                "bad_field",
+                "name must be 1–64 letters, digits, '_', '-' or '.', starting with a letter "
+                f"or digit; got {name!r}",
+                "name",
+            )
+        return {"name": name}
+
+    return validate
+
+
+def _nothing(kind: str):
+    def validate(fields: dict[str, Any]) -> dict[str, Any]:
+        _only(fields, (), kind)
+        return {}
+
+    return validate
+
+
+_VALIDATORS = {
+    "hello": _hello,
+    "set_gait": _set_gait,
+    "set_command": _set_command,
+    "get_state": _nothing("get_state"),
+    "subscribe": _subscribe,
+    "save_gait": _named("save_gait"),
+    "load_gait": _named("load_gait"),
+    "stop": _nothing("stop"),
+    "reset": _nothing("reset"),
+}
+
+
+def gait_error(error: GaitError) -> ProtocolError:
+    """A rejected gait change as a protocol error naming the first offending field."""
+    message = str(error)
+    match = re.search(r"^\s+(\w+)(?: \(\w+\))?(?::| =)", message, re.MULTILINE)
+    return ProtocolError("invalid_gait", message, match.group(1) if match else "gait")
