@@ -143,6 +143,19 @@ def _parser() -> argparse.ArgumentParser:
     preview.add_argument("--video", required=True, help=".mp4, .gif, or a folder for PNG frames")
     preview.set_defaults(run=_preview)
 
+    robot_parser = commands.add_parser(
+        "robot", help="run the (simulated) robot: the control loop and its TCP server"
+    )
+    robot_option(robot_parser)
+    robot_parser.add_argument("--gait", default="trot", help="gait to start with")
+    robot_parser.add_argument("--host", default="127.0.0.1", help="address to bind (127.0.0.1)")
+    robot_parser.add_argument("--port", type=int, default=7710, help="TCP port (7710)")
+    robot_parser.add_argument("--token", help="required of clients; needed to bind beyond loopback")
+    robot_parser.add_argument(
+        "--gaits-dir", default="robot-gaits", help="where save_gait keeps named gaits"
+    )
+    robot_parser.set_defaults(run=_robot)
+
     export = commands.add_parser("export", help="write a robot's simulation model")
     export.add_argument("format", choices=("mjcf",), help="mjcf: MuJoCo XML")
     robot_option(export)
@@ -347,6 +360,19 @@ def _preview(arguments: argparse.Namespace) -> None:
     recording = preview(robot, gait, command, arguments.seconds)
     frames = render(robot, recording, arguments.video)
     print(f"wrote {arguments.video} ({frames} images, kinematic preview, no physics)")
+
+
+def _robot(arguments: argparse.Namespace) -> None:
+    import logging
+
+    from quadgait.link.robot import Controller
+    from quadgait.link.server import serve
+
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    robot = robots.load(arguments.robot)
+    gait = gait_module.resolve(arguments.gait, robot)
+    controller = Controller(robot, gait, gait_store=Path(arguments.gaits_dir))
+    serve(controller, arguments.host, arguments.port, arguments.token)
 
 
 def _export(arguments: argparse.Namespace) -> None:

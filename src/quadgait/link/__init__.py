@@ -1,6 +1,12 @@
-"""The robot link: the live-tuning protocol between a robot and its clients (paper §5).
+"""The robot link: the real-time control loop and the live-tuning TCP protocol (paper §5).
 
 * `quadgait.link.protocol` — the JSON-lines messages, version 1, and their validation.
-
-The real-time robot process, its TCP server and the Python client are to come (issue 4).
+* `quadgait.link.backend` — what the loop drives: the MuJoCo simulation, or hardware.
+* `quadgait.link.robot` — the control loop: engine + backend, every motion frame.
+* `quadgait.link.server` — the TCP server in front of it.
+* `quadgait.link.client` — `RobotClient`, a method per message and a telemetry iterator.
 """
+
+from quadgait.link.client import RobotClient, RobotError
+
+__all__ = ["RobotClient", "RobotError"]

@@ -1,0 +1,163 @@
+"""How does a program drive the robot? A Python client with a method per message.
+
+    from quadgait.link import RobotClient
+    with RobotClient("127.0.0.1", 7710) as robot:
+        robot.set_gait(beta=0.45)
+        robot.set_command(vx=0.1)
+        robot.subscribe(20)
+        for message in robot.telemetry(limit=10):
+            print(message["frame"], message["applied"])
+
+Each method sends one request and waits for its reply; a refused request raises `RobotError`
+with the robot's code, message and field. A background thread reads the connection, so
+telemetry keeps arriving (into a bounded queue, oldest dropped) while you do other things.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+import json
+import queue
+import socket
+import threading
+from collections.abc import Iterator
+from typing import Any
+
+from quadgait.link.server import DEFAULT_PORT
+
+
+class RobotError(RuntimeError):
+    """The robot refused a request."""
+
+    def __init__(self, code: str, message: str, field: str | None = None) -> None:
+        super().__init__(f"{code}: {message}" + (f" (field {field})" if field else ""))
+        self.code, self.message, self.field = code, message, field
+
+
+class RobotClient:
+    """A connection to a quadgait robot (simulated or real)."""
+
+    def __init__(
+        self,
+        host: str = "127.0.0.1",
+        port: int = DEFAULT_PORT,
+        token: str | None = None,
+        timeout: float = 5.0,
+        name: str = "python",
+    ) -> None:
+        self.timeout = timeout
+        self._socket = socket.create_connection((host, port), timeout=timeout)
+        self._socket.settimeout(None)
+        self._file = self._socket.makefile("rb")
+        self._ids = itertools.count(1)
+        self._waiting: dict[int, queue.SimpleQueue] = {}
+        self._lock = threading.Lock()
+        self._telemetry: queue.Queue = queue.Queue(maxsize=256)
+        self._closed = threading.Event()
+        self._reader = threading.Thread(target=self._read, name="robot-client", daemon=True)
+        self._reader.start()
+        fields: dict[str, Any] = {"version": 1, "client": name}
+        if token is not None:
+            fields["token"] = token
+        self.info = self.request("hello", **fields)
+
+    def __enter__(self) -> RobotClient:
+        return self
+
+    def __exit__(self, *exception: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._closed.set()
+        with contextlib.suppress(OSError):
+            self._socket.shutdown(socket.SHUT_RDWR)
+        self._socket.close()
+
+    # -- the messages ----------------------------------------------------------------------------
+
+    def request(self, kind: str, **fields: Any) -> dict[str, Any]:
+        """Send one request and return its result; raises `RobotError` if refused."""
+        request_id = next(self._ids)
+        answer: queue.SimpleQueue = queue.SimpleQueue()
+        with self._lock:
+            self._waiting[request_id] = answer
+        line = json.dumps({"type": kind, "id": request_id, **fields}, allow_nan=False) + "\n"
+        self._socket.sendall(line.encode())
+        try:
+            reply = answer.get(timeout=self.timeout)
+        except queue.Empty:
+            raise TimeoutError(f"no reply to {kind} within {self.timeout:g} s") from None
+        finally:
+            with self._lock:
+                self._waiting.pop(request_id, None)
+        if reply is None:
+            raise ConnectionError("the robot closed the connection")
+        if not reply.get("ok"):
+            error = reply.get("error", {})
+            raise RobotError(error.get("code", "?"), error.get("message", ""), error.get("field"))
+        return reply["result"]
+
+    def set_gait(self, **changes: Any) -> dict[str, Any]:
+        """Change some gait parameters (names or the paper's symbols: beta=0.45, FH=0.11)."""
+        return self.request("set_gait", gait=changes)
+
+    def set_command(self, vx: float = 0.0, vy: float = 0.0, wz: float = 0.0) -> dict[str, Any]:
+        return self.request("set_command", vx=vx, vy=vy, wz=wz)
+
+    def get_state(self) -> dict[str, Any]:
+        return self.request("get_state")
+
+    def subscribe(self, rate: float) -> dict[str, Any]:
+        """Telemetry at `rate` Hz (0 stops it); read it with `telemetry()`."""
+        return self.request("subscribe", rate=rate)
+
+    def save_gait(self, name: str) -> dict[str, Any]:
+        return self.request("save_gait", name=name)
+
+    def load_gait(self, name: str) -> dict[str, Any]:
+        return self.request("load_gait", name=name)
+
+    def stop(self) -> dict[str, Any]:
+        return self.request("stop")
+
+    def reset(self) -> dict[str, Any]:
+        return self.request("reset")
+
+    def telemetry(self, limit: int | None = None, timeout: float | None = None) -> Iterator[dict]:
+        """Telemetry messages as they arrive (up to `limit`; `timeout` s for each)."""
+        count = 0
+        while limit is None or count < limit:
+            try:
+                message = self._telemetry.get(timeout=timeout or self.timeout)
+            except queue.Empty:
+                return
+            if message is None:
+                return
+            count += 1
+            yield message
+
+    # -- the reader ------------------------------------------------------------------------------
+
+    def _read(self) -> None:
+        try:
+            for line in self._file:
+                message = json.loads(line)
+                if message.get("type") == "telemetry":
+                    if self._telemetry.full():
+                        with contextlib.suppress(queue.Empty):
+                            self._telemetry.get_nowait()
+                    self._telemetry.put_nowait(message)
+                    continue
+                with self._lock:
+                    waiting = self._waiting.get(message.get("id"))
+                if waiting is not None:
+                    waiting.put(message)
+        except (OSError, ValueError):
+            pass
+        finally:
+            with self._lock:
+                for waiting in self._waiting.values():
+                    waiting.put(None)
+            with contextlib.suppress(queue.Full):
+                self._telemetry.put_nowait(None)
