@@ -216,7 +216,7 @@ class Controller:
         return {"command": [fields["vx"], fields["vy"], fields["wz"]]}
 
     def _on_get_state(self, request) -> dict[str, Any]:
-        return self._snapshot()
+        return {**self._snapshot(), "gait_parameters": self.engine.gait.model_dump(mode="json")}
 
     def _on_subscribe(self, request, reply: Reply, client: int) -> dict[str, Any]:
         rate = request.fields["rate"]

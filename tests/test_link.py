@@ -1,0 +1,216 @@
+"""The robot link: a simulated robot served over loopback TCP, and clients good and bad."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from quadgait import gait, robots
+from quadgait.link import RobotClient, RobotError
+from quadgait.link.robot import Controller
+from quadgait.link.server import RobotServer
+
+ERS210 = robots.load("ers210")
+
+
+class RunningRobot:
+    """A simulated robot with its server, on a background event loop, for one test."""
+
+    def __init__(self, tmp_path, token=None, idle_timeout=30.0):
+        self.controller = Controller(ERS210, gait.preset("trot"), gait_store=tmp_path)
+        self.server = RobotServer(self.controller, "127.0.0.1", 0, token, idle_timeout)
+        self.loop = asyncio.new_event_loop()
+        self.thread = threading.Thread(target=self.loop.run_forever, daemon=True)
+        self.thread.start()
+        self.port = asyncio.run_coroutine_threadsafe(self.server.start(), self.loop).result(5)
+        self.controller.start()
+
+    def close(self):
+        asyncio.run_coroutine_threadsafe(self.server.close(), self.loop).result(5)
+        self.loop.call_soon_threadsafe(self.loop.stop)
+        self.thread.join(5)
+        self.controller.stop()
+
+    def raw(self) -> socket.socket:
+        return socket.create_connection(("127.0.0.1", self.port), timeout=5)
+
+
+@pytest.fixture
+def robot(tmp_path):
+    running = RunningRobot(tmp_path)
+    yield running
+    running.close()
+
+
+def read_line(connection: socket.socket) -> dict:
+    data = b""
+    while not data.endswith(b"\n"):
+        chunk = connection.recv(65536)
+        if not chunk:
+            break
+        data += chunk
+    return json.loads(data.splitlines()[0]) if data else {}
+
+
+def test_hello_tells_the_protocol_robot_gait_and_limits(robot):
+    with RobotClient(port=robot.port) as client:
+        assert client.info["version"] == 1
+        assert client.info["robot"] == "ers210"
+        assert client.info["gait"]["name"] == "trot"
+        assert client.info["limits"]["height"] == [0.05, 0.15]
+        assert len(client.info["joint_names"]) == 12
+
+
+def test_set_gait_changes_the_walking_robot_from_the_frame_it_names(robot):
+    with RobotClient(port=robot.port) as client:
+        before = client.get_state()
+        result = client.set_gait(beta=0.45)
+        assert result["frame"] > before["frame"]
+        assert result["gait"]["power_ratio"] == 0.45
+        after = client.get_state()
+        assert after["gait_parameters"]["power_ratio"] == 0.45
+        assert after["frame"] >= result["frame"]
+
+
+def test_a_rejected_value_keeps_the_last_valid_gait(robot):
+    with RobotClient(port=robot.port) as client:
+        with pytest.raises(RobotError) as caught:
+            client.set_gait(FH=0.3)
+        assert caught.value.code == "invalid_gait"
+        assert caught.value.field == "front_height"
+        assert "0.05 to 0.15" in caught.value.message
+        assert client.get_state()["gait_parameters"]["front_height"] == 0.11
+
+
+def test_set_command_is_applied_and_clipping_reported(robot):
+    with RobotClient(port=robot.port) as client:
+        client.set_command(vx=5.0)
+        time.sleep(0.05)
+        state = client.get_state()
+        assert state["clipped"] and 0 < state["applied"][0] < 5.0
+        client.stop()
+        time.sleep(0.05)
+        assert client.get_state()["command"] == [0.0, 0.0, 0.0]
+
+
+def test_telemetry_arrives_at_about_the_requested_rate_with_finite_targets(robot):
+    with RobotClient(port=robot.port) as client:
+        client.subscribe(50)
+        messages = list(client.telemetry(limit=10, timeout=2))
+        assert len(messages) == 10
+        frames = [m["frame"] for m in messages]
+        assert frames == sorted(frames)
+        assert all(np.isfinite(m["targets"]).all() for m in messages)
+
+
+def test_gaits_saved_on_the_robot_load_back(robot, tmp_path):
+    with RobotClient(port=robot.port) as client:
+        client.set_gait(beta=0.42)
+        client.save_gait("mine")
+        assert (tmp_path / "mine.yaml").exists()
+        client.load_gait("trot")
+        assert client.get_state()["gait_parameters"]["power_ratio"] == 0.4
+        client.load_gait("mine")
+        assert client.get_state()["gait_parameters"]["power_ratio"] == 0.42
+
+
+@pytest.mark.parametrize(
+    ("payload", "code"),
+    [
+        (b"{nope\n", "bad_json"),
+        (b'{"type": "dance", "id": 4}\n', "unknown_type"),
+        (b"\xff\xfe\x00junk\n", "bad_encoding"),
+        (b'{"type": "set_command", "id": 5, "vx": "fast"}\n', "bad_field"),
+    ],
+)
+def test_malformed_messages_get_an_error_and_the_connection_stays(robot, payload, code):
+    connection = robot.raw()
+    connection.sendall(payload)
+    assert read_line(connection)["error"]["code"] == code
+    connection.sendall(b'{"type": "get_state", "id": 9}\n')
+    assert read_line(connection)["ok"] is True
+    connection.close()
+
+
+def test_a_line_over_64_kib_is_refused_and_closed_while_others_are_served(robot):
+    connection = robot.raw()
+    connection.sendall(b"x" * (70 * 1024))
+    assert read_line(connection)["error"]["code"] == "line_too_long"
+    with RobotClient(port=robot.port) as client:
+        assert client.get_state()["fallen"] is False
+    connection.close()
+
+
+def test_half_a_line_then_a_disconnect_leaves_the_robot_walking(robot):
+    connection = robot.raw()
+    connection.sendall(b'{"type": "set_com')
+    connection.close()
+    with RobotClient(port=robot.port) as client:
+        first = client.get_state()["frame"]
+        time.sleep(0.1)
+        assert client.get_state()["frame"] > first
+
+
+def test_a_silent_client_is_closed_after_the_idle_timeout(tmp_path):
+    running = RunningRobot(tmp_path, idle_timeout=0.3)
+    try:
+        connection = running.raw()
+        assert read_line(connection)["error"]["code"] == "idle"
+    finally:
+        running.close()
+
+
+def test_a_stalled_subscriber_does_not_stall_the_loop_or_others(robot):
+    stalled = robot.raw()
+    stalled.sendall(b'{"type": "subscribe", "id": 1, "rate": 125}\n')  # never read again
+    with RobotClient(port=robot.port) as client:
+        first = client.get_state()["frame"]
+        time.sleep(0.5)
+        later = client.get_state()
+        assert later["frame"] - first >= 40  # about 62 frames in 0.5 s
+    stalled.close()
+
+
+def test_many_clients_at_once(robot):
+    clients = [RobotClient(port=robot.port) for _ in range(30)]
+    try:
+        assert all(client.get_state()["fallen"] is False for client in clients)
+    finally:
+        for client in clients:
+            client.close()
+
+
+def test_a_token_is_checked_before_anything_else(tmp_path):
+    running = RunningRobot(tmp_path, token="s3cret")
+    try:
+        with pytest.raises((RobotError, ConnectionError)):
+            RobotClient(port=running.port)
+        with pytest.raises((RobotError, ConnectionError)):
+            RobotClient(port=running.port, token="wrong")
+        with RobotClient(port=running.port, token="s3cret") as client:
+            assert client.info["robot"] == "ers210"
+    finally:
+        running.close()
+
+
+def test_binding_beyond_loopback_needs_a_token(tmp_path):
+    controller = Controller(ERS210, gait.preset("trot"), gait_store=tmp_path)
+    with pytest.raises(ValueError, match="token"):
+        RobotServer(controller, "0.0.0.0", 0)
+
+
+def test_a_fall_is_reported_and_reset_stands_the_robot_up(robot):
+    with RobotClient(port=robot.port) as client:
+        robot.controller.backend.data.qpos[3:7] = [0.7071, 0.7071, 0, 0]  # knocked on its side
+        deadline = time.time() + 2
+        while not client.get_state()["fallen"] and time.time() < deadline:
+            time.sleep(0.02)
+        assert client.get_state()["fallen"] is True
+        client.reset()
+        assert client.get_state()["fallen"] is False
