@@ -19,6 +19,7 @@ limit makes them smooth (no target jumps), and the clock stays continuous.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from quadgait.walk import (
     Command,
     CommandError,
     GaitArrays,
+    StepLimits,
     step_limits,
     stroke_vectors,
     why_stuck,
@@ -37,6 +39,18 @@ from quadgait.walk import (
 
 _COMMAND_BOUND = np.array(list(COMMAND_BOUNDS.values()))
 _ONE = np.array(1.0)
+
+
+@dataclass(frozen=True)
+class PreparedGaits:
+    """Gaits validated for a robot, with their arrays and step limits (`prepare_gaits`)."""
+
+    arrays: GaitArrays
+    limits: StepLimits
+
+    @property
+    def gaits(self) -> tuple[Gait, ...]:
+        return self.arrays.gaits
 
 
 class BatchEngine:
@@ -81,6 +95,14 @@ class BatchEngine:
         leg cannot even step in place (`quadgait.walk.why_stuck` says why). The gait clock keeps
         running: each leg's phase becomes the clock plus its new α/φ offset.
         """
+        self.apply_gaits(self.prepare_gaits(gaits))
+
+    def prepare_gaits(self, gaits: Sequence[Gait]) -> PreparedGaits:
+        """Validate gaits and compute their step limits, without touching the running engine.
+
+        The costly half of `set_gaits` (tens of ms): a real-time caller does it outside its
+        control loop, then `apply_gaits` in the loop takes well under a frame.
+        """
         gaits = tuple(gaits)
         if len(gaits) != self.size:
             raise ValueError(f"expected {self.size} gaits, got {len(gaits)}")
@@ -94,6 +116,11 @@ class BatchEngine:
             name = self.legs.name[leg]
             reason = why_stuck(self.robot, arrays, row, leg)
             raise GaitError(f"gait {gaits[row].name!r}: leg {name} cannot step in place: {reason}")
+        return PreparedGaits(arrays, limits)
+
+    def apply_gaits(self, prepared: PreparedGaits) -> None:
+        """Switch to gaits made ready by `prepare_gaits` (from the next frame on)."""
+        arrays, limits = prepared.arrays, prepared.limits
         clock = self.clock
         self.gaits = arrays
         self.step_limits = limits
@@ -279,6 +306,13 @@ class Engine:
     def set_gait(self, gait: Gait) -> None:
         """Use this gait from the next frame on (validated; on error the old gait stays)."""
         self._batch.set_gaits([gait])
+
+    def prepare_gait(self, gait: Gait) -> PreparedGaits:
+        """The costly, side-effect-free half of `set_gait`; see `BatchEngine.prepare_gaits`."""
+        return self._batch.prepare_gaits([gait])
+
+    def apply_gait(self, prepared: PreparedGaits) -> None:
+        self._batch.apply_gaits(prepared)
 
     def step(self, command: Command | Sequence[float] | np.ndarray | None = None) -> np.ndarray:
         """Advance one motion frame; return the 12 joint targets (rad)."""

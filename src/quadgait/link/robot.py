@@ -125,6 +125,28 @@ class Controller:
         """
         self._requests.put((request, reply, client))
 
+    def prepare(self, request: protocol.Request) -> protocol.Request:
+        """Do a gait change's costly part (validation, step limits) outside the control loop.
+
+        Safe from any thread; returns the request with the prepared change attached, so that
+        the loop only switches to it. A change prepared against a gait that has changed since
+        is prepared again in the loop. Raises `ProtocolError` for a gait the robot refuses.
+        """
+        if request.type not in ("set_gait", "load_gait"):
+            return request
+        base = self.engine.gait
+        try:
+            if request.type == "set_gait":
+                wanted = base.replace(**request.fields["gait"])
+            else:
+                wanted = self._stored_gait(request.fields["name"])
+            prepared = self.engine.prepare_gait(wanted)
+        except GaitError as error:
+            raise protocol.gait_error(error) from None
+        return protocol.Request(
+            request.type, request.id, {**request.fields, "_prepared": (base, prepared)}
+        )
+
     def forget(self, client: int) -> None:
         """A client went away: stop its telemetry (safe from any thread)."""
         self._requests.put((None, None, client))
@@ -202,13 +224,11 @@ class Controller:
         }
 
     def _on_set_gait(self, request) -> dict[str, Any]:
-        try:
-            changed = self.engine.gait.replace(**request.fields["gait"])
-            gait_module.check(changed, self.robot)
-            self.engine.set_gait(changed)
-        except GaitError as error:
-            raise protocol.gait_error(error) from None
-        return {"gait": changed.model_dump(mode="json")}
+        if "_prepared" not in request.fields or request.fields["_prepared"][0] != self.engine.gait:
+            request = self.prepare(request)
+        prepared = request.fields["_prepared"][1]
+        self.engine.apply_gait(prepared)
+        return {"gait": prepared.gaits[0].model_dump(mode="json")}
 
     def _on_set_command(self, request) -> dict[str, Any]:
         fields = request.fields
@@ -245,16 +265,18 @@ class Controller:
         return {"saved": request.fields["name"]}
 
     def _on_load_gait(self, request) -> dict[str, Any]:
-        path = self._gait_path(request.fields["name"])
-        try:
-            loaded = gait_module.load(path, self.robot) if path.exists() else None
-            if loaded is None:
-                loaded = gait_module.preset(request.fields["name"])
-                gait_module.check(loaded, self.robot)
-            self.engine.set_gait(loaded)
-        except GaitError as error:
-            raise protocol.gait_error(error) from None
-        return {"gait": loaded.model_dump(mode="json")}
+        if "_prepared" not in request.fields:
+            request = self.prepare(request)
+        prepared = request.fields["_prepared"][1]
+        self.engine.apply_gait(prepared)
+        return {"gait": prepared.gaits[0].model_dump(mode="json")}
+
+    def _stored_gait(self, name: str) -> Gait:
+        """A gait saved on the robot under this name, else the shipped gait of that name."""
+        path = self._gait_path(name) if self.gait_store is not None else None
+        if path is not None and path.exists():
+            return gait_module.load(path, self.robot)
+        return gait_module.resolve(name, self.robot)
 
     def _gait_path(self, name: str) -> Path:
         if self.gait_store is None:

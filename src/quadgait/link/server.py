@@ -151,6 +151,12 @@ class RobotServer:
                 if len(outbox.replies) > REPLY_BACKLOG:
                     log.warning("disconnecting %s: %d replies unread", peer, len(outbox.replies))
                     break
+                try:  # a gait change's costly part runs here, off the control loop
+                    request = await loop.run_in_executor(None, self.controller.prepare, request)
+                except protocol.ProtocolError as error:
+                    error.request_id = request.id
+                    outbox.put(protocol.failure(error))
+                    continue
                 self.controller.submit(request, deliver, client)
         finally:
             self.controller.forget(client)
