@@ -203,13 +203,13 @@ def serve(
     port: int = DEFAULT_PORT,
     token: str | None = None,
     announce=print,
-) -> None:
+) -> None:  # announce(message, flush=...) prints by default
     """Run the control loop and the server until interrupted (Ctrl-C)."""
     server = RobotServer(controller, host, port, token)
 
     async def main() -> None:
         bound = await server.start()
-        announce(f"quadgait robot {controller.robot.name} listening on {host}:{bound}")
+        announce(f"quadgait robot {controller.robot.name} listening on {host}:{bound}", flush=True)
         controller.start()
         try:
             await asyncio.Event().wait()
