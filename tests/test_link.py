@@ -75,7 +75,8 @@ def test_set_gait_changes_the_walking_robot_from_the_frame_it_names(robot):
         assert result["gait"]["power_ratio"] == 0.45
         after = client.get_state()
         assert after["gait_parameters"]["power_ratio"] == 0.45
-        assert after["frame"] >= result["frame"]
+        # A state names the last frame run; the reply, the first frame that uses the change.
+        assert after["frame"] >= result["frame"] - 1
 
 
 def test_a_rejected_value_keeps_the_last_valid_gait(robot):
@@ -214,3 +215,41 @@ def test_a_fall_is_reported_and_reset_stands_the_robot_up(robot):
         assert client.get_state()["fallen"] is True
         client.reset()
         assert client.get_state()["fallen"] is False
+
+
+def test_a_hundred_clients_at_once_and_a_bounded_soak(robot):
+    """100 raw connections, then several clients hammering for two seconds: the loop keeps
+    its frames, nobody is refused, no target is ever NaN."""
+    connections = [robot.raw() for _ in range(100)]
+    for connection in connections:
+        connection.sendall(b'{"type": "get_state", "id": 1}\n')
+    assert all(read_line(connection)["ok"] for connection in connections)
+    for connection in connections:
+        connection.close()
+
+    before = robot.controller.timing.as_dict()
+    errors: list[Exception] = []
+
+    def hammer(seed: int) -> None:
+        rng = np.random.default_rng(seed)
+        try:
+            with RobotClient(port=robot.port) as client:
+                client.subscribe(60)
+                deadline = time.time() + 2.0
+                while time.time() < deadline:
+                    client.set_command(*rng.uniform(-0.3, 0.3, 3))
+                    state = client.get_state()
+                    assert np.isfinite(state["targets"]).all()
+        except Exception as error:  # collected for the assertion below
+            errors.append(error)
+
+    threads = [threading.Thread(target=hammer, args=(seed,)) for seed in range(5)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(10)
+    assert not errors
+    after = robot.controller.timing.as_dict()
+    frames = after["frames"] - before["frames"]
+    assert frames > 150  # about 250 in 2 s; a stalled loop would show far fewer
+    assert robot.server.clients <= 1
