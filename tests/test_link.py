@@ -252,4 +252,7 @@ def test_a_hundred_clients_at_once_and_a_bounded_soak(robot):
     after = robot.controller.timing.as_dict()
     frames = after["frames"] - before["frames"]
     assert frames > 150  # about 250 in 2 s; a stalled loop would show far fewer
-    assert robot.server.clients <= 1
+    deadline = time.time() + 3.0  # the server notices closed connections asynchronously
+    while robot.server.clients and time.time() < deadline:
+        time.sleep(0.05)
+    assert robot.server.clients == 0

@@ -32,6 +32,7 @@ from quadgait.walk import (
     CommandError,
     GaitArrays,
     StepLimits,
+    can_step_in_place,
     step_limits,
     stroke_vectors,
     why_stuck,
@@ -97,11 +98,16 @@ class BatchEngine:
         """
         self.apply_gaits(self.prepare_gaits(gaits))
 
-    def prepare_gaits(self, gaits: Sequence[Gait]) -> PreparedGaits:
+    def prepare_gaits(
+        self, gaits: Sequence[Gait], provisional: StepLimits | None = None
+    ) -> PreparedGaits:
         """Validate gaits and compute their step limits, without touching the running engine.
 
-        The costly half of `set_gaits` (tens of ms): a real-time caller does it outside its
-        control loop, then `apply_gaits` in the loop takes well under a frame.
+        The costly half of `set_gaits` (tens of ms, nearly all in the step limits): a real-time
+        caller does it outside its control loop, then `apply_gaits` in the loop takes well under
+        a frame. With `provisional` limits (the running ones, say) the step limits are not
+        computed: the gait is only validated (a few ms), and the caller sends the real limits
+        later with `update_step_limits`.
         """
         gaits = tuple(gaits)
         if len(gaits) != self.size:
@@ -109,14 +115,19 @@ class BatchEngine:
         for gait in gaits:
             check(gait, self.robot)
         arrays = GaitArrays.of(self.robot, gaits)
-        limits = step_limits(self.robot, arrays)
-        stuck = ~np.any(limits.length > 0, axis=-1)  # (N, 4)
+        stuck = ~can_step_in_place(self.robot, arrays)  # (N, 4)
         if stuck.any():
             row, leg = np.argwhere(stuck)[0]
             name = self.legs.name[leg]
             reason = why_stuck(self.robot, arrays, row, leg)
             raise GaitError(f"gait {gaits[row].name!r}: leg {name} cannot step in place: {reason}")
+        limits = provisional if provisional is not None else step_limits(self.robot, arrays)
         return PreparedGaits(arrays, limits)
+
+    def update_step_limits(self, limits: StepLimits) -> None:
+        """Replace the step limits of the running gaits (see `prepare_gaits`)."""
+        self.step_limits = limits
+        self._apply_command(self.requested)
 
     def apply_gaits(self, prepared: PreparedGaits) -> None:
         """Switch to gaits made ready by `prepare_gaits` (from the next frame on)."""
@@ -307,9 +318,12 @@ class Engine:
         """Use this gait from the next frame on (validated; on error the old gait stays)."""
         self._batch.set_gaits([gait])
 
-    def prepare_gait(self, gait: Gait) -> PreparedGaits:
+    def prepare_gait(self, gait: Gait, provisional: StepLimits | None = None) -> PreparedGaits:
         """The costly, side-effect-free half of `set_gait`; see `BatchEngine.prepare_gaits`."""
-        return self._batch.prepare_gaits([gait])
+        return self._batch.prepare_gaits([gait], provisional)
+
+    def update_step_limits(self, limits: StepLimits) -> None:
+        self._batch.update_step_limits(limits)
 
     def apply_gait(self, prepared: PreparedGaits) -> None:
         self._batch.apply_gaits(prepared)

@@ -322,6 +322,13 @@ def step_limits(
     return StepLimits(angles, np.swapaxes(length, 1, 2))  # (N, 4, K)
 
 
+def can_step_in_place(robot: Robot, gaits: GaitArrays, samples: int = 32) -> np.ndarray:
+    """(N, 4) whether each leg's whole stroke with a zero step is reachable, in range and slow
+    enough: the cheap test of a gait's feasibility (a few ms), before its step limits."""
+    sampler = _StrokeSampler(robot, gaits, samples)
+    return sampler.feasible(np.zeros((len(gaits.gaits), 1, 4, 2)))[:, 0]
+
+
 def why_stuck(robot: Robot, gaits: GaitArrays, row: int, leg: int) -> str:
     """Why leg `leg` of gait `row` cannot even step in place: the first limit it breaks."""
     sampler = _StrokeSampler(robot, gaits, samples=32)

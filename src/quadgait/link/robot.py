@@ -7,9 +7,11 @@ twelve targets, drives the backend, and hands a state snapshot to each telemetry
 that is due. Nothing in the loop waits for a client: requests arrive through a queue, replies
 and telemetry leave through callbacks that must not block (the server's queue them).
 
-Frame timing is measured: each frame's compute time, and an overrun whenever a frame starts
-later than one frame after its deadline. In simulation a fall is detected (the robot reports
-it and its physics stop stepping) and `reset` stands it back up.
+A gait change is validated off the loop (a few ms) and applied at the next frame with the old
+step limits; its own step limits (tens of ms to compute) follow a few frames later, also
+computed off the loop. Frame timing is measured: each frame's compute time, and an overrun
+whenever a frame starts later than one frame after its deadline. In simulation a fall is
+detected (the robot reports it and its physics stop stepping) and `reset` stands it back up.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import queue
 import threading
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,11 +34,19 @@ from quadgait.gait import Gait, GaitError
 from quadgait.link import protocol
 from quadgait.link.backend import Backend, BodyState, SimulatedBackend
 from quadgait.robots import Robot
-from quadgait.walk import Command
+from quadgait.walk import Command, StepLimits, step_limits
 
 log = logging.getLogger("quadgait.robot")
 
 Reply = Callable[[dict[str, Any]], None]
+
+
+@dataclass(frozen=True)
+class _LimitsReady:
+    """The step limits of a gait, computed off the loop after the gait was switched to."""
+
+    gait: Gait
+    limits: StepLimits
 
 
 @dataclass
@@ -103,6 +114,7 @@ class Controller:
         self._subscribers: dict[int, Subscriber] = {}
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._refiner = ThreadPoolExecutor(max_workers=1, thread_name_prefix="step-limits")
         self.backend.start(self.engine.targets)
         self.state = self.backend.read()
 
@@ -116,6 +128,7 @@ class Controller:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
+        self._refiner.shutdown(wait=False, cancel_futures=True)
         self.backend.close()
 
     def submit(self, request: protocol.Request, reply: Reply, client: int = 0) -> None:
@@ -140,7 +153,8 @@ class Controller:
                 wanted = base.replace(**request.fields["gait"])
             else:
                 wanted = self._stored_gait(request.fields["name"])
-            prepared = self.engine.prepare_gait(wanted)
+            # Validate now (a few ms); the step limits follow from `_refine` a few frames later.
+            prepared = self.engine.prepare_gait(wanted, provisional=self.engine.step_limits)
         except GaitError as error:
             raise protocol.gait_error(error) from None
         return protocol.Request(
@@ -176,6 +190,10 @@ class Controller:
                 break
             if request is None:
                 self._subscribers.pop(client, None)
+                continue
+            if isinstance(request, _LimitsReady):
+                if request.gait == self.engine.gait:
+                    self.engine.update_step_limits(request.limits)
                 continue
             try:
                 self._handle(request, reply, client)
@@ -226,14 +244,24 @@ class Controller:
     def _on_set_gait(self, request) -> dict[str, Any]:
         if "_prepared" not in request.fields or request.fields["_prepared"][0] != self.engine.gait:
             request = self.prepare(request)
-        prepared = request.fields["_prepared"][1]
-        self.engine.apply_gait(prepared)
-        return {"gait": prepared.gaits[0].model_dump(mode="json")}
+        return self._switch(request.fields["_prepared"][1])
 
     def _on_set_command(self, request) -> dict[str, Any]:
         fields = request.fields
         self.command = Command(fields["vx"], fields["vy"], fields["wz"])
         return {"command": [fields["vx"], fields["vy"], fields["wz"]]}
+
+    def _switch(self, prepared) -> dict[str, Any]:
+        """Apply a prepared gait now; compute its real step limits in the background."""
+        self.engine.apply_gait(prepared)
+        gait, arrays = prepared.gaits[0], prepared.arrays
+
+        def refine() -> None:
+            limits = step_limits(self.robot, arrays)
+            self._requests.put((_LimitsReady(gait, limits), None, 0))
+
+        self._refiner.submit(refine)
+        return {"gait": gait.model_dump(mode="json")}
 
     def _on_get_state(self, request) -> dict[str, Any]:
         return {**self._snapshot(), "gait_parameters": self.engine.gait.model_dump(mode="json")}
@@ -267,9 +295,7 @@ class Controller:
     def _on_load_gait(self, request) -> dict[str, Any]:
         if "_prepared" not in request.fields:
             request = self.prepare(request)
-        prepared = request.fields["_prepared"][1]
-        self.engine.apply_gait(prepared)
-        return {"gait": prepared.gaits[0].model_dump(mode="json")}
+        return self._switch(request.fields["_prepared"][1])
 
     def _stored_gait(self, name: str) -> Gait:
         """A gait saved on the robot under this name, else the shipped gait of that name."""
