@@ -83,14 +83,11 @@ class SimulatedBackend(Backend):
         self.reset(targets)
 
     def reset(self, targets: np.ndarray) -> None:
+        from quadgait.sim.run import stand
+
         mujoco, data = self._mujoco, self.data
         mujoco.mj_resetData(self.model, data)
-        data.qpos[:3] = 0.0
-        data.qpos[3:7] = [np.cos(self._pitch / 2), 0.0, np.sin(self._pitch / 2), 0.0]
-        data.qpos[7:] = targets
-        mujoco.mj_kinematics(self.model, data)
-        lowest = min(data.site_xpos[site][2] for site in self._paws)
-        data.qpos[2] = self.robot.paw_radius - lowest + 1e-4
+        stand(self.robot, self.model, data, self._pitch, targets)
         data.ctrl[:] = targets
         mujoco.mj_forward(self.model, data)
 

@@ -216,15 +216,19 @@ def walk_batch(
 def place_on_floor(robot: Robot, model: mujoco.MjModel, engine: BatchEngine, qpos) -> None:
     """Torso pitched as the gait says, joints at the engine's first targets, paws on the floor."""
     data = mujoco.MjData(model)
-    pitch = engine.gaits.posture.pitch
     for row in range(qpos.shape[0]):
-        data.qpos[:] = 0
-        data.qpos[3:7] = [np.cos(pitch[row] / 2), 0, np.sin(pitch[row] / 2), 0]
-        data.qpos[7:] = engine.targets[row]
-        mujoco.mj_kinematics(model, data)
-        lowest = min(data.site(f"{name}_paw").xpos[2] for name in robot.legs)
-        data.qpos[2] = robot.paw_radius - lowest + 1e-4
+        stand(robot, model, data, engine.gaits.posture.pitch[row], engine.targets[row])
         qpos[row] = data.qpos
+
+
+def stand(robot: Robot, model, data, pitch: float, joints: np.ndarray) -> None:
+    """Pose `data` at the origin: torso pitched, these joint angles, lowest paw on the floor."""
+    data.qpos[:] = 0
+    data.qpos[3:7] = [np.cos(pitch / 2), 0, np.sin(pitch / 2), 0]
+    data.qpos[7:] = joints
+    mujoco.mj_kinematics(model, data)
+    lowest = min(data.site(f"{name}_paw").xpos[2] for name in robot.legs)
+    data.qpos[2] = robot.paw_radius - lowest + 1e-4
 
 
 def yaw_roll_pitch(quaternions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
