@@ -252,7 +252,21 @@ def test_a_hundred_clients_at_once_and_a_bounded_soak(robot):
     after = robot.controller.timing.as_dict()
     frames = after["frames"] - before["frames"]
     assert frames > 150  # about 250 in 2 s; a stalled loop would show far fewer
+    # Overruns are counted, not timed: a loaded CI machine may cause a few, not many.
+    assert after["overruns"] - before["overruns"] <= 0.05 * frames
     deadline = time.time() + 3.0  # the server notices closed connections asynchronously
     while robot.server.clients and time.time() < deadline:
         time.sleep(0.05)
     assert robot.server.clients == 0
+
+
+def test_telemetry_carries_odometry_from_the_applied_command(robot):
+    with RobotClient(port=robot.port) as client:
+        client.set_command(vx=0.05)
+        start = client.get_state()
+        time.sleep(0.5)
+        later = client.get_state()
+        elapsed = later["time"] - start["time"]
+        travelled = later["odometry"][0] - start["odometry"][0]
+        assert travelled == pytest.approx(later["applied"][0] * elapsed, rel=0.05)
+        assert later["odometry"][2] == pytest.approx(start["odometry"][2], abs=1e-9)

@@ -107,6 +107,9 @@ class Controller:
         self.gait_store = gait_store
         self.realtime = realtime
         self.command = Command()
+        # Dead reckoning from the applied walk command (paper §8): x, y (m), yaw (rad) in the
+        # frame the robot started in. Uncalibrated; calibration from trials is a later step.
+        self.odometry = np.zeros(3)
         self.timing = FrameTiming()
         self.fallen = False
         self.state: BodyState | None = None
@@ -201,6 +204,7 @@ class Controller:
                 log.exception("could not answer %s", request.type)
         if not self.fallen:
             targets = self.engine.step(self.command)
+            self._integrate_odometry()
             self.backend.write(targets)
             self.backend.advance()
             self.state = self.backend.read()
@@ -284,6 +288,7 @@ class Controller:
         except NotImplementedError as error:
             raise protocol.ProtocolError("not_supported", str(error)) from None
         self.fallen = False
+        self.odometry[:] = 0.0
         self.state = self.backend.read()
         return {"fallen": False}
 
@@ -309,6 +314,18 @@ class Controller:
             raise protocol.ProtocolError("not_supported", "this robot keeps no gaits")
         return self.gait_store / f"{name}.yaml"
 
+    def _integrate_odometry(self) -> None:
+        vx, vy, wz = self.engine.command
+        x, y, yaw = self.odometry
+        frame = self.engine.frame
+        middle = yaw + 0.5 * wz * frame  # midpoint heading: exact for constant turning arcs
+        cos, sin = np.cos(middle), np.sin(middle)
+        self.odometry[:] = (
+            x + frame * (cos * vx - sin * vy),
+            y + frame * (sin * vx + cos * vy),
+            yaw + frame * wz,
+        )
+
     # -- telemetry -------------------------------------------------------------------------------
 
     def _snapshot(self) -> dict[str, Any]:
@@ -324,6 +341,7 @@ class Controller:
             "contacts": state.contacts.tolist() if state is not None else None,
             "command": [self.command.vx, self.command.vy, self.command.wz],
             "applied": _finite(engine.command),
+            "odometry": _finite(self.odometry),
             "clipped": engine.clipped,
             "scale": engine.scale,
             "fallen": self.fallen,
