@@ -270,3 +270,35 @@ def test_telemetry_carries_odometry_from_the_applied_command(robot):
         travelled = later["odometry"][0] - start["odometry"][0]
         assert travelled == pytest.approx(later["applied"][0] * elapsed, rel=0.05)
         assert later["odometry"][2] == pytest.approx(start["odometry"][2], abs=1e-9)
+
+
+def test_the_robot_command_serves_on_loopback(tmp_path):
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    executable = Path(sys.executable).with_name("quadgait")
+    process = subprocess.Popen(
+        [str(executable), "robot", "--port", "0", "--gaits-dir", str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        announced = process.stdout.readline()
+        match = re.search(r"listening on 127\.0\.0\.1:(\d+)$", announced.strip())
+        assert match, announced
+        with RobotClient(port=int(match.group(1))) as client:
+            assert client.info["robot"] == "ers210"
+            client.set_command(vx=0.05)
+    finally:
+        process.terminate()
+        process.wait(10)
+
+
+def test_the_robot_command_refuses_to_bind_beyond_loopback_without_a_token(capsys):
+    from quadgait.cli import main
+
+    assert main(["robot", "--host", "0.0.0.0", "--port", "0"]) == 2
+    assert "--token" in capsys.readouterr().err
