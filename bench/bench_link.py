@@ -82,6 +82,7 @@ def main() -> None:
             started = time.time()
             while time.time() - started < arguments.seconds:
                 memory.append((round(time.time() - started), rss_kib(robot.pid)))
+                client.get_state()  # also keeps this connection from being closed as idle
                 time.sleep(1.0)
             stop.set()
             after = client.get_state()["timing"]

@@ -280,6 +280,7 @@ def main(argv=None) -> int:
     parser.add_argument("--settle", type=float, default=1.0)
     parser.add_argument("--log", type=Path, default=Path(__file__).with_suffix(".log.jsonl"))
     parser.add_argument("--start", type=Path, help="a gait file to start the CMA runs from")
+    parser.add_argument("--sigma", type=float, default=0.15, help="CMA's first step size")
     args = parser.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     robot = load("ers210")
@@ -315,6 +316,8 @@ def main(argv=None) -> int:
             flush=True,
         )
     top = pool[: max(1, min(30, budget // 5))]
+    if args.start:  # continuing: only the start gait's shape is refined
+        top = [pool[-1]]
     print(f"simulating the {len(top)} best screened gaits", flush=True)
     starts: dict[str, tuple[float, np.ndarray]] = {}
     for start in range(0, len(top), 6):
@@ -337,7 +340,7 @@ def main(argv=None) -> int:
     for (shape, (_, u0)), share in zip(order, shares, strict=False):
         remaining = max(0.0, deadline - time.time())
         run_deadline = deadline if share == shares[-1] else time.time() + remaining * share
-        cma_es(ev, base, shape, u0, 0.15, int(total * share), run_deadline, rng)
+        cma_es(ev, base, shape, u0, args.sigma, int(total * share), run_deadline, rng)
     best = ev.best
     print("\nBEST", json.dumps(best, indent=1) if best else None)
     print(f"search took {time.time() - ev.started:.0f} s, {ev.simulated} candidates simulated")

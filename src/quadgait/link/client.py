@@ -55,6 +55,7 @@ class RobotClient:
         self._lock = threading.Lock()
         self._telemetry: queue.Queue = queue.Queue(maxsize=256)
         self._closed = threading.Event()
+        self._disconnected = threading.Event()
         self._reader = threading.Thread(target=self._read, name="robot-client", daemon=True)
         self._reader.start()
         fields: dict[str, Any] = {"version": 1, "client": name}
@@ -78,6 +79,8 @@ class RobotClient:
 
     def request(self, kind: str, **fields: Any) -> dict[str, Any]:
         """Send one request and return its result; raises `RobotError` if refused."""
+        if self._disconnected.is_set():
+            raise ConnectionError("the robot closed the connection")
         request_id = next(self._ids)
         answer: queue.SimpleQueue = queue.SimpleQueue()
         with self._lock:
@@ -156,6 +159,7 @@ class RobotClient:
         except (OSError, ValueError):
             pass
         finally:
+            self._disconnected.set()
             with self._lock:
                 for waiting in self._waiting.values():
                     waiting.put(None)
