@@ -302,3 +302,14 @@ def test_the_robot_command_refuses_to_bind_beyond_loopback_without_a_token(capsy
 
     assert main(["robot", "--host", "0.0.0.0", "--port", "0"]) == 2
     assert "--token" in capsys.readouterr().err
+
+
+def test_a_quiet_subscriber_is_not_idle(tmp_path):
+    running = RunningRobot(tmp_path, idle_timeout=0.3)
+    try:
+        with RobotClient(port=running.port) as client:
+            client.subscribe(25)
+            time.sleep(0.8)  # longer than the idle timeout, saying nothing
+            assert len(list(client.telemetry(limit=5, timeout=1))) == 5
+    finally:
+        running.close()

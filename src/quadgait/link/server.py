@@ -5,7 +5,7 @@ queues valid requests for the control loop's next frame; replies and telemetry c
 a bounded outbox per client, written by that client's own task. A slow or stalled client only
 loses its own telemetry (the oldest is dropped first); it never stalls the loop or the others.
 A client that sends too many requests without reading its replies, a line over 64 KiB, or
-nothing for `idle_timeout` seconds, is told why and disconnected.
+nothing valid within `idle_timeout` seconds of connecting, is told why and disconnected.
 
 The server binds to 127.0.0.1 by default. Binding any other address needs a token, and then a
 client's first message must be `hello` with that token (compared in constant time); refusals
@@ -119,10 +119,14 @@ class RobotServer:
             loop.call_soon_threadsafe(outbox.put, message)
 
         authenticated = self.token is None
+        spoke = False
         try:
             while True:
+                # Only a client that has said nothing valid yet can be idle: one that listens to
+                # telemetry after subscribing is not.
+                timeout = self.idle_timeout if not spoke else None
                 try:
-                    line = await asyncio.wait_for(reader.readuntil(b"\n"), self.idle_timeout)
+                    line = await asyncio.wait_for(reader.readuntil(b"\n"), timeout)
                 except asyncio.LimitOverrunError:
                     outbox.put(
                         _refusal(
@@ -157,6 +161,7 @@ class RobotServer:
                     error.request_id = request.id
                     outbox.put(protocol.failure(error))
                     continue
+                spoke = True
                 self.controller.submit(request, deliver, client)
         finally:
             self.controller.forget(client)
