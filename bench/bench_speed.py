@@ -112,7 +112,23 @@ def main() -> None:
     print(header)
     for direction in ("forward", "backward", "sideways", "turn"):
         result = measure(go1, go1_trot, direction, arguments.seconds)
-        print(row(direction, *result, UNIT[direction]))
+        print(row(f"{direction} (--max)", *result, UNIT[direction]))
+        sys.stdout.flush()
+    # The Go1's joints allow steps far beyond what this open-loop trot keeps its balance at;
+    # so also moderate commands, as `quadgait walk --robot go1 --gait go1-trot --vx 1.0 --robust`.
+    arrays = walk.GaitArrays.of(go1, [go1_trot])
+    for label, command, axis in (
+        ("forward 1.0 m/s", (1.0, 0.0, 0.0), 0),
+        ("backward 0.5 m/s", (-0.5, 0.0, 0.0), 0),
+        ("left 0.3 m/s", (0.0, 0.3, 0.0), 1),
+        ("turn left 1.0 rad/s", (0.0, 0.0, 1.0), 2),
+    ):
+        worst, _ = walk_robust(go1, go1_trot, command, arguments.seconds, 1.0)
+        measured = [worst.vx, worst.vy, worst.wz][axis] * np.sign(command[axis])
+        unit = "rad/s" if axis == 2 else "m/s"
+        name = ("forward", "left", "turn_left")[axis]
+        physical = float(walk.stance_speed_limit(go1, arrays, name)[0])
+        print(row(label, np.array(command), measured, physical, worst, unit))
         sys.stdout.flush()
     print(f"\n(bench took {time.perf_counter() - started:.0f} s)")
 
