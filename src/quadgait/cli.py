@@ -33,6 +33,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     try:
         return arguments.run(arguments) or 0
+    except BrokenPipeError:  # output piped into `head` and the like: not an error
+        sys.stderr.close()
+        return 0
     except (ValueError, OSError) as error:  # our errors are ValueErrors that say what is wrong
         print(f"quadgait: error: {error}", file=sys.stderr)
         return 2
