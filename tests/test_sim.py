@@ -160,3 +160,16 @@ def test_an_exported_model_replays_a_recording_in_plain_mujoco(tmp_path, capsys)
         mujoco.mj_step(model, data, nstep=substeps)
         np.testing.assert_allclose(data.qpos[:3], recorded["torso"][frame, :3], atol=1e-6)
     assert list(recorded["joint_names"]) == list(ERS210.joint_names)
+
+
+def test_slip_is_measured_on_loaded_paws_and_grows_on_a_slippery_floor():
+    grippy, _ = run.walk(ERS210, TROT, (0.1, 0.0, 0.0), seconds=2.0, settle=0.5)
+    icy, _ = run.walk(
+        ERS210,
+        TROT,
+        (0.1, 0.0, 0.0),
+        seconds=2.0,
+        settle=0.5,
+        variation=sim_model.Variation(floor_friction=0.05),
+    )
+    assert icy.slip > 2 * grippy.slip

@@ -106,9 +106,7 @@ class SimulatedBackend(Backend):
         fallen = bool(
             torso[2] < FELL_HEIGHT * self._height or abs(roll) > FELL_TILT or abs(pitch) > FELL_TILT
         )
-        contacts = np.array(
-            [data.site_xpos[site][2] < self.robot.paw_radius + 0.001 for site in self._paws]
-        )
+        contacts = data.sensordata[:4] > 0.05 * self.robot.total_mass * 9.81  # paw touch sensors
         return BodyState(data.qpos[7:].copy(), torso, contacts, fallen)
 
 

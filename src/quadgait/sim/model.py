@@ -179,7 +179,21 @@ def _add_leg(
         rgba=[0.2, 0.2, 0.2, 1],
     )
     paw.condim = 3
-    third.add_site(name=f"{leg.name}_paw", pos=list(offsets[2]))
+    # The paw site is a sphere a little larger than the paw: a touch sensor on it reports the
+    # normal force of the paw's contacts, so "on the floor" is measured, not guessed.
+    third.add_site(
+        name=f"{leg.name}_paw",
+        pos=list(offsets[2]),
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[robot.paw_radius * 1.05, 0, 0],
+        rgba=[0, 0, 0, 0],
+    )
+    spec.add_sensor(
+        name=f"{leg.name}_touch",
+        type=mujoco.mjtSensor.mjSENS_TOUCH,
+        objtype=mujoco.mjtObj.mjOBJ_SITE,
+        objname=f"{leg.name}_paw",
+    )
 
     servo = robot.servo
     for joint, axis, parent, strength in zip(leg.joints, axes, bodies, strengths, strict=True):

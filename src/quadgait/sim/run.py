@@ -9,7 +9,8 @@ command:
 * vx, vy (m/s) and wz (rad/s): the torso's mean velocity in its own heading frame;
 * distance (m), heading drift (rad, measured yaw change less the commanded one);
 * roll and pitch (rad, RMS and largest magnitude), whether it fell;
-* foot slip: mean horizontal speed of paws touching the floor (m/s);
+* foot slip: mean horizontal speed of paws bearing load — their touch sensors reading over 5% of
+  the robot's weight (m/s);
 * joint speeds (99th percentile of |q̇|, rad/s) and servo torques (99th percentile of |τ|,
   N·m), each against its limit from the robot file.
 
@@ -149,6 +150,7 @@ def walk_batch(
     qpos, qvel, ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
     force = batch.bind("actuator_force")
     site_xpos = batch.bind("site_xpos")
+    touch = batch.bind("sensordata")  # the four paws' touch sensors, N
     place_on_floor(robot, models[0], engine, qpos)
     batch.forward()
 
@@ -165,6 +167,7 @@ def walk_batch(
     torque = np.empty((frames, count, 12))
     targets_log = np.empty((frames + 1, count, 12))
     paws = np.empty((frames + 1, count, 4, 3))
+    loads = np.zeros((frames + 1, count, 4))
     torso[0], joints[0], targets_log[0] = qpos[:, :7], qpos[:, 7:], engine.targets
     paws[0] = site_xpos[:, paw_sites]
     for index in range(frames):
@@ -179,6 +182,7 @@ def walk_batch(
         joint_speed[index] = qvel[:, 6:]
         torque[index] = force
         paws[index + 1] = site_xpos[:, paw_sites]
+        loads[index + 1] = touch
 
     limits = robot.joint_array("max_speed").reshape(12)
     torque_limits = robot.joint_array("max_torque").reshape(12)
@@ -188,10 +192,10 @@ def walk_batch(
             joint_speed[:, row],
             torque[:, row],
             paws[:, row],
+            loads[:, row] > 0.05 * robot.total_mass * 9.81,
             frame,
             settle_frames,
             float(height[row]),
-            robot.paw_radius,
             commands[row],
             engine.command[row],
             limits,
@@ -245,10 +249,10 @@ def _measure(
     joint_speed: np.ndarray,
     torque: np.ndarray,
     paws: np.ndarray,
+    loaded: np.ndarray,
     frame: float,
     settle_frames: int,
     height: float,
-    paw_radius: float,
     commanded: np.ndarray,
     applied: np.ndarray,
     speed_limits: np.ndarray,
@@ -274,9 +278,9 @@ def _measure(
     left = -sin * moves[:, 0] + cos * moves[:, 1]
     duration = len(moves) * frame
     turned = yaw[-1] - yaw[settle_frames]
-    # Slip: horizontal paw speed while the paw touches the floor (its centre within 1 mm).
+    # Slip: horizontal speed of paws bearing load at both ends of a frame.
     paw_moves = np.linalg.norm(np.diff(paws[window, :, :2], axis=0), axis=-1) / frame
-    touching = paws[settle_frames + 1 :, :, 2] < paw_radius + 0.001
+    touching = loaded[settle_frames:-1] & loaded[settle_frames + 1 :]
     slip = float(paw_moves[touching].mean()) if touching.any() else 0.0
     speeds = np.percentile(np.abs(joint_speed[settle_frames:]), 99, axis=0)
     torques = np.percentile(np.abs(torque[settle_frames:]), 99, axis=0)
