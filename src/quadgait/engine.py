@@ -143,10 +143,7 @@ class BatchEngine:
         self._beta = np.ascontiguousarray(np.broadcast_to(arrays.power_ratio[:, None], shape))
         self._timing = stroke.Timing(self._beta)
         self._lift = np.ascontiguousarray(arrays.lift)
-        shapes = arrays.shapes
-        self._groups = [
-            (shape, np.array([s is shape for s in shapes])) for shape in dict.fromkeys(shapes)
-        ]
+        self._groups = arrays.shape_groups
         self._apply_command(self.requested)
 
     def set_gait(self, row: int, gait: Gait) -> None:

@@ -292,13 +292,7 @@ def paw_position(
     step = _subtract(leaving, landing)
     # The rectangle's across segment: its horizontal length (the chord's, on level ground).
     length = _hypot(step[..., 0], step[..., 1]) if swing is _rectangle else None
-    # _progress, inlined: here a Python call costs about as much as a NumPy call.
-    phase = phase - _floor(phase) if getattr(phase, "size", 0) > _LARGE else _mod(phase, _ONE)
-    beta = _maximum(power_ratio, _TINY)
-    on_floor = _minimum(phase, beta)
-    stance_fraction = on_floor / beta
-    swing_fraction = (phase - on_floor) / (_ONE_PLUS - power_ratio)
-    along, height = swing(stance_fraction, swing_fraction, length, lift_height, power_ratio)
+    along, height = _progress(swing, phase, length, lift_height, power_ratio)
     paw = along[..., None] * step
     paw += landing
     z = paw[..., 2]

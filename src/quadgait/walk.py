@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -221,6 +222,14 @@ class GaitArrays:
         """Stroke centres (N, 4, 2) in the level frame, m."""
         return self.posture.neutral[..., :2]
 
+    @cached_property
+    def shape_groups(self) -> list[tuple[stroke.Shape, np.ndarray]]:
+        """Each stroke shape in the batch with the (N,) mask of the gaits that use it."""
+        return [
+            (shape, np.array([s is shape for s in self.shapes]))
+            for shape in dict.fromkeys(self.shapes)
+        ]
+
     def stroke_ends(self, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Landing and leaving positions (N, ..., 4, 3) for stroke vectors (N, ..., 4, 2).
 
@@ -240,13 +249,12 @@ class GaitArrays:
         extra = phase.ndim - 2
         lift = self.lift[(slice(None),) + (None,) * extra]
         beta = self.power_ratio[(slice(None),) + (None,) * (extra + 1)]
-        if len(set(self.shapes)) == 1:
+        if len(self.shape_groups) == 1:
             return stroke.paw_position(self.shapes[0], phase, landing, leaving, lift, beta)
         landing, leaving = np.broadcast_arrays(landing, leaving)
         phase, lift, beta = np.broadcast_arrays(phase, lift, beta)
         paws = np.empty(landing.shape)
-        for shape in set(self.shapes):
-            rows = np.array([s is shape for s in self.shapes])
+        for shape, rows in self.shape_groups:
             paws[rows] = stroke.paw_position(
                 shape, phase[rows], landing[rows], leaving[rows], lift[rows], beta[rows]
             )
