@@ -334,6 +334,16 @@ class Engine:
         return self._batch.step(self._commands)[0]
 
     @property
+    def body_height(self) -> float:
+        """The body centre's height above the floor at this gait's posture, m."""
+        return float(self._batch.gaits.posture.height[0])
+
+    @property
+    def body_pitch(self) -> float:
+        """The body's pitch at this gait's posture, rad (REP-103: positive nose down)."""
+        return float(self._batch.gaits.posture.pitch[0])
+
+    @property
     def targets(self) -> np.ndarray:
         """The last frame's 12 joint targets, rad."""
         return self._batch.targets[0]

@@ -100,9 +100,8 @@ class Controller:
     ) -> None:
         self.robot = robot
         self.engine = Engine(robot, gait)
-        posture = self.engine._batch.gaits.posture
         self.backend = backend or SimulatedBackend(
-            robot, self.engine.frame, float(posture.height[0]), float(posture.pitch[0])
+            robot, self.engine.frame, self.engine.body_height, self.engine.body_pitch
         )
         self.gait_store = gait_store
         self.realtime = realtime

@@ -37,8 +37,7 @@ def preview(
     engine = Engine(robot, gait)
     frames = round(seconds / engine.frame)
     command = np.asarray(command, dtype=float)
-    posture = engine._batch.gaits.posture  # one robot's posture
-    height, pitch = float(posture.height[0]), float(posture.pitch[0])
+    height, pitch = engine.body_height, engine.body_pitch
     torso = np.empty((frames + 1, 7))
     joints = np.empty((frames + 1, 12))
     position, yaw = np.zeros(2), 0.0
