@@ -68,6 +68,7 @@ class SimulatedBackend(Backend):
         import mujoco
 
         from quadgait.sim.model import compile_model
+        from quadgait.sim.run import has_fallen, load_threshold
 
         self._mujoco = mujoco
         self.robot = robot
@@ -77,7 +78,8 @@ class SimulatedBackend(Backend):
         self._height = body_height
         self._pitch = pitch
         self._paws = [self.model.site(f"{name}_paw").id for name in robot.legs]
-        self._torso = self.model.body("torso").id
+        self._has_fallen = has_fallen
+        self._load = load_threshold(robot)
 
     def start(self, targets: np.ndarray) -> None:
         self.reset(targets)
@@ -98,15 +100,10 @@ class SimulatedBackend(Backend):
         self._mujoco.mj_step(self.model, self.data, nstep=self.substeps)
 
     def read(self) -> BodyState:
-        from quadgait.sim.run import FELL_HEIGHT, FELL_TILT, yaw_roll_pitch
-
         data = self.data
         torso = data.qpos[:7].copy()
-        _, roll, pitch = yaw_roll_pitch(torso[3:7])
-        fallen = bool(
-            torso[2] < FELL_HEIGHT * self._height or abs(roll) > FELL_TILT or abs(pitch) > FELL_TILT
-        )
-        contacts = data.sensordata[:4] > 0.05 * self.robot.total_mass * 9.81  # paw touch sensors
+        fallen = bool(self._has_fallen(torso, self._height))
+        contacts = data.sensordata[:4] > self._load  # the paws' touch sensors
         return BodyState(data.qpos[7:].copy(), torso, contacts, fallen)
 
 

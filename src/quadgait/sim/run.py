@@ -192,7 +192,7 @@ def walk_batch(
             joint_speed[:, row],
             torque[:, row],
             paws[:, row],
-            loads[:, row] > 0.05 * robot.total_mass * 9.81,
+            loads[:, row] > load_threshold(robot),
             frame,
             settle_frames,
             float(height[row]),
@@ -235,6 +235,22 @@ def stand(robot: Robot, model, data, pitch: float, joints: np.ndarray) -> None:
     data.qpos[2] = robot.paw_radius - lowest + 1e-4
 
 
+def has_fallen(torso: np.ndarray, height: float) -> np.ndarray:
+    """Whether a torso pose (..., 7) lies fallen: below FELL_HEIGHT × the gait's body height,
+    or rolled or pitched past FELL_TILT."""
+    _, roll, pitch = yaw_roll_pitch(torso[..., 3:7])
+    return (
+        (torso[..., 2] < FELL_HEIGHT * height)
+        | (np.abs(roll) > FELL_TILT)
+        | (np.abs(pitch) > FELL_TILT)
+    )
+
+
+def load_threshold(robot: Robot) -> float:
+    """A paw bears load when its touch sensor reads more than 5% of the robot's weight, N."""
+    return 0.05 * robot.total_mass * 9.81
+
+
 def yaw_roll_pitch(quaternions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Z-Y-X Euler angles (yaw, pitch, roll order as REP-103) of quaternions (..., 4) w x y z."""
     w, x, y, z = (quaternions[..., i] for i in range(4))
@@ -264,11 +280,7 @@ def _measure(
 ) -> WalkResult:
     yaw, roll, pitch = yaw_roll_pitch(torso[:, 3:7])
     yaw = np.unwrap(yaw)
-    fallen = (
-        (torso[:, 2] < FELL_HEIGHT * height)
-        | (np.abs(roll) > FELL_TILT)
-        | (np.abs(pitch) > FELL_TILT)
-    )
+    fallen = has_fallen(torso, height)
     fell_at = float(np.argmax(fallen) * frame) if fallen.any() else None
     window = slice(settle_frames, None)
     moves = np.diff(torso[window, :2], axis=0)  # world-frame displacement per frame
