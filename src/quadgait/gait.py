@@ -65,7 +65,14 @@ FOOT_BOUND = 0.5
 
 
 class GaitError(ValueError):
-    """A gait parameter is missing, of the wrong type, or outside its allowed range."""
+    """A gait parameter is missing, of the wrong type, or outside its allowed range.
+
+    `field` names the first offending parameter where there is one.
+    """
+
+    def __init__(self, message: str, field: str | None = None) -> None:
+        super().__init__(message)
+        self.field = field
 
 
 class Gait(BaseModel):
@@ -163,7 +170,11 @@ def parse(data: dict[str, Any] | Gait, robot: Robot | None = None) -> Gait:
         try:
             gait = Gait.model_validate(normalise(data))
         except pydantic.ValidationError as error:
-            raise GaitError("invalid gait:\n" + describe_validation_error(error, "  ")) from None
+            first = error.errors()[0]["loc"]
+            raise GaitError(
+                "invalid gait:\n" + describe_validation_error(error, "  "),
+                str(first[0]) if first else None,
+            ) from None
     if robot is not None:
         check(gait, robot)
     return gait
@@ -172,7 +183,7 @@ def parse(data: dict[str, Any] | Gait, robot: Robot | None = None) -> Gait:
 def check(gait: Gait, robot: Robot) -> None:
     """Raise `GaitError` if the gait's posture lies outside the robot's gait limits."""
     limits = robot.gait_limits
-    problems = []
+    problems, fields = [], []
     for field, symbol, (low, high), unit in (
         ("front_height", "FH", limits.height, "m"),
         ("back_height", "BH", limits.height, "m"),
@@ -182,12 +193,15 @@ def check(gait: Gait, robot: Robot) -> None:
     ):
         value = getattr(gait, field)
         if not low <= value <= high:
+            fields.append(field)
             problems.append(
                 f"  {field} ({symbol}) = {value:g} {unit} is outside the {robot.name} range "
                 f"{low:g} to {high:g} {unit}"
             )
     if problems:
-        raise GaitError(f"gait {gait.name!r} does not suit {robot.name}:\n" + "\n".join(problems))
+        raise GaitError(
+            f"gait {gait.name!r} does not suit {robot.name}:\n" + "\n".join(problems), fields[0]
+        )
 
 
 def load(path: str | os.PathLike[str], robot: Robot | None = None) -> Gait:
@@ -199,7 +213,7 @@ def load(path: str | os.PathLike[str], robot: Robot | None = None) -> Gait:
     try:
         return parse(data, robot)
     except GaitError as error:
-        raise GaitError(f"{path}: {error}") from None
+        raise GaitError(f"{path}: {error}", error.field) from None
 
 
 def save(gait: Gait, path: str | os.PathLike[str]) -> None:

@@ -223,6 +223,4 @@ _VALIDATORS = {
 
 def gait_error(error: GaitError) -> ProtocolError:
     """A rejected gait change as a protocol error naming the first offending field."""
-    message = str(error)
-    match = re.search(r"^\s+(\w+)(?: \(\w+\))?(?::| =)", message, re.MULTILINE)
-    return ProtocolError("invalid_gait", message, match.group(1) if match else "gait")
+    return ProtocolError("invalid_gait", str(error), error.field or "gait")
