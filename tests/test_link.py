@@ -119,6 +119,26 @@ def test_gaits_saved_on_the_robot_load_back(robot, tmp_path):
         assert client.get_state()["gait_parameters"]["power_ratio"] == 0.4
         client.load_gait("mine")
         assert client.get_state()["gait_parameters"]["power_ratio"] == 0.42
+        names = client.list_gaits()
+        assert names["saved"] == ["mine"]
+        assert {"walk", "trot", "pace", "bound", "gallop"} <= set(names["shipped"])
+
+
+def test_state_reports_joint_speeds_and_servo_torques_within_the_limits(robot):
+    with RobotClient(port=robot.port) as client:
+        client.set_command(vx=0.15)
+        time.sleep(0.5)
+        state = client.get_state()
+    speeds, torques = np.array(state["joint_speeds"]), np.array(state["torques"])
+    assert speeds.shape == torques.shape == (12,)
+    assert np.abs(speeds).max() > 0.1  # the legs are moving
+    # While driving a joint (torque and speed alike in sign) a servo stays under its
+    # torque–speed line, stall torque at rest falling to zero at the no-load speed.
+    stall = ERS210.joint_array("max_torque").ravel()
+    no_load = ERS210.joint_array("no_load_speed").ravel()
+    driving = torques * speeds > 0
+    line = stall * (1 - np.abs(speeds) / no_load)
+    assert (np.abs(torques)[driving] <= line[driving] + 1e-6).all()
 
 
 @pytest.mark.parametrize(

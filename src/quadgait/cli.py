@@ -4,6 +4,7 @@
     quadgait ik --leg fl 0.02 0.013 -0.09       paw position -> joint angles (both knees)
     quadgait gait show trot                     a gait's parameters, step limits, top speeds
     quadgait plot timing --gait trot -o t.png   the paper's Figs. 3, 2, 7 for any gait
+    quadgait studio                             the gait designer in the browser, live
     quadgait demo                               run the motion engine and draw the figures
 
 Every subcommand has --help. Errors (bad values, unreachable points, broken files) print one
@@ -158,6 +159,32 @@ def _parser() -> argparse.ArgumentParser:
         "--gaits-dir", default="robot-gaits", help="where save_gait keeps named gaits"
     )
     robot_parser.set_defaults(run=_robot)
+
+    studio = commands.add_parser(
+        "studio",
+        help="the gait designer in the browser, live on a (simulated) robot",
+        description="Start the simulated robot (unless --robot names a running one) and the "
+        "studio web app; open the printed URL in a browser.",
+    )
+    studio.add_argument(
+        "--robot",
+        metavar="HOST:PORT",
+        help="a running robot to use (default: start a simulated one)",
+    )
+    studio.add_argument("--port", type=int, default=8080, help="web page port (8080)")
+    studio.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="web page address to bind (127.0.0.1: this machine only)",
+    )
+    studio.add_argument(
+        "--model", default="ers210", help="robot to simulate: name or robot file (ers210)"
+    )
+    studio.add_argument("--gait", default="trot", help="gait the simulated robot starts with")
+    studio.add_argument("--robot-port", type=int, default=7710, help="simulated robot's TCP port")
+    studio.add_argument("--gaits-dir", default="robot-gaits", help="where the robot saves gaits")
+    studio.add_argument("--token", help="the robot's token, if it asks for one")
+    studio.set_defaults(run=_studio)
 
     export = commands.add_parser("export", help="write a robot's simulation model")
     export.add_argument("format", choices=("mjcf",), help="mjcf: MuJoCo XML")
@@ -376,6 +403,27 @@ def _robot(arguments: argparse.Namespace) -> None:
     gait = gait_module.resolve(arguments.gait, robot)
     controller = Controller(robot, gait, gait_store=Path(arguments.gaits_dir))
     serve(controller, arguments.host, arguments.port, arguments.token)
+
+
+def _studio(arguments: argparse.Namespace) -> None:
+    from quadgait.link.server import is_loopback
+    from quadgait.studio.launch import run
+
+    if not is_loopback(arguments.host):
+        print(
+            f"warning: the studio on {arguments.host} lets anyone who reaches it drive the robot",
+            file=sys.stderr,
+        )
+    run(
+        arguments.robot,
+        arguments.port,
+        arguments.host,
+        arguments.model,
+        arguments.gait,
+        arguments.robot_port,
+        arguments.gaits_dir,
+        arguments.token,
+    )
 
 
 def _export(arguments: argparse.Namespace) -> None:

@@ -6,27 +6,174 @@
   with the present command's stroke vectors.
 
 Each returns a matplotlib `Figure` (no global pyplot state); `save` writes it atomically.
+What the figures show is computed here once, apart from the drawing (`timing_rows`,
+`stroke_paths`, `shown_vectors`, `scaled_strokes`, `step_outlines`, `stroke_segments`,
+`body_outline` and the titles), so that the studio's browser figures
+(`quadgait.studio.figures`) draw the same data.
 """
 
 from __future__ import annotations
 
 import io
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
+from matplotlib.patches import Polygon
 
 from quadgait import gait as gait_module
 from quadgait import stroke as stroke_module
 from quadgait import walk
 from quadgait.files import write_atomically
 from quadgait.gait import Gait
+from quadgait.posture import rotation_y
 from quadgait.robots import LEG_NAMES, Robot
 
 LEG_LABELS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
 LEG_COLOURS = {"fl": "#1f77b4", "fr": "#d62728", "rl": "#2ca02c", "rr": "#9467bd"}
+BODY_COLOUR = "#dddddd"
+FRONT_LEGS = ("fl", "fr")
+"""The legs of the stroke figure's first panel; the others are drawn in the second."""
+
+
+# --- What the figures show (shared with quadgait.studio.figures) -------------------------------
+
+
+def timing_rows(gait: Gait, periods: int = 2, samples: int = 400) -> tuple[np.ndarray, np.ndarray]:
+    """Fig. 3 as step curves: times (periods·samples + 1,) from 0 to `periods`, in periods, and
+    swing flags (4, same) for legs fl, fr, rl, rr, True while the paw is in the air.
+
+    Each flag holds from its time to the next one; the last point closes the curve at `periods`.
+    """
+    _, in_air = gait_module.timing_diagram(gait, samples)
+    index = np.arange(periods * samples + 1)
+    return index / samples, in_air[:, index % samples]
+
+
+@dataclass(frozen=True)
+class StrokePath:
+    """One leg's stroke in mm: x forward from its shoulder, y left and z up from the body centre.
+
+    ``path`` (n, 3) is the paw over one period from touchdown; ``landing`` and ``leaving`` (3,)
+    are where it touches down and lifts off.
+    """
+
+    path: np.ndarray
+    landing: np.ndarray
+    leaving: np.ndarray
+
+
+def stroke_paths(
+    gait: Gait, robot: Robot, vectors: np.ndarray, samples: int = 200
+) -> dict[str, StrokePath]:
+    """Fig. 2 as data: each leg's paw path (fl, fr, rl, rr) for stroke vectors (4, 2) m."""
+    arrays = walk.GaitArrays.of(robot, [gait])
+    landing, leaving = arrays.stroke_ends(np.asarray(vectors, dtype=float)[None])
+    # The shoulders where the pitched body holds them, in the level frame the strokes are in.
+    rotation = rotation_y(arrays.posture.pitch[0])
+    paths = {}
+    for index, name in enumerate(LEG_NAMES):
+        _, paws = stroke_module.sample(
+            gait.stroke,
+            landing[0, index],
+            leaving[0, index],
+            arrays.lift[0, index],
+            gait.power_ratio,
+            samples,
+        )
+        origin = np.array([(rotation @ robot.legs[name].shoulder)[0], 0.0, 0.0])
+        paths[name] = StrokePath(
+            path=(paws - origin) * 1000,
+            landing=(landing[0, index] - origin) * 1000,
+            leaving=(leaving[0, index] - origin) * 1000,
+        )
+    return paths
+
+
+def scaled_strokes(
+    arrays: walk.GaitArrays, limits: walk.StepLimits, command: np.ndarray
+) -> tuple[np.ndarray, float]:
+    """The command's (vx, vy, wz) stroke vectors (4, 2) m for the first gait of `arrays`,
+    scaled as a whole within the step limits, and the scale factor in [0, 1]."""
+    vectors = walk.stroke_vectors(
+        np.asarray(command, dtype=float)[None], arrays.centres[:1], arrays.stance_time[:1]
+    )
+    scale = float(limits.scale(vectors)[0])
+    return vectors[0] * scale, scale
+
+
+def shown_vectors(
+    robot: Robot,
+    arrays: walk.GaitArrays,
+    command: np.ndarray | None = None,
+    limits: walk.StepLimits | None = None,
+) -> np.ndarray:
+    """The stroke vectors (4, 2) m the stroke figure shows for the first gait of `arrays`.
+
+    The command's, scaled within the step limits; with no command, a forward stroke of half each
+    leg's forward step limit. `limits` are computed (tens of ms) when not given.
+    """
+    if limits is None:
+        limits = walk.step_limits(robot, arrays)
+    if command is not None:
+        return scaled_strokes(arrays, limits, command)[0]
+    vectors = np.zeros((4, 2))
+    vectors[:, 0] = 0.5 * limits.length[0, :, 0]  # direction 0 is straight ahead
+    return vectors
+
+
+def step_outlines(arrays: walk.GaitArrays, limits: walk.StepLimits) -> np.ndarray:
+    """Fig. 7 as data: each leg's landing-point reach, (4, K + 1, 2) mm (x forward, y left).
+
+    For each of the K directions of the limits, the landing point of the longest stroke: half
+    of it ahead of the leg's stroke centre. Each outline is closed (its last point is its first).
+    The first gait of `arrays` only.
+    """
+    unit = np.stack((np.cos(limits.directions), np.sin(limits.directions)), axis=-1)
+    outline = arrays.centres[0][:, None, :] + 0.5 * limits.length[0, :, :, None] * unit
+    return np.concatenate((outline, outline[:, :1]), axis=1) * 1000
+
+
+def stroke_segments(arrays: walk.GaitArrays, vectors: np.ndarray) -> np.ndarray:
+    """Each leg's stroke seen from above, (4, 2, 2) mm: from leaving to landing, (x, y) each.
+
+    The arrow of travel for stroke vectors (4, 2) m of the first gait of `arrays`.
+    """
+    landing, leaving = arrays.stroke_ends(np.asarray(vectors, dtype=float)[None])
+    return np.stack((leaving[0, :, :2], landing[0, :, :2]), axis=1) * 1000
+
+
+def body_outline(robot: Robot) -> np.ndarray:
+    """The torso seen from above, a closed outline (5, 2) in mm (x forward, y left)."""
+    length, width = (size * 500 for size in robot.body.size[:2])
+    return np.array(
+        [[length, width], [-length, width], [-length, -width], [length, -width], [length, width]]
+    )
+
+
+def timing_title(gait: Gait) -> str:
+    """The timing figure's title: the gait's name, β, α, φ and period."""
+    return (
+        f"{gait.name}: β = {gait.power_ratio:g}, α = {gait.left_right_phase:g}, "
+        f"φ = {gait.diagonal_phase:g}, period {gait.period:g} s"
+    )
+
+
+def stroke_title(gait: Gait) -> str:
+    """The stroke figure's title: the gait's name, stroke shape and β."""
+    return f"{gait.name}: {gait.stroke} stroke, β = {gait.power_ratio:g}"
+
+
+def steps_title(gait: Gait, scale: float | None = None) -> str:
+    """The step figure's title, with the command's scale factor when a command is shown."""
+    if scale is None:
+        return f"{gait.name}: maximum step of each leg (landing-point reach)"
+    return f"{gait.name}: max step per leg; command scaled ×{scale:.2f}"
+
+
+# --- The matplotlib figures --------------------------------------------------------------------
 
 
 def timing(gait: Gait, periods: int = 2, marker: float | None = None) -> Figure:
@@ -34,26 +181,22 @@ def timing(gait: Gait, periods: int = 2, marker: float | None = None) -> Figure:
 
     `marker` (a clock phase in [0, 1)) draws the present moment.
     """
-    samples = 400
-    clock, in_air = gait_module.timing_diagram(gait, samples)
+    time, swing = timing_rows(gait, periods)
     figure = Figure(figsize=(7, 3.2), layout="constrained")
     axes = figure.add_subplot()
-    time = np.concatenate([clock + k for k in range(periods)])
     for row, name in enumerate(LEG_NAMES):
         level = 3 - row
-        swing = np.tile(in_air[row], periods)
-        axes.fill_between(time, level, level + 0.6 * swing, step="post", color=LEG_COLOURS[name])
-        axes.plot(time, level + 0.6 * swing, drawstyle="steps-post", color="black", lw=0.8)
+        axes.fill_between(
+            time, level, level + 0.6 * swing[row], step="post", color=LEG_COLOURS[name]
+        )
+        axes.plot(time, level + 0.6 * swing[row], drawstyle="steps-post", color="black", lw=0.8)
     if marker is not None:
         for k in range(periods):
             axes.axvline(marker + k, color="orange", lw=1.5)
     axes.set_yticks([3, 2, 1, 0], [LEG_LABELS[name] for name in LEG_NAMES])
     axes.set_xlabel("time (periods)")
     axes.set_xlim(0, periods)
-    axes.set_title(
-        f"{gait.name}: β = {gait.power_ratio:g}, α = {gait.left_right_phase:g}, "
-        f"φ = {gait.diagonal_phase:g}, period {gait.period:g} s  (raised: paw in the air)"
-    )
+    axes.set_title(f"{timing_title(gait)}  (raised: paw in the air)")
     return figure
 
 
@@ -63,38 +206,18 @@ def stroke(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Fig
     With no command, each leg takes a forward stroke of half its forward step limit.
     """
     arrays = walk.GaitArrays.of(robot, [gait])
-    vectors = _command_vectors(robot, arrays, command)
-    landing, leaving = arrays.stroke_ends(vectors)
+    vectors = shown_vectors(robot, arrays, None if command is None else command.as_array())
     figure = Figure(figsize=(8, 3.6), layout="constrained")
     panels = figure.subplots(1, 2, sharey=True)
-    shoulders = np.array([leg.shoulder for leg in robot.legs.values()])
-    for index, name in enumerate(LEG_NAMES):
-        axes = panels[0 if name.startswith("f") else 1]
-        _, paws = stroke_module.sample(
-            gait.stroke,
-            landing[0, index],
-            leaving[0, index],
-            arrays.lift[0, index],
-            gait.power_ratio,
-        )
-        # x relative to the shoulder, z relative to the body centre, in mm.
-        origin = np.array([shoulders[index, 0], 0.0, 0.0])
-        relative = (paws - origin) * 1000
-        axes.plot(relative[:, 0], relative[:, 2], color=LEG_COLOURS[name], label=LEG_LABELS[name])
-        for point, mark in ((landing[0, index], "v"), (leaving[0, index], "^")):
-            position = (point - origin) * 1000
+    for name, stroke_path in stroke_paths(gait, robot, vectors).items():
+        axes = panels[0 if name in FRONT_LEGS else 1]
+        path = stroke_path.path
+        axes.plot(path[:, 0], path[:, 2], color=LEG_COLOURS[name], label=LEG_LABELS[name])
+        for point, mark in ((stroke_path.landing, "v"), (stroke_path.leaving, "^")):
             axes.plot(
-                position[0],
-                position[2],
-                mark,
-                color=LEG_COLOURS[name],
-                ms=9,
-                mec="black",
-                zorder=3,
+                point[0], point[2], mark, color=LEG_COLOURS[name], ms=9, mec="black", zorder=3
             )
-    figure.suptitle(
-        f"{gait.name}: {gait.stroke} stroke, β = {gait.power_ratio:g} (▼ landing, ▲ leaving)"
-    )
+    figure.suptitle(f"{stroke_title(gait)} (▼ landing, ▲ leaving)")
     for axes, title in zip(panels, ("front legs", "rear legs"), strict=True):
         axes.set_title(title)
         axes.margins(0.15)
@@ -116,29 +239,25 @@ def steps(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Figu
     limits = walk.step_limits(robot, arrays, directions=72)
     figure = Figure(figsize=(5.5, 6), layout="constrained")
     axes = figure.add_subplot()
-    unit = np.stack((np.cos(limits.directions), np.sin(limits.directions)), axis=-1)
-    centres = arrays.centres[0]
-    axes.add_patch(_body_outline(robot))
-    for index, name in enumerate(LEG_NAMES):
-        outline = centres[index] + 0.5 * limits.length[0, index, :, None] * unit
-        outline = np.vstack((outline, outline[:1])) * 1000
+    body = body_outline(robot)
+    axes.add_patch(Polygon(body[:, ::-1], closed=True, facecolor=BODY_COLOUR, ec="grey"))
+    centres = arrays.centres[0] * 1000
+    for name, outline, centre in zip(
+        LEG_NAMES, step_outlines(arrays, limits), centres, strict=True
+    ):
         axes.plot(outline[:, 1], outline[:, 0], color=LEG_COLOURS[name], label=LEG_LABELS[name])
-        axes.plot(centres[index, 1] * 1000, centres[index, 0] * 1000, "+", color="black")
+        axes.plot(centre[1], centre[0], "+", color="black")
+    scale = None
     if command is not None:
-        vectors = walk.stroke_vectors(command.as_array()[None], arrays.centres, arrays.stance_time)
-        scale = limits.scale(vectors)[0]
-        for index in range(4):
-            start = centres[index] * 1000
-            arrow = vectors[0, index] * scale * 1000 / 2
+        vectors, scale = scaled_strokes(arrays, limits, command.as_array())
+        for start, end in stroke_segments(arrays, vectors):
             axes.annotate(
                 "",
-                xy=(start[1] + arrow[1], start[0] + arrow[0]),
-                xytext=(start[1] - arrow[1], start[0] - arrow[0]),
+                xy=(end[1], end[0]),
+                xytext=(start[1], start[0]),
                 arrowprops={"arrowstyle": "->", "color": "black"},
             )
-        axes.set_title(f"{gait.name}: max step per leg; command scaled ×{scale:.2f}")
-    else:
-        axes.set_title(f"{gait.name}: maximum step of each leg (landing-point reach)")
+    axes.set_title(steps_title(gait, scale))
     axes.invert_xaxis()  # y left is drawn to the left, as seen from above with x up
     axes.set_xlabel("y left (mm)")
     axes.set_ylabel("x forward (mm)")
@@ -154,23 +273,3 @@ def save(figure: Figure, path: str | os.PathLike[str]) -> None:
     buffer = io.BytesIO()
     figure.savefig(buffer, format=path.suffix.lstrip(".") or "png", dpi=120)
     write_atomically(path, buffer.getvalue())
-
-
-def _command_vectors(
-    robot: Robot, arrays: walk.GaitArrays, command: walk.Command | None
-) -> np.ndarray:
-    if command is not None:
-        vectors = walk.stroke_vectors(command.as_array()[None], arrays.centres, arrays.stance_time)
-        limits = walk.step_limits(robot, arrays)
-        return vectors * limits.scale(vectors)[:, None, None]
-    limits = walk.step_limits(robot, arrays)
-    forward = limits.length[0, :, 0]  # direction 0 is straight ahead
-    vectors = np.zeros((1, 4, 2))
-    vectors[0, :, 0] = 0.5 * forward
-    return vectors
-
-
-def _body_outline(robot: Robot) -> Rectangle:
-    """The torso seen from above, in mm, drawn with the body's y across and x up."""
-    length, width = (size * 1000 for size in robot.body.size[:2])
-    return Rectangle((-width / 2, -length / 2), width, length, facecolor="#dddddd", ec="grey")

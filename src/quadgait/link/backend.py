@@ -26,13 +26,16 @@ class BodyState:
 
     ``torso`` is x y z and the quaternion w x y z where the backend knows it (simulation);
     ``joints`` the measured joint positions; ``contacts`` whether each paw (fl, fr, rl, rr)
-    touches the floor; ``fallen`` whether the robot lies on the floor.
+    touches the floor; ``fallen`` whether the robot lies on the floor; ``speeds`` (rad/s) and
+    ``torques`` (N·m, what each servo applies) where the backend measures them.
     """
 
     joints: np.ndarray
     torso: np.ndarray | None = None
     contacts: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
     fallen: bool = False
+    speeds: np.ndarray | None = None
+    torques: np.ndarray | None = None
 
 
 class Backend(abc.ABC):
@@ -104,7 +107,10 @@ class SimulatedBackend(Backend):
         torso = data.qpos[:7].copy()
         fallen = bool(self._has_fallen(torso, self._height))
         contacts = data.sensordata[:4] > self._load  # the paws' touch sensors
-        return BodyState(data.qpos[7:].copy(), torso, contacts, fallen)
+        # The servo's own torque: the position actuator's output less the back-EMF damping.
+        speeds = data.qvel[6:].copy()
+        torques = data.actuator_force - self.model.dof_damping[6:] * speeds
+        return BodyState(data.qpos[7:].copy(), torso, contacts, fallen, speeds, torques)
 
 
 class HardwareBackend(Backend):

@@ -53,6 +53,7 @@ class RobotClient:
         self._ids = itertools.count(1)
         self._waiting: dict[int, queue.SimpleQueue] = {}
         self._lock = threading.Lock()
+        self._send_lock = threading.Lock()  # one whole line at a time from any thread
         self._telemetry: queue.Queue = queue.Queue(maxsize=256)
         self._closed = threading.Event()
         self._disconnected = threading.Event()
@@ -86,7 +87,13 @@ class RobotClient:
         with self._lock:
             self._waiting[request_id] = answer
         line = json.dumps({"type": kind, "id": request_id, **fields}, allow_nan=False) + "\n"
-        self._socket.sendall(line.encode())
+        try:
+            with self._send_lock:
+                self._socket.sendall(line.encode())
+        except OSError:
+            with self._lock:
+                self._waiting.pop(request_id, None)
+            raise ConnectionError("the robot closed the connection") from None
         try:
             reply = answer.get(timeout=self.timeout)
         except queue.Empty:
@@ -120,6 +127,14 @@ class RobotClient:
 
     def load_gait(self, name: str) -> dict[str, Any]:
         return self.request("load_gait", name=name)
+
+    def list_gaits(self) -> dict[str, Any]:
+        """Names of the gaits saved on the robot (`saved`) and shipped with it (`shipped`)."""
+        return self.request("list_gaits")
+
+    @property
+    def connected(self) -> bool:
+        return not self._disconnected.is_set()
 
     def stop(self) -> dict[str, Any]:
         return self.request("stop")

@@ -39,6 +39,7 @@ TYPES = (
     "subscribe",
     "save_gait",
     "load_gait",
+    "list_gaits",
     "stop",
     "reset",
 )
@@ -216,6 +217,7 @@ _VALIDATORS = {
     "subscribe": _subscribe,
     "save_gait": _named("save_gait"),
     "load_gait": _named("load_gait"),
+    "list_gaits": _nothing("list_gaits"),
     "stop": _nothing("stop"),
     "reset": _nothing("reset"),
 }

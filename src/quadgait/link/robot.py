@@ -301,6 +301,17 @@ class Controller:
             request = self.prepare(request)
         return self._switch(request.fields["_prepared"][1])
 
+    def _on_list_gaits(self, request) -> dict[str, Any]:
+        saved = []
+        if self.gait_store is not None and self.gait_store.is_dir():
+            saved = sorted(
+                path.stem
+                for path in self.gait_store.glob("*.yaml")
+                if protocol.GAIT_NAME.match(path.stem)
+            )
+        shipped = sorted(path.stem for path in gait_module.PRESETS_DIR.glob("*.yaml"))
+        return {"saved": saved, "shipped": shipped}
+
     def _stored_gait(self, name: str) -> Gait:
         """A gait saved on the robot under this name, else the shipped gait of that name."""
         path = self._gait_path(name) if self.gait_store is not None else None
@@ -332,12 +343,19 @@ class Controller:
         data = {
             "frame": engine.frame_index,
             "time": engine.time,
+            "phase": round(engine.clock, 6),
             "targets": _finite(engine.targets),
             "joints": _finite(state.joints) if state is not None else None,
             "torso": _finite(state.torso)
             if state is not None and state.torso is not None
             else None,
             "contacts": state.contacts.tolist() if state is not None else None,
+            "joint_speeds": _finite(state.speeds)
+            if state is not None and state.speeds is not None
+            else None,
+            "torques": _finite(state.torques)
+            if state is not None and state.torques is not None
+            else None,
             "command": [self.command.vx, self.command.vy, self.command.wz],
             "applied": _finite(engine.command),
             "odometry": _finite(self.odometry),

@@ -9,9 +9,9 @@ Offscreen rendering needs OpenGL without a screen: set `MUJOCO_GL=egl` (Debian: 
 libgl1-mesa-dri) or `MUJOCO_GL=osmesa` (libosmesa6); `quadgait.sim` sets EGL when
 MUJOCO_GL is unset.
 
-`preview` is the kinematic preview for the studio: the motion engine's targets with the torso
-carried along the commanded path (dead reckoning of the walk command at the gait's body height
-and pitch), no physics at all.
+`KinematicWalk` (and `preview`, a whole run of it) is the kinematic preview: the motion
+engine's targets with the torso carried along the commanded path (dead reckoning of the walk
+command at the gait's body height and pitch), no physics at all.
 """
 
 from __future__ import annotations
@@ -30,28 +30,47 @@ FRAME_RATE = 25
 """Video frames per second."""
 
 
+class KinematicWalk:
+    """The kinematic preview, one motion frame at a time: no physics, never falls.
+
+    The joints are at the engine's targets; the torso rides at the gait's body height and pitch
+    along the path the applied walk command integrates to (dead reckoning).
+    """
+
+    def __init__(self, robot: Robot, gait: Gait) -> None:
+        self.engine = Engine(robot, gait)
+        self.position = np.zeros(2)
+        self.yaw = 0.0
+
+    def step(self, command: np.ndarray | tuple) -> None:
+        engine = self.engine
+        engine.step(np.asarray(command, dtype=float))
+        vx, vy, wz = engine.command
+        cos, sin = np.cos(self.yaw), np.sin(self.yaw)
+        self.position += engine.frame * np.array([cos * vx - sin * vy, sin * vx + cos * vy])
+        self.yaw += engine.frame * wz
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Torso (x y z, w x y z) and the twelve joint angles."""
+        torso = np.empty(7)
+        torso[:3] = [*self.position, self.engine.body_height]
+        torso[3:] = _quaternion(self.yaw, self.engine.body_pitch)
+        return torso, self.engine.targets.copy()
+
+
 def preview(
     robot: Robot, gait: Gait, command: np.ndarray | tuple, seconds: float = 3.0
 ) -> Recording:
     """A run without physics: joints at the engine's targets, torso on the commanded path."""
-    engine = Engine(robot, gait)
-    frames = round(seconds / engine.frame)
-    command = np.asarray(command, dtype=float)
-    height, pitch = engine.body_height, engine.body_pitch
+    walk = KinematicWalk(robot, gait)
+    frames = round(seconds / walk.engine.frame)
     torso = np.empty((frames + 1, 7))
     joints = np.empty((frames + 1, 12))
-    position, yaw = np.zeros(2), 0.0
     for index in range(frames + 1):
         if index:
-            engine.step(command)
-            vx, vy, wz = engine.command
-            cos, sin = np.cos(yaw), np.sin(yaw)
-            position += engine.frame * np.array([cos * vx - sin * vy, sin * vx + cos * vy])
-            yaw += engine.frame * wz
-        torso[index, :3] = [*position, height]
-        torso[index, 3:] = _quaternion(yaw, pitch)
-        joints[index] = engine.targets
-    time = np.arange(frames + 1) * engine.frame
+            walk.step(command)
+        torso[index], joints[index] = walk.pose()
+    time = np.arange(frames + 1) * walk.engine.frame
     return Recording(time, torso, joints, joints.copy())
 
 

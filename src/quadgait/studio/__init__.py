@@ -1,0 +1,15 @@
+"""The studio: design a gait in the browser while the robot walks it (`quadgait studio`).
+
+    from quadgait.studio import Studio
+    studio = Studio("127.0.0.1", 7710)      # a robot already running (`quadgait robot`)
+    print(studio.url)                        # http://127.0.0.1:8080
+
+Modules: `app` (the page and its wiring to the robot), `controls` (which parameters, in which
+units and ranges), `scene` (the 3D robot, traces, step-limit regions, camera), `figures` (the
+paper's Figs. 2, 3, 7 in plotly), `live` (measured speed, attitude and servo use from
+telemetry), `launch` (starting a simulated robot for the studio).
+"""
+
+from quadgait.studio.app import Studio
+
+__all__ = ["Studio"]

@@ -1,0 +1,108 @@
+"""Which gait parameters can be set in the studio, in which units, over which range?
+
+One `Parameter` per slider: the paper's symbol and name, the display unit (lengths in mm,
+the way the paper gives them) and the range the slider offers. The ranges are the robot's
+where its file has them (FH, BH, FrontZ, BackZ, period) and the gait's own bounds otherwise,
+so a slider never offers a value the file format itself refuses; the robot may still refuse a
+combination (a paw it cannot reach), and the studio shows why.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from quadgait.gait import BOUNDS, FOOT_BOUND, Gait
+from quadgait.robots import Robot
+
+FOOT_RANGE_MM = 60.0
+"""Foot positions offered, ± mm from the shoulder (the file format allows ±FOOT_BOUND)."""
+COMMAND_RANGES = {"vx": (-0.4, 0.4, 0.01), "vy": (-0.3, 0.3, 0.01), "wz": (-3.0, 3.0, 0.05)}
+"""Drive sliders: low, high, step (m/s, m/s, rad/s); the step limits clip what a gait can do."""
+KEY_STEPS = {"vx": 0.05, "vy": 0.05, "wz": 0.25}
+"""How much one key press changes each command."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One slider: gait field (and foot coordinate), label, display scale and range."""
+
+    field: str
+    label: str
+    low: float
+    high: float
+    step: float
+    scale: float = 1.0  # display value = SI value × scale
+    coordinate: int | None = None  # for foot positions: 0 = x forward, 1 = y outward
+    hint: str = ""
+
+    def shown(self, gait: Gait) -> float:
+        """The gait's value in display units (rounded to 1 µm or 1e-6)."""
+        value = getattr(gait, self.field)
+        if self.coordinate is not None:
+            value = value[self.coordinate]
+        return round(value * self.scale, 6)
+
+
+def parameters(robot: Robot) -> list[Parameter]:
+    """The sliders for this robot, in the paper's order (§5)."""
+    limits = robot.gait_limits
+    mm = 1000.0
+    height = (limits.height[0] * mm, limits.height[1] * mm)
+    lift = (limits.lift[0] * mm, limits.lift[1] * mm)
+    foot = min(FOOT_RANGE_MM, FOOT_BOUND * mm)
+    unit_hint = "range from the robot file"
+    listed = [
+        Parameter("front_height", "FH front height mm", *height, 1.0, mm, hint=unit_hint),
+        Parameter("back_height", "BH rear height mm", *height, 1.0, mm, hint=unit_hint),
+        Parameter(
+            "power_ratio",
+            "β power ratio",
+            0.05,
+            0.95,
+            0.01,
+            hint="fraction of the period each paw is on the floor",
+        ),
+        Parameter(
+            "diagonal_phase",
+            "φ diagonal phase",
+            *BOUNDS["diagonal_phase"][1:3],
+            0.01,
+            hint="phase from the front-left to the rear-right leg",
+        ),
+        Parameter(
+            "left_right_phase",
+            "α left–right phase",
+            *BOUNDS["left_right_phase"][1:3],
+            0.01,
+            hint="phase from each left leg to the right leg beside it",
+        ),
+        Parameter("period", "period s", *limits.period, 0.01, hint="duration of one stroke, s"),
+        Parameter("front_lift", "FrontZ front lift mm", *lift, 0.5, mm, hint=unit_hint),
+        Parameter("back_lift", "BackZ rear lift mm", *lift, 0.5, mm, hint=unit_hint),
+    ]
+    for field, name in (("front_foot", "front"), ("back_foot", "rear")):
+        listed.append(
+            Parameter(
+                field,
+                f"{name} foot x mm",
+                -foot,
+                foot,
+                0.5,
+                mm,
+                0,
+                hint=f"{name} paws' stroke centre, forward of the shoulder",
+            )
+        )
+        listed.append(
+            Parameter(
+                field,
+                f"{name} foot y mm",
+                -foot,
+                foot,
+                0.5,
+                mm,
+                1,
+                hint=f"{name} paws' stroke centre, outward of the shoulder",
+            )
+        )
+    return listed

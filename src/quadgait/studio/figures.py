@@ -1,0 +1,253 @@
+"""What do the paper's figures look like in the browser? Plotly versions for the studio's panel.
+
+* `timing` — Fig. 3: each leg's swing (raised) and stance over two periods, with the clock.
+* `stroke` — Fig. 2: each leg's paw path from the side, front and rear legs side by side.
+* `steps`  — Fig. 7: each leg's maximum step seen from above, with the command's strokes.
+
+The data come from `quadgait.plots`, which draws the same figures with matplotlib; here is only
+the drawing, sized for a side panel about 400 px wide. Every figure serialises with `to_json`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import plotly.graph_objects as go
+
+from quadgait import plots, walk
+from quadgait.gait import Gait
+from quadgait.robots import LEG_NAMES, Robot
+
+TIMING_SAMPLES = 200
+"""Samples per period of the timing figure: few, because it is re-sent several times a second."""
+TIMING_PERIODS = 2
+RAISE = 0.6
+"""How far a leg's row rises while its paw is in the air (rows are 1 apart)."""
+MARKER_COLOUR = "orange"
+FONT_SIZE = 11
+REAR_PANEL = {"xaxis": "x2", "yaxis": "y2"}
+"""The stroke figure's right-hand panel, where the rear legs are drawn."""
+
+
+def timing(gait: Gait, phase: float | None = None) -> go.Figure:
+    """The paper's Fig. 3 over two periods: one row per leg, raised while the paw is in the air.
+
+    `phase` (the gait clock, in periods) draws the present moment in each period; `mark_phase`
+    moves it later without rebuilding the figure.
+    """
+    time, swing = plots.timing_rows(gait, TIMING_PERIODS, TIMING_SAMPLES)
+    traces = []
+    for row, name in enumerate(LEG_NAMES):
+        level = 3 - row
+        # A step curve needs only the points where the paw lands or lifts, and the two ends.
+        changes = np.flatnonzero(np.diff(swing[row].astype(int))) + 1
+        keep = np.concatenate(([0], changes, [len(time) - 1]))
+        floor = {"x": [0.0, float(TIMING_PERIODS)], "y": [level, level], "line": {"width": 0}}
+        traces.append(go.Scatter(floor, mode="lines", hoverinfo="skip", showlegend=False))
+        traces.append(
+            go.Scatter(
+                x=time[keep],
+                y=level + RAISE * swing[row, keep],
+                mode="lines",
+                line={"shape": "hv", "color": "black", "width": 1},
+                fill="tonexty",  # down to the floor line just before
+                fillcolor=plots.LEG_COLOURS[name],
+                name=plots.LEG_LABELS[name],
+                showlegend=False,
+            )
+        )
+    layout = _layout(plots.timing_title(gait), 260, left=80)
+    layout["xaxis"] = {
+        "range": [0, TIMING_PERIODS],
+        "title": {"text": "time (periods); raised: paw in the air"},
+    }
+    layout["yaxis"] = {
+        "tickvals": [3, 2, 1, 0],
+        "ticktext": [plots.LEG_LABELS[name] for name in LEG_NAMES],
+        "range": [-0.2, 3 + RAISE + 0.2],
+        "showgrid": False,
+        "zeroline": False,
+    }
+    return mark_phase(go.Figure(traces, layout), phase)
+
+
+def mark_phase(figure: go.Figure, phase: float | None) -> go.Figure:
+    """Move the timing figure's marker to clock `phase` in each period (None: no marker).
+
+    Cheap (under a millisecond), unlike building the figure anew (tens of ms, mostly plotly
+    validating its template): the studio can move the clock several times a second.
+    """
+    lines = []
+    if phase is not None:
+        lines = [
+            {
+                "type": "line",
+                "x0": phase % 1.0 + k,
+                "x1": phase % 1.0 + k,
+                "y0": 0,
+                "y1": 1,
+                "yref": "paper",
+                "line": {"color": MARKER_COLOUR, "width": 2},
+            }
+            for k in range(TIMING_PERIODS)
+        ]
+    figure.layout.shapes = lines  # assigned, not updated: much faster
+    return figure
+
+
+def stroke(
+    gait: Gait,
+    robot: Robot,
+    vectors: np.ndarray | None = None,
+    limits: walk.StepLimits | None = None,
+) -> go.Figure:
+    """The paper's Fig. 2: each leg's paw path from the side (mm), shoulder at x = 0.
+
+    `vectors` (4, 2) m are the legs' stroke vectors, already scaled; with none, each leg takes a
+    forward stroke of half its forward step limit, from `limits` when given (computing them
+    costs tens of ms).
+    """
+    if vectors is None:
+        arrays = walk.GaitArrays.of(robot, [gait])
+        vectors = plots.shown_vectors(robot, arrays, limits=limits)
+    traces = []
+    for name, path in plots.stroke_paths(gait, robot, vectors).items():
+        # Front legs in the left panel (axes x, y), rear legs in the right one (x2, y2).
+        axes = {"xaxis": "x", "yaxis": "y"} if name in plots.FRONT_LEGS else REAR_PANEL
+        colour, label = plots.LEG_COLOURS[name], plots.LEG_LABELS[name]
+        traces.append(
+            go.Scatter(
+                x=path.path[:, 0],
+                y=path.path[:, 2],
+                mode="lines",
+                line={"color": colour},
+                name=label,
+                legendgroup=name,
+                **axes,
+            )
+        )
+        traces.append(
+            go.Scatter(
+                x=[path.landing[0], path.leaving[0]],
+                y=[path.landing[2], path.leaving[2]],
+                mode="markers",
+                marker={
+                    "symbol": ["triangle-down", "triangle-up"],
+                    "size": 10,
+                    "color": colour,
+                    "line": {"color": "black", "width": 1},
+                },
+                text=["landing", "leaving"],
+                name=f"{label}: landing, leaving",
+                legendgroup=name,
+                showlegend=False,
+                **axes,
+            )
+        )
+    layout = _layout(f"{plots.stroke_title(gait)} (▼ landing, ▲ leaving)", 300, top=50, legend=True)
+    # Two panels side by side sharing z; equal scale: each panel's x follows its own y.
+    axis_title = {"text": "x from the shoulder (mm)"}
+    gap = 0.025
+    layout["xaxis"] = {"domain": [0, 0.5 - gap], "scaleanchor": "y", "title": axis_title}
+    layout["xaxis2"] = {"domain": [0.5 + gap, 1], "scaleanchor": "y2", "title": axis_title}
+    layout["yaxis"] = {"title": {"text": "z (mm)"}}
+    layout["yaxis2"] = {"anchor": "x2", "matches": "y", "showticklabels": False}
+    layout["annotations"] = [
+        {
+            "text": title,
+            "x": centre,
+            "y": 1,
+            "xref": "paper",
+            "yref": "paper",
+            "xanchor": "center",
+            "yanchor": "bottom",
+            "showarrow": False,
+        }
+        for title, centre in (("front legs", 0.25 - gap / 2), ("rear legs", 0.75 + gap / 2))
+    ]
+    return go.Figure(traces, layout)
+
+
+def steps(
+    gait: Gait,
+    robot: Robot,
+    limits: walk.StepLimits,
+    command: np.ndarray | None = None,
+) -> go.Figure:
+    """The paper's Fig. 7 seen from above (x forward up, y left to the left), in mm.
+
+    Each leg's landing-point reach for these `limits`, its stroke centre, the body, and with a
+    `command` (vx, vy, wz) its stroke vectors scaled within the limits, from leaving to landing.
+    """
+    arrays = walk.GaitArrays.of(robot, [gait])
+    body = plots.body_outline(robot)
+    traces = [
+        go.Scatter(
+            x=body[:, 1],
+            y=body[:, 0],
+            mode="lines",
+            fill="toself",
+            fillcolor=plots.BODY_COLOUR,
+            line={"color": "grey", "width": 1},
+            name="body",
+            hoverinfo="skip",
+            showlegend=False,
+        )
+    ]
+    for name, outline in zip(LEG_NAMES, plots.step_outlines(arrays, limits), strict=True):
+        traces.append(
+            go.Scatter(
+                x=outline[:, 1],
+                y=outline[:, 0],
+                mode="lines",
+                line={"color": plots.LEG_COLOURS[name]},
+                name=plots.LEG_LABELS[name],
+            )
+        )
+    centres = arrays.centres[0] * 1000
+    traces.append(
+        go.Scatter(
+            x=centres[:, 1],
+            y=centres[:, 0],
+            mode="markers",
+            marker={"symbol": "cross-thin", "size": 9, "line": {"color": "black", "width": 1.5}},
+            name="stroke centres",
+            showlegend=False,
+        )
+    )
+    scale = None
+    if command is not None:
+        vectors, scale = plots.scaled_strokes(arrays, limits, command)
+        for index, (start, end) in enumerate(plots.stroke_segments(arrays, vectors)):
+            traces.append(
+                go.Scatter(
+                    x=[start[1], end[1]],
+                    y=[start[0], end[0]],
+                    mode="lines+markers",
+                    line={"color": "black", "width": 1.5},
+                    marker={"symbol": "arrow", "angleref": "previous", "size": [0, 10]},
+                    name="command strokes",
+                    legendgroup="command",
+                    showlegend=index == 0,
+                )
+            )
+    layout = _layout(plots.steps_title(gait, scale), 320, legend=True)
+    layout["xaxis"] = {"autorange": "reversed", "title": {"text": "y left (mm)"}}
+    layout["yaxis"] = {"scaleanchor": "x", "scaleratio": 1, "title": {"text": "x forward (mm)"}}
+    return go.Figure(traces, layout)
+
+
+def _layout(
+    title: str, height: int, left: int = 40, top: int = 40, legend: bool = False
+) -> dict[str, Any]:
+    """The studio panel's look: small margins and font, white template, legend in a row below."""
+    return {
+        "template": "plotly_white",
+        "title": {"text": title, "font": {"size": FONT_SIZE + 1}, "x": 0.02},
+        "height": height,
+        "margin": {"l": left, "r": 10, "t": top, "b": 70 if legend else 40},
+        "font": {"size": FONT_SIZE},
+        "showlegend": legend,
+        "legend": {"orientation": "h", "x": 0, "y": -0.25, "yanchor": "top"},
+    }

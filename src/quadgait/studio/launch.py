@@ -1,0 +1,128 @@
+"""How does the studio get a robot? It starts the simulated one, or connects to a running one.
+
+The simulated robot runs as its own process (`python -m quadgait robot`), so its 8 ms control
+loop never waits on the web page, and the studio talks to it over the same TCP protocol as
+to any robot. `run` is the `quadgait studio` command.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+LISTENING = re.compile(r"listening on (\S+):(\d+)")
+START_TIMEOUT = 60.0
+"""Seconds to wait for the simulated robot to listen (MuJoCo compiles the model first)."""
+
+
+def parse_address(text: str) -> tuple[str, int]:
+    """'HOST:PORT' (or ':PORT', or 'PORT') -> (host, port)."""
+    host, _, port = text.rpartition(":")
+    try:
+        number = int(port)
+    except ValueError:
+        raise ValueError(f"--robot must be HOST:PORT, e.g. 127.0.0.1:7710; got {text!r}") from None
+    if not 0 < number < 65536:
+        raise ValueError(f"--robot port must be 1 to 65535; got {number}")
+    return host.strip("[]") or "127.0.0.1", number
+
+
+class SimulatedRobot:
+    """A `quadgait robot` process on this machine, on loopback; `close` ends it."""
+
+    def __init__(
+        self,
+        model: str = "ers210",
+        gait: str = "trot",
+        port: int = 7710,
+        gaits_dir: str = "robot-gaits",
+    ) -> None:
+        self.output: list[str] = []
+        self.process, self.port = self._start(model, gait, port, gaits_dir)
+        if self.process is None and port != 0:  # the port is taken: any free one will do
+            print(f"port {port} is in use; the simulated robot takes a free port", file=sys.stderr)
+            self.process, self.port = self._start(model, gait, 0, gaits_dir)
+        if self.process is None:
+            raise RuntimeError("the simulated robot did not start:\n" + "".join(self.output[-20:]))
+        self.host = "127.0.0.1"
+        threading.Thread(target=self._drain, name="robot-output", daemon=True).start()
+
+    def _start(self, model: str, gait: str, port: int, gaits_dir: str):
+        command = [
+            sys.executable, "-m", "quadgait", "robot", "--robot", model, "--gait", gait,
+            "--host", "127.0.0.1", "--port", str(port), "--gaits-dir", str(Path(gaits_dir)),
+        ]  # fmt: skip
+        process = subprocess.Popen(
+            command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1
+        )
+        deadline = time.monotonic() + START_TIMEOUT
+        assert process.stdout is not None
+        while time.monotonic() < deadline:
+            line = process.stdout.readline()
+            if not line:  # it exited
+                process.wait()
+                return None, 0
+            self.output.append(line)
+            found = LISTENING.search(line)
+            if found:
+                return process, int(found.group(2))
+        process.kill()
+        return None, 0
+
+    def _drain(self) -> None:
+        assert self.process.stdout is not None
+        for line in self.process.stdout:
+            self.output.append(line)
+            del self.output[:-200]
+
+    def close(self) -> None:
+        if self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+
+
+def run(
+    robot: str | None = None,
+    port: int = 8080,
+    host: str = "127.0.0.1",
+    model: str = "ers210",
+    gait: str = "trot",
+    robot_port: int = 7710,
+    gaits_dir: str = "robot-gaits",
+    token: str | None = None,
+) -> None:
+    """`quadgait studio`: serve the studio until Ctrl-C (and end the robot it started)."""
+    from quadgait.studio.app import Studio
+
+    simulated = None
+    if robot is None:
+        print(f"starting the simulated {model} …", flush=True)
+        simulated = SimulatedRobot(model, gait, robot_port, gaits_dir)
+        address = (simulated.host, simulated.port)
+        print(f"simulated robot listening on {address[0]}:{address[1]}", flush=True)
+    else:
+        address = parse_address(robot)
+    studio = None
+    try:
+        studio = Studio(*address, host=host, port=port, token=token)
+        print(f"quadgait studio: open {studio.url} in a browser (Ctrl-C stops)", flush=True)
+        while True:
+            time.sleep(1.0)
+            if simulated is not None and simulated.process.poll() is not None:
+                print("the simulated robot stopped:\n" + "".join(simulated.output[-10:]))
+                break
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if studio is not None:
+            studio.close()
+        if simulated is not None:
+            simulated.close()

@@ -1,0 +1,117 @@
+"""How is the walk going? Measured speed, body attitude and servo use from telemetry.
+
+`LiveData` keeps the last seconds of telemetry and derives what the studio's live plots show:
+
+* measured speed — the torso's displacement over a sliding window (about one stroke), turned
+  into the body's heading frame, next to the command the engine applied;
+* roll and pitch of the torso, degrees;
+* servo use — the largest joint speed as a fraction of the joints' speed limits, and the
+  largest servo torque as a fraction of the stall torque, in percent.
+
+Everything comes from the robot's own measurements (simulation: the MuJoCo body), never from
+the command.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadgait.robots import Robot
+from quadgait.sim.run import yaw_roll_pitch
+
+HISTORY_SECONDS = 10.0
+SPEED_WINDOW = 0.5
+"""Seconds of torso motion averaged into one measured speed (a trot's stroke is 0.3–0.5 s)."""
+
+
+@dataclass(frozen=True)
+class Sample:
+    time: float
+    applied: tuple[float, float, float]
+    measured: tuple[float, float, float]
+    roll: float  # degrees
+    pitch: float
+    speed_use: float  # percent of the speed limit, worst joint
+    torque_use: float  # percent of the stall torque, worst joint
+
+
+class LiveData:
+    """Telemetry in, derived samples out (a bounded history)."""
+
+    def __init__(self, robot: Robot, history: float = HISTORY_SECONDS) -> None:
+        self.max_speed = robot.joint_array("max_speed").ravel()
+        self.max_torque = robot.joint_array("max_torque").ravel()
+        self.history = history
+        self.samples: deque[Sample] = deque()
+        self._poses: deque[tuple[float, np.ndarray, float]] = deque()  # time, xy, unwrapped yaw
+
+    def clear(self) -> None:
+        self.samples.clear()
+        self._poses.clear()
+
+    def add(self, telemetry: dict) -> Sample | None:
+        """Take one telemetry message; returns its sample (None without a torso pose)."""
+        torso = telemetry.get("torso")
+        if torso is None:
+            return None
+        time = float(telemetry["time"])
+        torso = np.asarray(torso, dtype=float)
+        yaw, roll, pitch = (float(angle) for angle in yaw_roll_pitch(torso[3:7]))
+        if self._poses and time <= self._poses[-1][0]:
+            self.clear()  # the robot was reset or restarted: its clock began again
+        if self._poses:
+            previous = self._poses[-1][2]
+            yaw = previous + (yaw - previous + np.pi) % (2 * np.pi) - np.pi
+        self._poses.append((time, torso[:2].copy(), yaw))
+        while self._poses[0][0] < time - SPEED_WINDOW:
+            self._poses.popleft()
+        measured = self._measured_speed()
+        speeds = np.abs(np.asarray(telemetry.get("joint_speeds") or np.zeros(12)))
+        torques = np.abs(np.asarray(telemetry.get("torques") or np.zeros(12)))
+        sample = Sample(
+            time,
+            tuple(float(v) for v in telemetry["applied"]),
+            measured,
+            float(np.degrees(roll)),
+            float(np.degrees(pitch)),
+            float(100 * np.max(speeds / self.max_speed)),
+            float(100 * np.max(torques / self.max_torque)),
+        )
+        self.samples.append(sample)
+        while self.samples[0].time < time - self.history:
+            self.samples.popleft()
+        return sample
+
+    def _measured_speed(self) -> tuple[float, float, float]:
+        (start, first, yaw0), (end, last, yaw1) = self._poses[0], self._poses[-1]
+        span = end - start
+        if span < 0.5 * SPEED_WINDOW:
+            return (0.0, 0.0, 0.0)
+        world = (last - first) / span
+        heading = 0.5 * (yaw0 + yaw1)
+        cos, sin = np.cos(heading), np.sin(heading)
+        forward = cos * world[0] + sin * world[1]
+        left = -sin * world[0] + cos * world[1]
+        return (float(forward), float(left), float((yaw1 - yaw0) / span))
+
+    def series(self, *names: str) -> tuple[np.ndarray, ...]:
+        """Time (s, relative to the newest sample) and the named columns, for a plot.
+
+        Names: applied_vx, applied_vy, applied_wz, measured_vx, ..., roll, pitch,
+        speed_use, torque_use.
+        """
+        if not self.samples:
+            return (np.zeros(0),) * (len(names) + 1)
+        newest = self.samples[-1].time
+        columns = [np.array([s.time - newest for s in self.samples])]
+        axes = {"vx": 0, "vy": 1, "wz": 2}
+        for name in names:
+            if name.startswith(("applied_", "measured_")):
+                kind, axis = name.split("_")
+                columns.append(np.array([getattr(s, kind)[axes[axis]] for s in self.samples]))
+            else:
+                columns.append(np.array([getattr(s, name) for s in self.samples]))
+        return tuple(columns)

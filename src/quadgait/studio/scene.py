@@ -1,0 +1,200 @@
+"""What does the robot look like right now? Its bodies in the studio's 3D view (paper Fig. 5).
+
+The view is built from the same MuJoCo model the simulation runs (`quadgait.sim.model`), so
+what you see is the simulated body: a pose (torso x y z, quaternion w x y z, and the twelve
+joint angles, from telemetry or the kinematic preview) goes through MuJoCo's forward kinematics
+and places one scene frame per body. Around it: a floor grid, each paw's recent trace, each
+leg's step-limit region on the floor under it (Fig. 7), and a camera that follows the body.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import mujoco
+import numpy as np
+import trimesh
+import viser
+
+from quadgait.robots import LEG_NAMES, Robot
+from quadgait.sim.model import compile_model
+from quadgait.sim.run import yaw_roll_pitch
+
+TORSO_COLOUR = (214, 96, 20)
+"""The torso's colour in the view (a test finds the robot on the page by it)."""
+LIMB_COLOUR = (70, 70, 80)
+PAW_COLOUR = (30, 30, 30)
+LEG_COLOURS = {
+    "fl": (31, 119, 180),
+    "fr": (214, 39, 40),
+    "rl": (44, 160, 44),
+    "rr": (148, 103, 189),
+}
+TRACE_SECONDS = 3.0
+
+
+class RobotView:
+    """The robot's bodies as scene nodes, moved to each pose `show` is given."""
+
+    def __init__(self, server: viser.ViserServer, robot: Robot, root: str = "/robot") -> None:
+        self.server = server
+        self.robot = robot
+        self.model = compile_model(robot)
+        self.data = mujoco.MjData(self.model)
+        self._paws = [self.model.site(f"{name}_paw").id for name in LEG_NAMES]
+        self._frames: list[tuple[int, viser.FrameHandle]] = []
+        scene = server.scene
+        torso = self.model.body("torso").id
+        for body in range(1, self.model.nbody):
+            geoms = [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == body]
+            geoms = [g for g in geoms if self.model.geom_rgba[g, 3] > 0]
+            if not geoms:
+                continue
+            name = f"{root}/{self.model.body(body).name}"
+            frame = scene.add_frame(name, show_axes=False)
+            self._frames.append((body, frame))
+            for geom in geoms:
+                colour = TORSO_COLOUR if body == torso else LIMB_COLOUR
+                _add_geom(scene, f"{name}/g{geom}", self.model, geom, colour)
+
+    def show(self, torso: np.ndarray, joints: np.ndarray) -> np.ndarray:
+        """Put the bodies at this pose; returns the paws' world positions (4, 3)."""
+        data = self.data
+        data.qpos[:7] = torso
+        data.qpos[7:] = joints
+        mujoco.mj_kinematics(self.model, data)
+        with self.server.atomic():
+            for body, frame in self._frames:
+                frame.position = data.xpos[body]
+                frame.wxyz = data.xquat[body]
+        return data.site_xpos[self._paws].copy()
+
+
+class PawTraces:
+    """Each paw's path over the last few seconds, drawn on the floor and in the air."""
+
+    def __init__(self, server: viser.ViserServer, rate: float, root: str = "/traces") -> None:
+        self.points: deque[np.ndarray] = deque(maxlen=max(2, round(TRACE_SECONDS * rate)))
+        colours = np.array([LEG_COLOURS[name] for name in LEG_NAMES], dtype=np.uint8)
+        self._colours = colours
+        self._lines = server.scene.add_line_segments(
+            root,
+            points=np.zeros((4, 2, 3), np.float32),
+            colors=np.repeat(colours[:, None], 2, axis=1),
+            line_width=2.0,
+        )
+
+    def add(self, paws: np.ndarray) -> None:
+        self.points.append(np.asarray(paws, dtype=np.float32))
+
+    def draw(self) -> None:
+        if len(self.points) < 2:
+            return
+        path = np.stack(self.points)  # (n, 4, 3)
+        segments = np.stack((path[:-1], path[1:]), axis=2)  # (n-1, 4, 2, 3)
+        segments = segments.transpose(1, 0, 2, 3).reshape(-1, 2, 3)
+        colours = np.repeat(self._colours, len(path) - 1, axis=0)
+        self._lines.points = segments
+        self._lines.colors = np.repeat(colours[:, None], 2, axis=1)
+
+    def clear(self) -> None:
+        self.points.clear()
+        self._lines.points = np.zeros((4, 2, 3), np.float32)
+        self._lines.colors = np.repeat(self._colours[:, None], 2, axis=1)
+
+
+class StepRegions:
+    """Each leg's step-limit region (where its landing point may go) on the floor under it."""
+
+    def __init__(self, server: viser.ViserServer, root: str = "/steps") -> None:
+        self._frame = server.scene.add_frame(root, show_axes=False)
+        self._lines: viser.LineSegmentsHandle | None = None
+        self._server, self._root = server, root
+
+    def set_outlines(self, outlines: np.ndarray) -> None:
+        """Outlines (4, n, 2) in the body frame, m (x forward, y left), closed."""
+        segments = []
+        colours = []
+        for index, name in enumerate(LEG_NAMES):
+            ring = np.column_stack((outlines[index], np.full(len(outlines[index]), 0.002)))
+            segments.append(np.stack((ring[:-1], ring[1:]), axis=1))
+            colours.append(np.tile(LEG_COLOURS[name], (len(ring) - 1, 2, 1)))
+        points = np.concatenate(segments).astype(np.float32)
+        colour_array = np.concatenate(colours).astype(np.uint8)
+        if self._lines is None:
+            self._lines = self._server.scene.add_line_segments(
+                f"{self._root}/outlines", points=points, colors=colour_array, line_width=2.5
+            )
+        else:
+            self._lines.points = points
+            self._lines.colors = colour_array
+
+    @property
+    def visible(self) -> bool:
+        return self._frame.visible
+
+    @visible.setter
+    def visible(self, on: bool) -> None:
+        self._frame.visible = on
+
+    def follow(self, torso: np.ndarray) -> None:
+        """Carry the regions with the body: its x, y and heading, on the floor."""
+        yaw = float(yaw_roll_pitch(np.asarray(torso[3:7]))[0])
+        self._frame.position = (float(torso[0]), float(torso[1]), 0.0)
+        self._frame.wxyz = (float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2)))
+
+
+class FollowCamera:
+    """Moves every client's camera with the body, keeping the angle and distance each chose."""
+
+    def __init__(self, server: viser.ViserServer) -> None:
+        self.server = server
+        self.enabled = True
+        self._last: np.ndarray | None = None
+
+    def follow(self, position: np.ndarray) -> None:
+        position = np.asarray(position, dtype=float)
+        last, self._last = self._last, position.copy()
+        if not self.enabled or last is None:
+            return
+        shift = position - last
+        shift[2] = 0.0  # the body's bobbing would shake the view
+        if not np.any(np.abs(shift) > 1e-5):
+            return
+        for client in self.server.get_clients().values():
+            # Moving a viser camera moves its look-at point with it: the view keeps its angle.
+            client.camera.position = client.camera.position + shift
+
+    def reset(self) -> None:
+        self._last = None
+
+
+def add_floor(server: viser.ViserServer) -> None:
+    server.scene.add_grid(
+        "/floor",
+        width=4.0,
+        height=4.0,
+        cell_size=0.05,
+        section_size=0.25,
+        plane="xy",
+        position=(0.0, 0.0, 0.0),
+    )
+
+
+def _add_geom(scene, name: str, model: mujoco.MjModel, geom: int, colour) -> None:
+    kind = model.geom_type[geom]
+    size = model.geom_size[geom]
+    pose = {"position": model.geom_pos[geom], "wxyz": model.geom_quat[geom]}
+    if kind == mujoco.mjtGeom.mjGEOM_BOX:
+        scene.add_box(name, dimensions=2 * size, color=colour, **pose)
+    elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+        paw = model.geom(geom).name.endswith("paw")
+        scene.add_icosphere(
+            name, radius=float(size[0]), color=PAW_COLOUR if paw else colour, **pose
+        )
+    elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        mesh = trimesh.creation.capsule(
+            height=2 * float(size[1]), radius=float(size[0]), count=[8, 8]
+        )
+        scene.add_mesh_simple(name, mesh.vertices, mesh.faces, color=colour, **pose)
+    # Other shapes are not in quadgait's models; a new one would simply not be drawn.
