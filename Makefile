@@ -1,5 +1,5 @@
 # Two entry points for a fresh machine (only Python 3.11+, pip and apt needed):
-#   make run   - create .venv and start the main job
+#   make run   - create .venv and start the main job: the studio on a simulated robot
 #   make test  - create .venv and run the whole test suite (and ruff)
 PYTHON ?= python3
 VENV := .venv
@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/quadgait demo
+	$(BIN)/quadgait studio
 
 test: $(STAMP)
 	$(BIN)/ruff check src tests bench

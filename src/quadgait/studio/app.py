@@ -259,7 +259,10 @@ class Studio:
                     self._closing.wait(1.0)
                 continue
             for message in client.telemetry(timeout=1.0):
-                self._on_telemetry(message)
+                try:
+                    self._on_telemetry(message)
+                except Exception:  # one bad refresh must not end the page's updates
+                    log.exception("could not show telemetry frame %s", message.get("frame"))
                 if self._closing.is_set():
                     return
             self._periodic_sync(time.monotonic())
@@ -284,6 +287,7 @@ class Studio:
             self.timing_plot.figure = figures.mark_phase(self._timing_figure, phase)
         if self._due("status", now):
             self._show_status()
+            self._aim_initial_camera()
         self._periodic_sync(now)
 
     def _periodic_sync(self, now: float) -> None:
@@ -346,13 +350,15 @@ class Studio:
         self.traces = PawTraces(server, TELEMETRY_RATE)
         self.regions = StepRegions(server)
         self.camera = FollowCamera(server)
-        height = self.robot.gait_limits.height[1]
+        self._aim_initial_camera()
 
-        @server.on_client_connect
-        def _(client: viser.ClientHandle) -> None:
-            x, y = (self.state.get("torso") or (0.0, 0.0))[:2]
-            client.camera.position = (x - 0.45, y - 0.55, 0.35)  # then look_at: it aims
-            client.camera.look_at = (x, y, 0.5 * height)
+    def _aim_initial_camera(self) -> None:
+        """Where a new page (and viser's Reset View) looks from: behind the robot's left."""
+        x, y = (self.state.get("torso") or (0.0, 0.0))[:2]
+        camera = self.server.initial_camera
+        z = 0.5 * self.robot.gait_limits.height[1]
+        camera.position = np.array([x, y, z]) + FollowCamera.OFFSET
+        camera.look_at = (x, y, z)
 
     def _build_gui(self) -> None:
         gui = self.server.gui
@@ -474,27 +480,33 @@ class Studio:
         stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, color="red", hint="space")
         reset = gui.add_button("Reset after a fall", icon=viser.Icon.REFRESH, hint="R")
         gui.add_markdown(
-            "**Keys**: W/S or ↑/↓ forward/back, A/D or ←/→ sideways, Q/E turn, space stop, "
+            "**Keys**: W/S or Shift+↑/↓ forward/back, A/D or Shift+←/→ sideways, Q/E turn, "
+            "space stop, "
             "R reset. The robot scales a command into its step limits; the Live tab shows what "
             "it applied and what it really walks."
         )
         stop.on_click(lambda _: self._drive_to(0.0, 0.0, 0.0))
         reset.on_click(lambda _: self._outbox.put(action=("reset", None)))
+        # Plain arrows belong to a focused slider (they step it); driving takes Shift+arrows.
         keys = {
-            "W": ("vx", 1),
-            "arrowup": ("vx", 1),
-            "S": ("vx", -1),
-            "arrowdown": ("vx", -1),
-            "A": ("vy", 1),
-            "arrowleft": ("vy", 1),
-            "D": ("vy", -1),
-            "arrowright": ("vy", -1),
-            "Q": ("wz", 1),
-            "E": ("wz", -1),
+            ("W", None): ("vx", 1),
+            ("arrowup", "shift"): ("vx", 1),
+            ("S", None): ("vx", -1),
+            ("arrowdown", "shift"): ("vx", -1),
+            ("A", None): ("vy", 1),
+            ("arrowleft", "shift"): ("vy", 1),
+            ("D", None): ("vy", -1),
+            ("arrowright", "shift"): ("vy", -1),
+            ("Q", None): ("wz", 1),
+            ("E", None): ("wz", -1),
         }
-        for key, (axis, sign) in keys.items():
+        for (key, modifier), (axis, sign) in keys.items():
+            name = f"{modifier}+{key}" if modifier else key
             command = gui.add_command(
-                f"drive: {'+' if sign > 0 else '−'}{axis}", hotkey=key, description=f"key {key}"
+                f"drive: {'+' if sign > 0 else '−'}{axis}",
+                hotkey=key,
+                modifier=modifier,
+                description=f"key {name}",
             )
             command.on_trigger(lambda _, axis=axis, sign=sign: self._nudge(axis, sign))
         gui.add_command("drive: stop", hotkey="space").on_trigger(

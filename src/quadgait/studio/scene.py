@@ -9,6 +9,8 @@ leg's step-limit region on the floor under it (Fig. 7), and a camera that follow
 
 from __future__ import annotations
 
+import contextlib
+import time
 from collections import deque
 
 import mujoco
@@ -20,7 +22,7 @@ from quadgait.robots import LEG_NAMES, Robot
 from quadgait.sim.model import compile_model
 from quadgait.sim.run import yaw_roll_pitch
 
-TORSO_COLOUR = (214, 96, 20)
+TORSO_COLOUR = (200, 70, 0)
 """The torso's colour in the view (a test finds the robot on the page by it)."""
 LIMB_COLOUR = (70, 70, 80)
 PAW_COLOUR = (30, 30, 30)
@@ -145,25 +147,63 @@ class StepRegions:
 
 
 class FollowCamera:
-    """Moves every client's camera with the body, keeping the angle and distance each chose."""
+    """Moves every client's camera with the body, keeping the angle and distance each chose.
+
+    A page that has just connected is first placed behind the robot's left (once its browser
+    has reported a camera: until then viser has none to move), then carried along. A slow page
+    may apply its own start-up view after that, so for a few seconds a page whose view has
+    lost the robot is placed again.
+    """
+
+    OFFSET = np.array([-0.45, -0.55, 0.25])
+    """Where a new page's camera starts, from the body centre, m."""
+    SETTLE = 1.0
+    """Seconds a new page gets to report its camera before the studio places it."""
+    CHECK = 10.0
+    """Seconds after placing during which a view that lost the robot is placed again."""
 
     def __init__(self, server: viser.ViserServer) -> None:
         self.server = server
         self.enabled = True
         self._last: np.ndarray | None = None
+        self._connected: dict[int, float] = {}
+        self._placed: dict[int, float] = {}
+        server.on_client_connect(
+            lambda client: self._connected.setdefault(client.client_id, time.monotonic())
+        )
+        server.on_client_disconnect(lambda client: self._forget(client.client_id))
+
+    def _forget(self, client_id: int) -> None:
+        self._connected.pop(client_id, None)
+        self._placed.pop(client_id, None)
 
     def follow(self, position: np.ndarray) -> None:
         position = np.asarray(position, dtype=float)
         last, self._last = self._last, position.copy()
-        if not self.enabled or last is None:
-            return
-        shift = position - last
+        shift = np.zeros(3) if last is None else position - last
         shift[2] = 0.0  # the body's bobbing would shake the view
-        if not np.any(np.abs(shift) > 1e-5):
-            return
-        for client in self.server.get_clients().values():
-            # Moving a viser camera moves its look-at point with it: the view keeps its angle.
-            client.camera.position = client.camera.position + shift
+        now = time.monotonic()
+        for client_id, client in self.server.get_clients().items():
+            camera = client.camera
+            if self._needs_placing(client_id, camera, position, now):
+                with contextlib.suppress(AssertionError):  # no camera reported yet
+                    camera.position = position + self.OFFSET
+                    camera.look_at = position  # after position: it aims the camera
+                    self._placed.setdefault(client_id, now)
+            elif self.enabled and np.any(np.abs(shift) > 1e-5):
+                # Moving a viser camera moves its look-at point with it: the view keeps its angle.
+                camera.position = camera.position + shift
+
+    def _needs_placing(self, client_id: int, camera, position: np.ndarray, now: float) -> bool:
+        if client_id not in self._placed:
+            return now - self._connected.get(client_id, now) >= self.SETTLE
+        if now - self._placed[client_id] > self.CHECK:
+            return False
+        try:
+            aim = np.asarray(camera.look_at)
+        except AssertionError:
+            return True
+        return bool(np.hypot(*(aim[:2] - position[:2])) > 0.3)
 
     def reset(self) -> None:
         self._last = None

@@ -1,0 +1,209 @@
+"""The studio in a real browser: Debian's Chromium, headless, driven by Playwright.
+
+Each test works the page as a person would (slider keys, dropdowns, typing, hotkeys) and then
+asks the robot itself, over the protocol, whether the change arrived. Screenshots go to
+`test-artifacts/` (or $QUADGAIT_ARTIFACTS) for a person to look at.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from quadgait.link import RobotClient
+from quadgait.studio import Studio
+from quadgait.studio.launch import SimulatedRobot
+from quadgait.studio.scene import TORSO_COLOUR
+
+playwright = pytest.importorskip("playwright.sync_api")
+CHROMIUM = Path(os.environ.get("QUADGAIT_CHROMIUM", "/usr/bin/chromium"))
+ARTIFACTS = Path(
+    os.environ.get("QUADGAIT_ARTIFACTS", Path(__file__).parent.parent / "test-artifacts")
+)
+# WebGL without a GPU: Chromium's software renderer.
+BROWSER_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+PAGE_TIMEOUT = 90_000  # ms: the first load ships plotly.js (3 MB) to a software-rendered page
+
+pytestmark = pytest.mark.skipif(
+    not CHROMIUM.exists(), reason=f"needs Debian's chromium at {CHROMIUM} (.ci/run installs it)"
+)
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def eventually(
+    check: Callable[[], bool], seconds: float = 10.0, what: str = "", show=lambda: ""
+) -> None:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if check():
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"not within {seconds:g} s: {what} {show()}")
+
+
+class Running:
+    """A simulated robot process, a studio on it, and a client for checking the robot."""
+
+    def __init__(self, gaits_dir: Path) -> None:
+        self.robot = SimulatedRobot(port=0, gaits_dir=str(gaits_dir))
+        self.studio = Studio("127.0.0.1", self.robot.port, port=free_port())
+        self.client = RobotClient("127.0.0.1", self.robot.port, name="test")
+
+    def gait(self) -> dict:
+        return self.client.get_state()["gait_parameters"]
+
+    def close(self) -> None:
+        self.client.close()
+        self.studio.close()
+        self.robot.close()
+
+
+@pytest.fixture(scope="module")
+def running(tmp_path_factory):
+    setup = Running(tmp_path_factory.mktemp("robot-gaits"))
+    yield setup
+    setup.close()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with playwright.sync_playwright() as driver:
+        launched = driver.chromium.launch(executable_path=str(CHROMIUM), args=BROWSER_ARGS)
+        yield launched
+        launched.close()
+
+
+def open_studio(browser, studio: Studio):
+    page = browser.new_page(viewport={"width": 1600, "height": 1000})
+    page.set_default_timeout(PAGE_TIMEOUT)
+    page.goto(studio.url)
+    page.get_by_text("β power ratio").wait_for()
+    return page
+
+
+@pytest.fixture
+def page(browser, running):
+    running.client.load_gait("trot")  # each test starts from the same gait
+    running.client.stop()
+    opened = open_studio(browser, running.studio)
+    yield opened
+    opened.close()
+
+
+def screenshot(page, name: str) -> bytes:
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    return page.screenshot(path=str(ARTIFACTS / f"studio-{name}.png"))
+
+
+def slider_row(page, label: str):
+    """The row of one viser slider: its track (role=slider) and its number box."""
+    return page.locator(
+        f'xpath=//label[normalize-space(text())="{label}"]'
+        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
+    )
+
+
+def robot_pixels(png: bytes) -> int:
+    """How many pixels in the 3D view have the torso's hue (orange: red well above blue)."""
+    import io
+
+    from matplotlib import image
+
+    pixels = (image.imread(io.BytesIO(png), format="png")[..., :3] * 255).astype(int)
+    view = pixels[150:950, 480:1180]  # between the figures panel and the control panel
+    red, green, blue = view[..., 0], view[..., 1], view[..., 2]
+    assert TORSO_COLOUR[0] > TORSO_COLOUR[2]
+    return int(((red - blue > 50) & (red - green > 30) & (red > 120)).sum())
+
+
+def test_the_page_loads_and_shows_the_walking_robot(page, running):
+    page.get_by_text("walking").first.wait_for()
+    try:
+        eventually(lambda: robot_pixels(page.screenshot()) > 400, 60, "the robot in the view")
+    finally:
+        screenshot(page, "loaded")
+
+
+def test_moving_the_beta_slider_changes_the_robots_gait(page, running):
+    assert running.gait()["power_ratio"] == pytest.approx(0.4)
+    thumb = slider_row(page, "β power ratio").get_by_role("slider")
+    thumb.focus()
+    for _ in range(5):
+        thumb.press("ArrowRight")  # one step of 0.01 each
+    eventually(
+        lambda: running.gait()["power_ratio"] == pytest.approx(0.45),
+        what="β = 0.45 on the robot",
+    )
+    assert thumb.get_attribute("aria-valuenow") == "0.45"
+    # Arrows on a slider step the slider; they do not drive the robot.
+    assert running.client.get_state()["command"] == [0.0, 0.0, 0.0]
+    screenshot(page, "beta")
+
+
+def test_choosing_the_pace_preset_changes_alpha_and_phi(page, running):
+    page.get_by_role("combobox", name="gait", exact=True).click()
+    page.get_by_role("option", name="pace", exact=True).click()
+    eventually(lambda: running.gait()["name"] == "pace", what="the robot walks the pace")
+    gait = running.gait()
+    assert (gait["left_right_phase"], gait["diagonal_phase"]) == (0.5, 0.5)
+    # The page shows the robot's new values.
+    phi = slider_row(page, "φ diagonal phase").get_by_role("slider")
+    eventually(lambda: phi.get_attribute("aria-valuenow") == "0.5", what="φ slider at 0.5")
+    screenshot(page, "pace")
+
+
+def test_a_rejected_value_shows_the_robots_reason_and_the_gait_stays(page, running):
+    # FH = 150 mm is inside the ERS-210's range, but its legs cannot reach the floor from there.
+    box = slider_row(page, "FH front height mm").locator("input.mantine-NumberInput-input")
+    box.fill("150")
+    box.press("Enter")
+    page.get_by_text("out of reach", exact=False).first.wait_for(timeout=15_000)
+    assert page.get_by_text("Rejected:", exact=False).first.is_visible()
+    assert running.gait()["front_height"] == pytest.approx(0.11)
+    # The slider goes back to what the robot really has.
+    thumb = slider_row(page, "FH front height mm").get_by_role("slider")
+    eventually(lambda: thumb.get_attribute("aria-valuenow") == "110", what="FH back to 110")
+    screenshot(page, "rejected")
+
+
+def test_keys_drive_the_robot(page, running):
+    page.mouse.click(800, 700)  # on the 3D view, away from the panels
+    page.keyboard.press("w")
+    page.keyboard.press("w")
+    page.keyboard.press("q")
+    page.keyboard.press("Shift+ArrowLeft")
+    eventually(
+        lambda: running.client.get_state()["command"] == pytest.approx([0.1, 0.05, 0.25]),
+        what="W W Q Shift+← = vx 0.1 m/s, vy 0.05 m/s, wz 0.25 rad/s on the robot",
+        show=lambda: f"robot {running.client.get_state()['command']}, "
+        f"studio {running.studio.command}",
+    )
+    page.keyboard.press(" ")
+    eventually(
+        lambda: running.client.get_state()["command"] == [0.0, 0.0, 0.0],
+        what="space stops the robot",
+    )
+
+
+def test_the_page_says_when_the_robot_goes_away(browser, tmp_path):
+    setup = Running(tmp_path)
+    try:
+        page = open_studio(browser, setup.studio)
+        setup.robot.close()  # the robot process ends
+        page.get_by_text("Robot disconnected").first.wait_for(timeout=20_000)
+        page.get_by_text("disconnected", exact=False).first.wait_for()
+        screenshot(page, "disconnected")
+        page.close()
+    finally:
+        setup.client.close()
+        setup.studio.close()
