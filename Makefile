@@ -18,6 +18,7 @@ run: $(STAMP)
 	$(BIN)/quadgait studio
 
 test: $(STAMP)
+	bash scripts/system-packages.sh
 	$(BIN)/ruff check src tests bench
 	$(BIN)/python -m pytest
 

@@ -113,6 +113,7 @@ class Studio:
         )
         self.host, self.port = host, self.server.get_port()
         self.live = LiveData(self.robot)
+        self.live.fit_to_period(self.gait.period)
         self._build_scene()
         self._build_gui()
         self._sync_controls(self.gait)
@@ -233,6 +234,7 @@ class Studio:
         changed = gait != self.gait
         self.gait = gait
         self.rejection = ""
+        self.live.fit_to_period(gait.period)
         self._sync_controls(gait)
         with self._preview_lock:
             if self._preview is not None:

@@ -2,8 +2,9 @@
 
 `LiveData` keeps the last seconds of telemetry and derives what the studio's live plots show:
 
-* measured speed — the torso's displacement over a sliding window (about one stroke), turned
-  into the body's heading frame, next to the command the engine applied;
+* measured speed — the torso's displacement over a sliding window (whole gait periods, so
+  the stride's sway cancels), turned into the body's heading frame, next to the command the
+  engine applied;
 * roll and pitch of the torso, degrees;
 * servo use — the largest joint speed as a fraction of the joints' speed limits, and the
   largest servo torque as a fraction of the stall torque, in percent.
@@ -41,10 +42,13 @@ class Sample:
 class LiveData:
     """Telemetry in, derived samples out (a bounded history)."""
 
-    def __init__(self, robot: Robot, history: float = HISTORY_SECONDS) -> None:
+    def __init__(
+        self, robot: Robot, history: float = HISTORY_SECONDS, window: float = SPEED_WINDOW
+    ) -> None:
         self.max_speed = robot.joint_array("max_speed").ravel()
         self.max_torque = robot.joint_array("max_torque").ravel()
         self.history = history
+        self.window = window
         self.samples: deque[Sample] = deque()
         self._poses: deque[tuple[float, np.ndarray, float]] = deque()  # time, xy, unwrapped yaw
 
@@ -66,7 +70,7 @@ class LiveData:
             previous = self._poses[-1][2]
             yaw = previous + (yaw - previous + np.pi) % (2 * np.pi) - np.pi
         self._poses.append((time, torso[:2].copy(), yaw))
-        while self._poses[0][0] < time - SPEED_WINDOW:
+        while self._poses[0][0] < time - self.window:
             self._poses.popleft()
         measured = self._measured_speed()
         speeds = np.abs(np.asarray(telemetry.get("joint_speeds") or np.zeros(12)))
@@ -85,10 +89,14 @@ class LiveData:
             self.samples.popleft()
         return sample
 
+    def fit_to_period(self, period: float, least: float = 0.8) -> None:
+        """Average over whole gait periods (at least `least` s): the stride's sway cancels."""
+        self.window = period * max(1, int(np.ceil(least / period - 1e-9)))
+
     def _measured_speed(self) -> tuple[float, float, float]:
         (start, first, yaw0), (end, last, yaw1) = self._poses[0], self._poses[-1]
         span = end - start
-        if span < 0.5 * SPEED_WINDOW:
+        if span < 0.5 * self.window:
             return (0.0, 0.0, 0.0)
         world = (last - first) / span
         heading = 0.5 * (yaw0 + yaw1)
