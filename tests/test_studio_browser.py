@@ -106,7 +106,7 @@ def screenshot(page, name: str) -> bytes:
 
 
 def slider_row(page, label: str):
-    """The row of one viser slider: its track (role=slider) and its number box."""
+    """The row of one viser control: a slider's track (role=slider) and number box, or a box."""
     return page.locator(
         f'xpath=//label[normalize-space(text())="{label}"]'
         '/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
@@ -185,8 +185,9 @@ def test_keys_drive_the_robot(page, running):
     eventually(
         lambda: running.client.get_state()["command"] == pytest.approx([0.1, 0.05, 0.25]),
         what="W W Q Shift+← = vx 0.1 m/s, vy 0.05 m/s, wz 0.25 rad/s on the robot",
-        show=lambda: f"robot {running.client.get_state()['command']}, "
-        f"studio {running.studio.command}",
+        show=lambda: (
+            f"robot {running.client.get_state()['command']}, studio {running.studio.command}"
+        ),
     )
     page.keyboard.press(" ")
     eventually(
@@ -207,3 +208,45 @@ def test_the_page_says_when_the_robot_goes_away(browser, tmp_path):
     finally:
         setup.client.close()
         setup.studio.close()
+
+
+def test_a_fall_is_shown_and_reset_stands_the_robot_up(page, running):
+    running.client.set_command(vx=0.1)
+    eventually(lambda: running.client.get_state()["odometry"][0] > 0.02, what="walked 2 cm")
+    # A real fall is hard to cause on purpose; the page is told of one as telemetry says it.
+    state = {**running.studio.state, "fallen": True}
+    running.studio._on_telemetry(state)
+    page.get_by_text("The robot fell").first.wait_for(timeout=15_000)
+    page.get_by_role("tab", name="Drive").click()
+    page.get_by_role("button", name="Reset after a fall").click()
+    # The robot itself was reset: back at the origin of its odometry.
+    eventually(lambda: abs(running.client.get_state()["odometry"][0]) < 0.02, what="odometry reset")
+    assert running.studio.fallen is False
+    screenshot(page, "reset")
+
+
+def test_the_kinematic_preview_draws_the_engine_without_physics(page, running):
+    page.get_by_role("tab", name="View").click()
+    switch = page.get_by_role("checkbox", name="kinematic preview (no physics)")
+    assert "kinematic preview" not in page.get_by_text("Sony AIBO ERS-210 at").inner_text()
+    switch.click()
+    page.get_by_text("Sony AIBO ERS-210 at").get_by_text("kinematic preview").wait_for()
+    studio = running.studio
+    eventually(lambda: studio._preview is not None, what="preview running")
+    torso = studio.view._frames[0][1]
+    # No physics: the torso rides exactly at the gait's body height (a simulated one bobs).
+    height = studio._preview.engine.body_height
+    eventually(lambda: abs(torso.position[2] - height) < 1e-9, what="torso at the body height")
+    screenshot(page, "preview")
+    switch.click()
+    eventually(lambda: studio._preview is None, what="preview off")
+
+
+def test_a_gait_saved_from_the_page_is_kept_on_the_robot(page, running):
+    box = slider_row(page, "name").locator("input")
+    box.fill("my-trot")
+    page.get_by_role("button", name="Save on the robot").click()
+    eventually(lambda: "my-trot" in running.client.list_gaits()["saved"], what="saved on the robot")
+    gait = page.get_by_role("combobox", name="gait", exact=True)
+    gait.click()
+    page.get_by_role("option", name="my-trot", exact=True).wait_for()

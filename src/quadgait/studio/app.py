@@ -465,9 +465,9 @@ class Studio:
             if parameter.coordinate is None:
                 self._outbox.put(gait={parameter.field: value})
                 return
-            foot = [
-                self.sliders[p].value / p.scale for p in self.sliders if p.field == parameter.field
-            ]
+            # The other coordinate as the robot has it (a slider may show it clipped).
+            foot = list(self._outbox.gait.get(parameter.field, getattr(self.gait, parameter.field)))
+            foot[parameter.coordinate] = value
             self._outbox.put(gait={parameter.field: foot})
 
         return callback

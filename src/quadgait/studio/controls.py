@@ -14,8 +14,8 @@ from dataclasses import dataclass
 from quadgait.gait import BOUNDS, FOOT_BOUND, Gait
 from quadgait.robots import Robot
 
-FOOT_RANGE_MM = 60.0
-"""Foot positions offered, ± mm from the shoulder (the file format allows ±FOOT_BOUND)."""
+FOOT_REACH_SHARE = 0.5
+"""Foot positions offered: ± this share of the leg's length (l2 + l3) from the shoulder."""
 COMMAND_RANGES = {"vx": (-0.4, 0.4, 0.01), "vy": (-0.3, 0.3, 0.01), "wz": (-3.0, 3.0, 0.05)}
 """Drive sliders: low, high, step (m/s, m/s, rad/s); the step limits clip what a gait can do."""
 KEY_STEPS = {"vx": 0.05, "vy": 0.05, "wz": 0.25}
@@ -49,7 +49,8 @@ def parameters(robot: Robot) -> list[Parameter]:
     mm = 1000.0
     height = (limits.height[0] * mm, limits.height[1] * mm)
     lift = (limits.lift[0] * mm, limits.lift[1] * mm)
-    foot = min(FOOT_RANGE_MM, FOOT_BOUND * mm)
+    leg = max(robot.legs.values(), key=lambda leg: leg.l2 + leg.l3)
+    foot = round(min(FOOT_REACH_SHARE * (leg.l2 + leg.l3), FOOT_BOUND) * mm)
     unit_hint = "range from the robot file"
     listed = [
         Parameter("front_height", "FH front height mm", *height, 1.0, mm, hint=unit_hint),

@@ -64,7 +64,9 @@ class LiveData:
         time = float(telemetry["time"])
         torso = np.asarray(torso, dtype=float)
         yaw, roll, pitch = (float(angle) for angle in yaw_roll_pitch(torso[3:7]))
-        if self._poses and time <= self._poses[-1][0]:
+        if self._poses and time == self._poses[-1][0]:
+            return None  # no frame ran since (a fallen robot stops its clock)
+        if self._poses and time < self._poses[-1][0]:
             self.clear()  # the robot was reset or restarted: its clock began again
         if self._poses:
             previous = self._poses[-1][2]
@@ -73,8 +75,8 @@ class LiveData:
         while self._poses[0][0] < time - self.window:
             self._poses.popleft()
         measured = self._measured_speed()
-        speeds = np.abs(np.asarray(telemetry.get("joint_speeds") or np.zeros(12)))
-        torques = np.abs(np.asarray(telemetry.get("torques") or np.zeros(12)))
+        speeds = np.abs(_array(telemetry.get("joint_speeds")))
+        torques = np.abs(_array(telemetry.get("torques")))
         sample = Sample(
             time,
             tuple(float(v) for v in telemetry["applied"]),
@@ -123,3 +125,8 @@ class LiveData:
             else:
                 columns.append(np.array([getattr(s, name) for s in self.samples]))
         return tuple(columns)
+
+
+def _array(values) -> np.ndarray:
+    """Telemetry's joint values, or zeros where the robot does not measure them."""
+    return np.zeros(12) if values is None else np.asarray(values, dtype=float)

@@ -1,0 +1,574 @@
+"""The studio's parts that need no browser: sliders, live telemetry, addresses, the outbox, CLI.
+
+The page itself is tested in a real browser (`test_studio_browser.py`); here are the pieces it
+is built from, each fast: which sliders a robot gets and whether a shipped gait fits on them,
+the speed, attitude and servo use measured from telemetry, the `--robot` address, the queue
+between the page's callbacks and the robot, and the `quadgait studio` command's errors.
+"""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from quadgait import gait as gait_module
+from quadgait import plots, robots
+from quadgait.cli import main
+from quadgait.gait import BOUNDS
+from quadgait.studio import scene
+from quadgait.studio.app import Studio, _Outbox
+from quadgait.studio.controls import COMMAND_RANGES, KEY_STEPS, Parameter, parameters
+from quadgait.studio.launch import LISTENING, parse_address
+from quadgait.studio.live import SPEED_WINDOW, LiveData
+
+FRAME = 1.0 / 30.0  # the studio's telemetry rate
+
+
+@pytest.fixture(scope="module")
+def ers210() -> robots.Robot:
+    return robots.load("ers210")
+
+
+@pytest.fixture(scope="module")
+def go1() -> robots.Robot:
+    return robots.load("go1")
+
+
+def shipped_gaits_for(robot: robots.Robot) -> list[gait_module.Gait]:
+    """Every shipped gait file that names this robot in `expected_feasible`."""
+    gaits = [gait_module.load(path) for path in sorted(gait_module.PRESETS_DIR.glob("*.yaml"))]
+    return [gait for gait in gaits if robot.name in gait.expected_feasible]
+
+
+def by_label(robot: robots.Robot) -> dict[str, Parameter]:
+    return {parameter.label: parameter for parameter in parameters(robot)}
+
+
+# --- controls: the sliders ------------------------------------------------------------------------
+
+
+def test_every_gait_parameter_has_one_slider_and_the_feet_two_each(ers210) -> None:
+    listed = parameters(ers210)
+    fields = [parameter.field for parameter in listed]
+    assert set(BOUNDS) <= set(fields)
+    assert set(fields) == {*BOUNDS, "front_foot", "back_foot"}
+    for field in BOUNDS:
+        assert fields.count(field) == 1, field
+    for foot in ("front_foot", "back_foot"):
+        coordinates = [p.coordinate for p in listed if p.field == foot]
+        assert sorted(coordinates) == [0, 1]
+    # The page keys its sliders by Parameter and shows them by label: both must be unique.
+    assert len(set(listed)) == len(listed)
+    assert len({p.label for p in listed}) == len(listed)
+    for parameter in listed:
+        assert parameter.low < parameter.high and parameter.step > 0, parameter.label
+
+
+def test_height_lift_and_period_ranges_come_from_the_robot_file(ers210) -> None:
+    sliders = {p.field: p for p in parameters(ers210) if p.coordinate is None}
+    limits = ers210.gait_limits
+    for field in ("front_height", "back_height"):
+        slider = sliders[field]
+        assert slider.scale == 1000.0
+        assert (slider.low, slider.high) == pytest.approx(np.multiply(limits.height, 1000))
+        assert (slider.low, slider.high) == pytest.approx((50.0, 150.0))  # paper §5, in mm
+    for field in ("front_lift", "back_lift"):
+        slider = sliders[field]
+        assert slider.scale == 1000.0
+        assert (slider.low, slider.high) == pytest.approx((0.0, 35.0))  # paper §5, in mm
+    period = sliders["period"]
+    assert period.scale == 1.0
+    assert (period.low, period.high) == pytest.approx(limits.period)
+
+
+def test_go1_sliders_take_the_go1_ranges(go1) -> None:
+    sliders = by_label(go1)
+    assert (sliders["FH front height mm"].low, sliders["FH front height mm"].high) == (
+        pytest.approx(150.0),
+        pytest.approx(380.0),
+    )
+    assert sliders["BackZ rear lift mm"].high == pytest.approx(110.0)
+    assert sliders["period s"].low == pytest.approx(0.2)
+
+
+def test_sliders_show_the_trot_in_the_papers_units(ers210) -> None:
+    trot = gait_module.preset("trot")
+    shown = {label: parameter.shown(trot) for label, parameter in by_label(ers210).items()}
+    assert shown["FH front height mm"] == 110.0
+    assert shown["BH rear height mm"] == 125.0
+    assert shown["β power ratio"] == 0.4
+    assert shown["φ diagonal phase"] == 0.0
+    assert shown["α left–right phase"] == 0.5
+    assert shown["period s"] == 0.4
+    assert shown["FrontZ front lift mm"] == 10.0
+    assert shown["front foot x mm"] == -5.0
+    assert shown["front foot y mm"] == 12.0
+    assert shown["rear foot x mm"] == -15.0
+
+
+def test_every_shipped_ers210_gait_fits_on_the_sliders(ers210) -> None:
+    gaits = shipped_gaits_for(ers210)
+    assert {g.name for g in gaits} >= set(gait_module.PRESET_NAMES)
+    for gait in gaits:
+        for parameter in parameters(ers210):
+            value = parameter.shown(gait)
+            assert parameter.low <= value <= parameter.high, (gait.name, parameter.label, value)
+
+
+def test_the_go1_trot_fits_on_the_sliders(go1) -> None:
+    """The foot sliders scale with the leg: the Go1's trot stands its feet 80 mm outward."""
+    trot = gait_module.resolve("go1-trot", go1)
+    for parameter in parameters(go1):
+        assert parameter.low <= parameter.shown(trot) <= parameter.high, parameter.label
+
+
+# --- app: slider and key wiring, without a page ---------------------------------------------------
+
+
+class _Event:
+    """A viser GUI event: `client` is None when the studio itself set the value."""
+
+    def __init__(self, by_a_person: bool = True) -> None:
+        self.client = object() if by_a_person else None
+
+
+def _page(robot: robots.Robot, gait: gait_module.Gait) -> SimpleNamespace:
+    """Just enough of a `Studio` for its slider code: fake sliders, a real outbox."""
+    page = SimpleNamespace(
+        sliders={p: SimpleNamespace(value=0.0) for p in parameters(robot)},
+        stroke_shape=SimpleNamespace(value=""),
+        preset=SimpleNamespace(options=list(gait_module.PRESET_NAMES), value=""),
+        gait_name=SimpleNamespace(value=""),
+        _shown_name="",
+        _outbox=_Outbox(),
+        gait=gait,
+    )
+    Studio._sync_controls(page, gait)  # the robot's gait onto the sliders, as the page does
+    return page
+
+
+def _move(page: SimpleNamespace, label: str, value: float, by_a_person: bool = True) -> None:
+    parameter = next(p for p in page.sliders if p.label == label)
+    page.sliders[parameter].value = value
+    Studio._slider_callback(page, parameter)(_Event(by_a_person))
+
+
+def test_a_slider_sends_its_value_in_si_units(ers210) -> None:
+    page = _page(ers210, gait_module.preset("trot"))
+    _move(page, "FH front height mm", 120.0)
+    _move(page, "β power ratio", 0.55)
+    changes, command, actions = page._outbox.take(timeout=0.1)
+    assert changes == {"front_height": pytest.approx(0.120), "power_ratio": pytest.approx(0.55)}
+    assert command is None and actions == []
+
+
+def test_a_foot_slider_sends_both_coordinates_keeping_the_other(ers210) -> None:
+    page = _page(ers210, gait_module.preset("trot"))
+    _move(page, "front foot x mm", 10.0)
+    changes, _, _ = page._outbox.take(timeout=0.1)
+    assert changes == {"front_foot": [pytest.approx(0.010), pytest.approx(0.012)]}
+
+
+def test_values_the_studio_sets_itself_are_not_sent_back(ers210) -> None:
+    page = _page(ers210, gait_module.preset("trot"))
+    _move(page, "β power ratio", 0.6, by_a_person=False)
+    assert page._outbox.take(timeout=0.01) is None
+
+
+def test_moving_a_go1_foot_x_slider_keeps_the_feet_80_mm_outward(go1) -> None:
+    page = _page(go1, gait_module.resolve("go1-trot", go1))
+    _move(page, "front foot x mm", 5.0)
+    changes, _, _ = page._outbox.take(timeout=0.1)
+    assert changes["front_foot"] == [pytest.approx(0.005), pytest.approx(0.080)]
+
+
+def test_keys_step_the_command_and_stop_at_the_slider_ends() -> None:
+    sent = []
+    page = SimpleNamespace(
+        drive={"vx": SimpleNamespace(value=0.38), "vy": SimpleNamespace(value=0.0)},
+        _drive_to=lambda *values: sent.append(values),
+    )
+    page.drive["wz"] = SimpleNamespace(value=COMMAND_RANGES["wz"][0])
+    Studio._nudge(page, "vx", 1)  # 0.38 + 0.05 -> the slider's end, 0.4
+    Studio._nudge(page, "vy", -1)
+    Studio._nudge(page, "wz", -1)  # already at -3.0
+    assert sent[0] == pytest.approx((COMMAND_RANGES["vx"][1], 0.0, -3.0))
+    assert sent[1] == pytest.approx((0.38, -KEY_STEPS["vy"], -3.0))
+    assert sent[2] == pytest.approx((0.38, 0.0, COMMAND_RANGES["wz"][0]))
+
+
+# --- live: what the telemetry says ----------------------------------------------------------------
+
+
+def quaternion(yaw: float = 0.0, pitch: float = 0.0, roll: float = 0.0) -> np.ndarray:
+    """w x y z of the Z-Y-X rotation yaw, then pitch, then roll (REP-103), radians."""
+    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
+    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
+    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
+    return np.array(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ]
+    )
+
+
+def message(
+    time: float,
+    xy=(0.0, 0.0),
+    yaw: float = 0.0,
+    pitch: float = 0.0,
+    roll: float = 0.0,
+    applied=(0.0, 0.0, 0.0),
+    joint_speeds=None,
+    torques=None,
+) -> dict:
+    """A telemetry message as the robot sends it (JSON lists)."""
+    torso = [xy[0], xy[1], 0.1, *quaternion(yaw, pitch, roll)]
+    return {
+        "type": "telemetry",
+        "time": time,
+        "torso": [float(v) for v in torso],
+        "joints": [0.0] * 12,
+        "applied": list(applied),
+        "joint_speeds": [0.0] * 12 if joint_speeds is None else list(joint_speeds),
+        "torques": [0.0] * 12 if torques is None else list(torques),
+    }
+
+
+def walk_messages(forward: float, left: float, turn: float, heading: float, seconds: float):
+    """A body walking `forward`, `left` m/s in its own frame while turning `turn` rad/s."""
+    for k in range(round(seconds / FRAME) + 1):
+        t = k * FRAME
+        yaw = heading + turn * t
+        if abs(turn) < 1e-12:
+            c, s = np.cos(heading), np.sin(heading)
+            xy = (t * (c * forward - s * left), t * (s * forward + c * left))
+        else:  # the exact arc: d/dt of this is R(yaw) @ (forward, left)
+            c0, s0, c, s = np.cos(heading), np.sin(heading), np.cos(yaw), np.sin(yaw)
+            xy = (
+                (forward * (s - s0) + left * (c - c0)) / turn,
+                (-forward * (c - c0) + left * (s - s0)) / turn,
+            )
+        yield message(t, xy, yaw, applied=(forward, left, turn))
+
+
+def test_moving_along_world_y_while_heading_left_is_forward_motion(ers210) -> None:
+    live = LiveData(ers210)
+    for telemetry in walk_messages(0.2, 0.0, 0.0, np.pi / 2, 2.0):
+        sample = live.add(telemetry)
+    assert telemetry["torso"][1] == pytest.approx(0.4)  # it really moved along world +y
+    assert sample.measured == pytest.approx((0.2, 0.0, 0.0), abs=1e-9)
+    assert sample.applied == (0.2, 0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    ("forward", "left", "heading"),
+    [(0.0, 0.1, 0.0), (0.0, 0.1, np.pi), (-0.15, 0.05, -2.0), (0.1, -0.1, 0.7)],
+)
+def test_straight_motion_is_measured_in_the_body_frame(ers210, forward, left, heading) -> None:
+    live = LiveData(ers210)
+    for telemetry in walk_messages(forward, left, 0.0, heading, 1.5):
+        sample = live.add(telemetry)
+    assert sample.measured == pytest.approx((forward, left, 0.0), abs=1e-9)
+
+
+@pytest.mark.parametrize("turn", [1.0, -1.5])
+def test_turning_while_walking_gives_speed_and_turn_rate(ers210, turn) -> None:
+    live = LiveData(ers210)
+    for telemetry in walk_messages(0.15, 0.03, turn, 0.3, 3.0):
+        sample = live.add(telemetry)
+    # Over the 0.5 s window the chord is sin(Δ/2)/(Δ/2) of the arc: about 1 % short at 1 rad/s.
+    assert sample.measured[2] == pytest.approx(turn, rel=1e-6)
+    assert sample.measured[:2] == pytest.approx((0.15, 0.03), rel=0.04, abs=2e-3)
+
+
+def test_turning_through_half_a_turn_keeps_a_steady_turn_rate(ers210) -> None:
+    """The heading wraps from +180° to -180° on the way: the measured rate must not jump."""
+    live = LiveData(ers210)
+    rates = []
+    for telemetry in walk_messages(0.0, 0.0, 1.2, np.radians(150), 4.0):
+        rates.append(live.add(telemetry).measured[2])
+    warmed = rates[round(SPEED_WINDOW / FRAME) :]
+    assert np.allclose(warmed, 1.2, rtol=1e-6)
+
+
+def test_no_speed_is_measured_before_half_a_window_of_motion(ers210) -> None:
+    live = LiveData(ers210)
+    samples = [live.add(t) for t in walk_messages(0.2, 0.0, 0.5, 0.0, 0.2)]
+    assert all(s.measured == (0.0, 0.0, 0.0) for s in samples)
+
+
+def test_roll_and_pitch_are_degrees_of_the_torso_tilt(ers210) -> None:
+    live = LiveData(ers210)
+    sample = live.add(message(0.0, yaw=2.5, pitch=np.radians(-7.0), roll=np.radians(12.0)))
+    assert sample.roll == pytest.approx(12.0)
+    assert sample.pitch == pytest.approx(-7.0)
+    level = live.add(message(0.1, yaw=-1.0))
+    assert (level.roll, level.pitch) == pytest.approx((0.0, 0.0), abs=1e-9)
+
+
+def test_servo_use_is_the_worst_joint_against_its_own_limit(go1) -> None:
+    # Go1: abductor and hip 23.7 N·m, knee 35.55 N·m; hip 30.1 rad/s, knee 20.06 rad/s.
+    assert go1.joint_array("max_torque")[0].tolist() == [23.7, 23.7, 35.55]
+    live = LiveData(go1)
+    torques = np.zeros(12)
+    torques[2] = 30.0  # a knee at 84 % of its stall torque
+    torques[4] = -22.0  # a hip at 93 % of its own, in the other direction
+    speeds = np.zeros(12)
+    speeds[1] = 15.05  # a hip at half its limit
+    speeds[11] = -18.054  # a knee at 90 % of its lower limit
+    sample = live.add(message(0.0, joint_speeds=speeds, torques=torques))
+    assert sample.torque_use == pytest.approx(100 * 22.0 / 23.7)
+    assert sample.speed_use == pytest.approx(90.0)
+
+
+def test_servo_use_of_the_ers210(ers210) -> None:
+    max_speed = ers210.joint_array("max_speed").ravel()
+    max_torque = ers210.joint_array("max_torque").ravel()
+    live = LiveData(ers210)
+    sample = live.add(message(0.0, joint_speeds=0.25 * max_speed, torques=-0.4 * max_torque))
+    assert sample.speed_use == pytest.approx(25.0)
+    assert sample.torque_use == pytest.approx(40.0)
+
+
+def test_telemetry_without_speeds_or_torques_counts_as_no_use(ers210) -> None:
+    live = LiveData(ers210)
+    telemetry = message(0.0)
+    telemetry["joint_speeds"] = telemetry["torques"] = None
+    sample = live.add(telemetry)
+    assert (sample.speed_use, sample.torque_use) == (0.0, 0.0)
+
+
+def test_telemetry_without_a_torso_gives_no_sample(ers210) -> None:
+    live = LiveData(ers210)
+    telemetry = message(0.0)
+    telemetry["torso"] = None  # a backend that does not know the body's pose
+    assert live.add(telemetry) is None
+    del telemetry["torso"]
+    assert live.add(telemetry) is None
+    assert len(live.samples) == 0
+
+
+def test_history_keeps_only_the_last_seconds(ers210) -> None:
+    live = LiveData(ers210, history=2.0)
+    for telemetry in walk_messages(0.1, 0.0, 0.0, 0.0, 6.0):
+        live.add(telemetry)
+    times = [s.time for s in live.samples]
+    assert times[-1] == pytest.approx(6.0)
+    assert times[0] >= 6.0 - 2.0 - 1e-9
+    assert times[0] < 6.0 - 2.0 + FRAME
+    assert len(times) == pytest.approx(2.0 / FRAME + 1, abs=1)
+
+
+def test_a_clock_that_starts_again_clears_the_window(ers210) -> None:
+    """After a reset the robot's time begins at 0 and its body stands at the origin again."""
+    live = LiveData(ers210)
+    for telemetry in walk_messages(0.2, 0.0, 0.0, 0.0, 3.0):
+        live.add(telemetry)
+    assert len(live.samples) > 50
+    samples = [live.add(message(k * FRAME)) for k in range(30)]  # standing still at the origin
+    assert len(live.samples) == 30
+    assert live.samples[0].time == 0.0
+    # The jump back to the origin must not show as a speed: every window starts after it.
+    assert all(s.measured == pytest.approx((0.0, 0.0, 0.0), abs=1e-12) for s in samples)
+
+
+def test_clear_empties_the_history(ers210) -> None:
+    live = LiveData(ers210)
+    for telemetry in walk_messages(0.2, 0.0, 0.0, 0.0, 1.0):
+        live.add(telemetry)
+    live.clear()
+    assert len(live.samples) == 0
+    assert all(len(column) == 0 for column in live.series("roll", "measured_vx"))
+
+
+def test_series_are_columns_of_equal_length_ending_now(ers210) -> None:
+    live = LiveData(ers210)
+    names = ("applied_vx", "measured_vx", "applied_vy", "measured_wz", "roll", "torque_use")
+    empty = live.series(*names)
+    assert len(empty) == len(names) + 1 and all(len(column) == 0 for column in empty)
+    for telemetry in walk_messages(0.12, -0.04, 0.0, 1.0, 2.0):
+        live.add(telemetry)
+    columns = live.series(*names)
+    assert len(columns) == len(names) + 1
+    assert {len(column) for column in columns} == {len(live.samples)}
+    time_column, applied_vx, measured_vx, applied_vy, measured_wz, roll, torque = columns
+    assert time_column[-1] == 0.0
+    assert time_column[0] == pytest.approx(-2.0)
+    assert np.all(np.diff(time_column) > 0)
+    assert np.all(applied_vx == 0.12) and np.all(applied_vy == -0.04)
+    assert measured_vx[-1] == pytest.approx(0.12)
+    assert np.allclose(measured_wz, 0.0) and np.allclose(roll, 0.0) and np.all(torque == 0.0)
+
+
+# --- launch: the --robot address ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "address"),
+    [
+        ("127.0.0.1:7710", ("127.0.0.1", 7710)),
+        ("robot.local:7711", ("robot.local", 7711)),
+        (":7710", ("127.0.0.1", 7710)),
+        ("7710", ("127.0.0.1", 7710)),
+        ("[::1]:7710", ("::1", 7710)),
+        ("10.0.0.2:65535", ("10.0.0.2", 65535)),
+        ("10.0.0.2:1", ("10.0.0.2", 1)),
+    ],
+)
+def test_robot_addresses(text, address) -> None:
+    assert parse_address(text) == address
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("host:abc", "HOST:PORT"),
+        ("host:", "HOST:PORT"),
+        ("nonsense", "HOST:PORT"),
+        ("host:0", "1 to 65535"),
+        ("host:70000", "1 to 65535"),
+        ("host:-5", "1 to 65535"),
+    ],
+)
+def test_bad_robot_addresses_name_the_option(text, expected) -> None:
+    with pytest.raises(ValueError, match="--robot") as raised:
+        parse_address(text)
+    assert expected in str(raised.value)
+
+
+def test_the_robots_announcement_gives_its_port() -> None:
+    found = LISTENING.search("quadgait robot ers210 listening on 127.0.0.1:40123\n")
+    assert found is not None and int(found.group(2)) == 40123
+
+
+# --- app: the outbox between the page's callbacks and the sender ----------------------------------
+
+
+def test_outbox_keeps_the_newest_value_of_each_gait_field() -> None:
+    outbox = _Outbox()
+    outbox.put(gait={"power_ratio": 0.3})
+    outbox.put(gait={"period": 0.4})
+    outbox.put(gait={"power_ratio": 0.5})
+    assert outbox.take(timeout=0.1) == ({"power_ratio": 0.5, "period": 0.4}, None, [])
+    assert outbox.take(timeout=0.01) is None
+
+
+def test_outbox_keeps_only_the_newest_command_even_a_stop() -> None:
+    outbox = _Outbox()
+    outbox.put(command=(0.2, 0.0, 0.0))
+    outbox.put(command=(0.3, 0.1, 0.0))
+    outbox.put(command=(0.0, 0.0, 0.0))  # a stop is a command too, not "nothing"
+    changes, command, actions = outbox.take(timeout=0.1)
+    assert (changes, command, actions) == ({}, (0.0, 0.0, 0.0), [])
+
+
+def test_outbox_keeps_every_action_in_order() -> None:
+    outbox = _Outbox()
+    outbox.put(action=("load", "pace"))
+    outbox.put(gait={"period": 0.5}, action=("save", "mine"))
+    outbox.put(action=("reset", None))
+    outbox.put(action=("load", "pace"))
+    changes, command, actions = outbox.take(timeout=0.1)
+    assert actions == [("load", "pace"), ("save", "mine"), ("reset", None), ("load", "pace")]
+    assert changes == {"period": 0.5} and command is None
+
+
+def test_outbox_take_waits_then_gives_none_when_empty() -> None:
+    outbox = _Outbox()
+    outbox.put(gait={})  # an empty change is no change
+    start = time.monotonic()
+    assert outbox.take(timeout=0.1) is None
+    assert 0.09 <= time.monotonic() - start < 2.0
+
+
+def test_outbox_take_wakes_as_soon_as_something_is_put() -> None:
+    outbox = _Outbox()
+    timer = threading.Timer(0.05, outbox.put, kwargs={"command": (0.1, 0.0, 0.0)})
+    start = time.monotonic()
+    timer.start()
+    taken = outbox.take(timeout=10.0)
+    timer.join()
+    assert taken == ({}, (0.1, 0.0, 0.0), [])
+    assert time.monotonic() - start < 2.0
+
+
+def test_outbox_take_hands_over_its_dicts_and_starts_afresh() -> None:
+    outbox = _Outbox()
+    outbox.put(gait={"period": 0.5})
+    changes, _, _ = outbox.take(timeout=0.1)
+    outbox.put(gait={"power_ratio": 0.4})
+    assert changes == {"period": 0.5}  # what was taken is not changed by later puts
+    assert outbox.take(timeout=0.1)[0] == {"power_ratio": 0.4}
+
+
+# --- the command line -----------------------------------------------------------------------------
+
+
+def test_studio_help_names_its_options(capsys) -> None:
+    with pytest.raises(SystemExit) as exited:
+        main(["studio", "--help"])
+    assert exited.value.code == 0
+    out = capsys.readouterr().out
+    for option in ("--robot", "--port", "--host", "--model", "--gait", "--token"):
+        assert option in out
+
+
+def test_studio_with_a_bad_robot_address_says_so(capsys) -> None:
+    status = main(["studio", "--robot", "nonsense"])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.startswith("quadgait: error: ")
+    assert "--robot must be HOST:PORT" in err and "'nonsense'" in err
+    assert "Traceback" not in err
+
+
+def test_studio_with_a_bad_robot_port_says_so(capsys) -> None:
+    assert main(["studio", "--robot", "127.0.0.1:70000"]) == 2
+    assert "--robot port must be 1 to 65535; got 70000" in capsys.readouterr().err
+
+
+def closed_port() -> int:
+    """A loopback port nothing listens on (it was free a moment ago)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+@pytest.mark.parametrize("port", [1, None])
+def test_studio_with_no_robot_there_fails_fast_and_clearly(capsys, port) -> None:
+    port = port or closed_port()
+    result = {}
+
+    def studio() -> None:
+        result["status"] = main(["studio", "--robot", f"127.0.0.1:{port}", "--port", "0"])
+
+    start = time.monotonic()
+    thread = threading.Thread(target=studio, daemon=True)
+    thread.start()
+    thread.join(20.0)
+    assert not thread.is_alive(), "quadgait studio hung with no robot to reach"
+    assert time.monotonic() - start < 10.0
+    captured = capsys.readouterr()
+    assert result["status"] == 2
+    assert f"cannot reach the robot at 127.0.0.1:{port}" in captured.err
+    assert "quadgait robot" in captured.err  # says how to start one
+    assert "Traceback" not in captured.err
+    assert "open http" not in captured.out  # no page was served
+
+
+# --- scene ----------------------------------------------------------------------------------------
+
+
+def test_the_3d_view_colours_each_leg_as_the_figures_do() -> None:
+    assert set(scene.LEG_COLOURS) == set(plots.LEG_COLOURS) == set(robots.LEG_NAMES)
+    for name, rgb in scene.LEG_COLOURS.items():
+        assert "#{:02x}{:02x}{:02x}".format(*rgb) == plots.LEG_COLOURS[name].lower(), name
