@@ -221,7 +221,7 @@ def test_a_fall_is_shown_and_reset_stands_the_robot_up(page, running):
     page.get_by_role("button", name="Reset after a fall").click()
     # The robot itself was reset: back at the origin of its odometry.
     eventually(lambda: abs(running.client.get_state()["odometry"][0]) < 0.02, what="odometry reset")
-    assert running.studio.fallen is False
+    eventually(lambda: running.studio.fallen is False, what="the studio knows")
     screenshot(page, "reset")
 
 

@@ -83,7 +83,8 @@ class PawTraces:
             root,
             points=np.zeros((4, 2, 3), np.float32),
             colors=np.repeat(colours[:, None], 2, axis=1),
-            line_width=2.0,
+            thickness=2.0,
+            thickness_units="screen",
         )
 
     def add(self, paws: np.ndarray) -> None:
@@ -125,7 +126,11 @@ class StepRegions:
         colour_array = np.concatenate(colours).astype(np.uint8)
         if self._lines is None:
             self._lines = self._server.scene.add_line_segments(
-                f"{self._root}/outlines", points=points, colors=colour_array, line_width=2.5
+                f"{self._root}/outlines",
+                points=points,
+                colors=colour_array,
+                thickness=2.5,
+                thickness_units="screen",
             )
         else:
             self._lines.points = points
@@ -149,33 +154,32 @@ class StepRegions:
 class FollowCamera:
     """Moves every client's camera with the body, keeping the angle and distance each chose.
 
-    A page that has just connected is first placed behind the robot's left (once its browser
-    has reported a camera: until then viser has none to move), then carried along. A slow page
-    may apply its own start-up view after that, so for a few seconds a page whose view has
-    lost the robot is placed again.
+    A new page is placed behind the robot's left once its browser has reported a camera (until
+    then viser has none to move). A slow page may apply its own start-up view after that, so
+    for a while after its first report a page whose view has lost the robot is placed again.
     """
 
     OFFSET = np.array([-0.45, -0.55, 0.25])
     """Where a new page's camera starts, from the body centre, m."""
-    SETTLE = 1.0
-    """Seconds a new page gets to report its camera before the studio places it."""
-    CHECK = 10.0
-    """Seconds after placing during which a view that lost the robot is placed again."""
+    CHECK = 20.0
+    """Seconds after a page's first camera report during which a lost view is placed again."""
 
     def __init__(self, server: viser.ViserServer) -> None:
         self.server = server
         self.enabled = True
         self._last: np.ndarray | None = None
-        self._connected: dict[int, float] = {}
-        self._placed: dict[int, float] = {}
-        server.on_client_connect(
-            lambda client: self._connected.setdefault(client.client_id, time.monotonic())
-        )
+        self._reported: dict[int, float] = {}  # client -> time of its first camera report
+        self._placed: set[int] = set()
+        server.on_client_connect(self._watch)
         server.on_client_disconnect(lambda client: self._forget(client.client_id))
 
+    def _watch(self, client: viser.ClientHandle) -> None:
+        client_id = client.client_id
+        client.camera.on_update(lambda _: self._reported.setdefault(client_id, time.monotonic()))
+
     def _forget(self, client_id: int) -> None:
-        self._connected.pop(client_id, None)
-        self._placed.pop(client_id, None)
+        self._reported.pop(client_id, None)
+        self._placed.discard(client_id)
 
     def follow(self, position: np.ndarray) -> None:
         position = np.asarray(position, dtype=float)
@@ -186,23 +190,24 @@ class FollowCamera:
         for client_id, client in self.server.get_clients().items():
             camera = client.camera
             if self._needs_placing(client_id, camera, position, now):
-                with contextlib.suppress(AssertionError):  # no camera reported yet
-                    camera.position = position + self.OFFSET
-                    camera.look_at = position  # after position: it aims the camera
-                    self._placed.setdefault(client_id, now)
+                camera.position = position + self.OFFSET
+                camera.look_at = position  # after position: it aims the camera
+                self._placed.add(client_id)
             elif self.enabled and np.any(np.abs(shift) > 1e-5):
-                # Moving a viser camera moves its look-at point with it: the view keeps its angle.
-                camera.position = camera.position + shift
+                with contextlib.suppress(AssertionError):  # no camera reported yet
+                    # Moving a viser camera moves its look-at point with it: the view keeps
+                    # its angle.
+                    camera.position = camera.position + shift
 
     def _needs_placing(self, client_id: int, camera, position: np.ndarray, now: float) -> bool:
+        first_report = self._reported.get(client_id)
+        if first_report is None:
+            return False  # nothing to move yet
         if client_id not in self._placed:
-            return now - self._connected.get(client_id, now) >= self.SETTLE
-        if now - self._placed[client_id] > self.CHECK:
-            return False
-        try:
-            aim = np.asarray(camera.look_at)
-        except AssertionError:
             return True
+        if now - first_report > self.CHECK:
+            return False
+        aim = np.asarray(camera.look_at)
         return bool(np.hypot(*(aim[:2] - position[:2])) > 0.3)
 
     def reset(self) -> None:

@@ -1,0 +1,128 @@
+"""Benchmark of the studio: how fast a change on the page reaches the robot, and what it costs.
+
+Run:  .venv/bin/python bench/bench_studio.py [--seconds 30] [--changes 20]
+
+Starts the simulated ERS-210 (its own process) and the studio, then in headless Chromium:
+* page -> robot: a β slider key press in the browser, until the robot's state (polled over the
+  protocol every 2 ms) shows the new β — the whole path: browser, viser, the studio's sender,
+  TCP, the robot's validation and its next 8 ms frame;
+* the studio's cost: the time it spends on each telemetry message (3D pose, traces, plots),
+  and the telemetry rate it keeps up with;
+* the robot's frame overruns over `--seconds` without a page open and then with one open,
+  measured in the same run (the machine's two cores are shared by all of it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+
+from playwright.sync_api import sync_playwright
+
+from quadgait.link import RobotClient
+from quadgait.studio import Studio
+from quadgait.studio.launch import SimulatedRobot
+
+
+def overruns(client: RobotClient, seconds: float) -> tuple[int, int]:
+    """(late frames, frames) the robot counted over the next `seconds`."""
+    before = client.get_state()["timing"]
+    time.sleep(seconds)
+    after = client.get_state()["timing"]
+    return after["overruns"] - before["overruns"], after["frames"] - before["frames"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=30.0)
+    parser.add_argument("--changes", type=int, default=20)
+    arguments = parser.parse_args()
+
+    with tempfile.TemporaryDirectory() as gaits:
+        robot = SimulatedRobot(port=0, gaits_dir=gaits)
+        studio = Studio("127.0.0.1", robot.port, port=0)
+        handling: list[float] = []
+        original = studio._on_telemetry
+
+        def timed(message):
+            started = time.perf_counter()
+            original(message)
+            handling.append(time.perf_counter() - started)
+
+        studio._on_telemetry = timed
+        client = RobotClient("127.0.0.1", robot.port, name="bench")
+        client.set_command(vx=0.1)
+        try:
+            alone = overruns(client, arguments.seconds)
+            with sync_playwright() as driver:
+                browser = driver.chromium.launch(
+                    executable_path="/usr/bin/chromium",
+                    args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
+                )
+                page = browser.new_page(viewport={"width": 1600, "height": 1000})
+                page.set_default_timeout(90_000)
+                page.goto(studio.url)
+                page.get_by_text("β power ratio").wait_for()
+                time.sleep(5)
+                handling.clear()
+                started = time.monotonic()
+                watched = overruns(client, arguments.seconds)
+                rate = len(handling) / (time.monotonic() - started)
+                costs = np.array(handling)
+                thumb = page.locator(
+                    'xpath=//label[normalize-space(text())="β power ratio"]'
+                    '/ancestor::div[contains(@class, "mantine-Flex-root")][1]//*[@role="slider"]'
+                )
+                thumb.focus()
+                latencies = []
+                for index in range(arguments.changes):
+                    key = "ArrowRight" if index % 2 == 0 else "ArrowLeft"
+                    before = client.get_state()["gait_parameters"]["power_ratio"]
+                    pressed = time.perf_counter()
+                    thumb.press(key)
+                    while client.get_state()["gait_parameters"]["power_ratio"] == before:
+                        time.sleep(0.002)
+                        if time.perf_counter() - pressed > 5:
+                            raise SystemExit("a β change did not reach the robot in 5 s")
+                    latencies.append(time.perf_counter() - pressed)
+                    time.sleep(0.3)
+                browser.close()
+        finally:
+            client.close()
+            studio.close()
+            robot.close()
+
+    latency = np.array(latencies) * 1000
+    result = {
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "machine": f"{platform.node()} {platform.machine()}, {platform.python_version()}",
+        "command": "bench/bench_studio.py " + " ".join(sys.argv[1:]),
+        "page_to_robot_ms": {
+            "p50": round(float(np.percentile(latency, 50)), 1),
+            "p90": round(float(np.percentile(latency, 90)), 1),
+            "max": round(float(latency.max()), 1),
+            "n": len(latency),
+        },
+        "studio_per_telemetry_ms": {
+            "p50": round(float(np.percentile(costs, 50)) * 1000, 2),
+            "p99": round(float(np.percentile(costs, 99)) * 1000, 2),
+        },
+        "telemetry_handled_hz": round(rate, 1),
+        "robot_overruns_without_page": {"late": alone[0], "frames": alone[1]},
+        "robot_overruns_with_page": {"late": watched[0], "frames": watched[1]},
+    }
+    print(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()
