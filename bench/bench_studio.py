@@ -5,7 +5,8 @@ Run:  .venv/bin/python bench/bench_studio.py [--seconds 30] [--changes 20]
 Starts the simulated ERS-210 (its own process) and the studio, then in headless Chromium:
 * page -> robot: a β slider key press in the browser, until the robot's state (polled over the
   protocol every 2 ms) shows the new β — the whole path: browser, viser, the studio's sender,
-  TCP, the robot's validation and its next 8 ms frame;
+  TCP, the robot's validation and its next 8 ms frame; split into key -> the studio's callback
+  (browser and viser), callback -> the robot's reply (sent at the frame that uses the change);
 * the studio's cost: the time it spends on each telemetry message (3D pose, traces, plots),
   and the telemetry rate it keeps up with;
 * the robot's frame overruns over `--seconds` without a page open and then with one open,
@@ -60,6 +61,20 @@ def main() -> None:
             handling.append(time.perf_counter() - started)
 
         studio._on_telemetry = timed
+        # Where a change's time goes: the page's callback (browser + viser), the reply.
+        marks: dict[str, list[float]] = {"callback": [], "reply": []}
+        put, send = studio._outbox.put, studio._send_gait
+
+        def marked_put(gait=None, command=None, action=None):
+            if gait:
+                marks["callback"].append(time.perf_counter())
+            put(gait, command, action)
+
+        def marked_send(changes):
+            send(changes)
+            marks["reply"].append(time.perf_counter())
+
+        studio._outbox.put, studio._send_gait = marked_put, marked_send
         client = RobotClient("127.0.0.1", robot.port, name="bench")
         client.set_command(vx=0.1)
         try:
@@ -84,8 +99,10 @@ def main() -> None:
                     '/ancestor::div[contains(@class, "mantine-Flex-root")][1]//*[@role="slider"]'
                 )
                 thumb.focus()
-                latencies = []
+                latencies, callbacks, replies = [], [], []
                 for index in range(arguments.changes):
+                    for kind in marks.values():
+                        kind.clear()
                     key = "ArrowRight" if index % 2 == 0 else "ArrowLeft"
                     before = client.get_state()["gait_parameters"]["power_ratio"]
                     pressed = time.perf_counter()
@@ -95,6 +112,8 @@ def main() -> None:
                         if time.perf_counter() - pressed > 5:
                             raise SystemExit("a β change did not reach the robot in 5 s")
                     latencies.append(time.perf_counter() - pressed)
+                    callbacks.append(marks["callback"][0] - pressed)
+                    replies.append(marks["reply"][0] - pressed)
                     time.sleep(0.3)
                 browser.close()
         finally:
@@ -102,17 +121,26 @@ def main() -> None:
             studio.close()
             robot.close()
 
-    latency = np.array(latencies) * 1000
+    latency = np.array(latencies)
+
+    def spread(values: list[float]) -> dict[str, float]:
+        values = np.array(values) * 1000
+        return {
+            "p50": round(float(np.percentile(values, 50)), 1),
+            "p90": round(float(np.percentile(values, 90)), 1),
+            "max": round(float(values.max()), 1),
+        }
+
     result = {
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "machine": f"{platform.node()} {platform.machine()}, {platform.python_version()}",
         "command": "bench/bench_studio.py " + " ".join(sys.argv[1:]),
-        "page_to_robot_ms": {
-            "p50": round(float(np.percentile(latency, 50)), 1),
-            "p90": round(float(np.percentile(latency, 90)), 1),
-            "max": round(float(latency.max()), 1),
-            "n": len(latency),
-        },
+        "page_to_robot_ms": {**spread(latencies), "n": len(latency)},
+        "key_to_studio_callback_ms": spread(callbacks),
+        "key_to_robot_reply_ms": spread(replies),
+        "studio_callback_to_robot_reply_ms": spread(
+            [reply - callback for reply, callback in zip(replies, callbacks, strict=True)]
+        ),
         "studio_per_telemetry_ms": {
             "p50": round(float(np.percentile(costs, 50)) * 1000, 2),
             "p99": round(float(np.percentile(costs, 99)) * 1000, 2),

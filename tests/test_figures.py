@@ -192,7 +192,7 @@ def test_every_figure_serialises_to_json(robot, trot, limits) -> None:
         text = figure.to_json()
         assert "NaN" not in text
         data = json.loads(text)
-        assert data["layout"]["template"]["layout"]["plot_bgcolor"] == "white"
+        assert data["layout"]["plot_bgcolor"] == "white"
         assert data["layout"]["height"] <= 320
 
 

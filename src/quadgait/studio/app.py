@@ -41,6 +41,8 @@ log = logging.getLogger("quadgait.studio")
 
 TELEMETRY_RATE = 30.0
 """Hz of telemetry the studio asks for (the 3D view's frame rate)."""
+FIGURE_DELAY = 0.15
+"""Seconds a change waits before its figures are drawn (they cost ~80 ms of Python)."""
 PERIODS = {"status": 0.5, "live": 0.25, "timing": 0.25, "traces": 0.1, "sync": 2.0}
 """Seconds between refreshes of the slower parts of the page."""
 
@@ -626,6 +628,8 @@ class Studio:
         self._worker.submit(self._draw_figures)
 
     def _draw_figures(self) -> None:
+        # A slider dragged sends a run of changes: draw once it rests (the wait coalesces them).
+        self._closing.wait(FIGURE_DELAY)
         self._figures_due.clear()
         try:
             gait, command = self.gait, np.array(self.command)

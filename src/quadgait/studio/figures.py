@@ -58,11 +58,11 @@ def timing(gait: Gait, phase: float | None = None) -> go.Figure:
             )
         )
     layout = _layout(plots.timing_title(gait), 260, left=80)
-    layout["xaxis"] = {
+    layout["xaxis"] = _AXIS | {
         "range": [0, TIMING_PERIODS],
         "title": {"text": "time (periods); raised: paw in the air"},
     }
-    layout["yaxis"] = {
+    layout["yaxis"] = _AXIS | {
         "tickvals": [3, 2, 1, 0],
         "ticktext": [plots.LEG_LABELS[name] for name in LEG_NAMES],
         "range": [-0.2, 3 + RAISE + 0.2],
@@ -149,10 +149,10 @@ def stroke(
     # Two panels side by side sharing z; equal scale: each panel's x follows its own y.
     axis_title = {"text": "x from the shoulder (mm)"}
     gap = 0.025
-    layout["xaxis"] = {"domain": [0, 0.5 - gap], "scaleanchor": "y", "title": axis_title}
-    layout["xaxis2"] = {"domain": [0.5 + gap, 1], "scaleanchor": "y2", "title": axis_title}
-    layout["yaxis"] = {"title": {"text": "z (mm)"}}
-    layout["yaxis2"] = {"anchor": "x2", "matches": "y", "showticklabels": False}
+    layout["xaxis"] = _AXIS | {"domain": [0, 0.5 - gap], "scaleanchor": "y", "title": axis_title}
+    layout["xaxis2"] = _AXIS | {"domain": [0.5 + gap, 1], "scaleanchor": "y2", "title": axis_title}
+    layout["yaxis"] = _AXIS | {"title": {"text": "z (mm)"}}
+    layout["yaxis2"] = _AXIS | {"anchor": "x2", "matches": "y", "showticklabels": False}
     layout["annotations"] = [
         {
             "text": title,
@@ -233,17 +233,30 @@ def steps(
                 )
             )
     layout = _layout(plots.steps_title(gait, scale), 320, legend=True)
-    layout["xaxis"] = {"autorange": "reversed", "title": {"text": "y left (mm)"}}
-    layout["yaxis"] = {"scaleanchor": "x", "scaleratio": 1, "title": {"text": "x forward (mm)"}}
+    layout["xaxis"] = _AXIS | {"autorange": "reversed", "title": {"text": "y left (mm)"}}
+    layout["yaxis"] = _AXIS | {
+        "scaleanchor": "x",
+        "scaleratio": 1,
+        "title": {"text": "x forward (mm)"},
+    }
     return go.Figure(traces, layout)
+
+
+_AXIS = {"gridcolor": "#EBF0F8", "zerolinecolor": "#EBF0F8", "linecolor": "#C8D4E3", "ticks": ""}
 
 
 def _layout(
     title: str, height: int, left: int = 40, top: int = 40, legend: bool = False
 ) -> dict[str, Any]:
-    """The studio panel's look: small margins and font, white template, legend in a row below."""
+    """The studio panel's look: small margins and font, white, legend in a row below.
+
+    The look is spelled out rather than taken from plotly's "plotly_white" template: assigning
+    a template validates all of it, some 20 ms a figure, which the studio pays at every change.
+    """
     return {
-        "template": "plotly_white",
+        "template": {},
+        "paper_bgcolor": "white",
+        "plot_bgcolor": "white",
         "title": {"text": title, "font": {"size": FONT_SIZE + 1}, "x": 0.02},
         "height": height,
         "margin": {"l": left, "r": 10, "t": top, "b": 70 if legend else 40},
