@@ -63,18 +63,19 @@ def main() -> None:
         studio._on_telemetry = timed
         # Where a change's time goes: the page's callback (browser + viser), the reply.
         marks: dict[str, list[float]] = {"callback": [], "reply": []}
-        put, send = studio._outbox.put, studio._send_gait
+        put, send = studio._outbox.put, studio.client.set_gait
 
         def marked_put(gait=None, command=None, action=None):
             if gait:
                 marks["callback"].append(time.perf_counter())
             put(gait, command, action)
 
-        def marked_send(changes):
-            send(changes)
+        def marked_send(**changes):
+            result = send(**changes)
             marks["reply"].append(time.perf_counter())
+            return result
 
-        studio._outbox.put, studio._send_gait = marked_put, marked_send
+        studio._outbox.put, studio.client.set_gait = marked_put, marked_send
         client = RobotClient("127.0.0.1", robot.port, name="bench")
         client.set_command(vx=0.1)
         try:
@@ -112,6 +113,8 @@ def main() -> None:
                         if time.perf_counter() - pressed > 5:
                             raise SystemExit("a β change did not reach the robot in 5 s")
                     latencies.append(time.perf_counter() - pressed)
+                    while not marks["reply"] and time.perf_counter() - pressed < 5:
+                        time.sleep(0.001)  # the state can show the change before the reply
                     callbacks.append(marks["callback"][0] - pressed)
                     replies.append(marks["reply"][0] - pressed)
                     time.sleep(0.3)

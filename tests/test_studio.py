@@ -572,3 +572,42 @@ def test_the_3d_view_colours_each_leg_as_the_figures_do() -> None:
     assert set(scene.LEG_COLOURS) == set(plots.LEG_COLOURS) == set(robots.LEG_NAMES)
     for name, rgb in scene.LEG_COLOURS.items():
         assert "#{:02x}{:02x}{:02x}".format(*rgb) == plots.LEG_COLOURS[name].lower(), name
+
+
+# --- the main job: `quadgait studio` ---------------------------------------------------------
+
+
+def test_quadgait_studio_serves_the_page_and_ends_its_robot(tmp_path) -> None:
+    """The README's main command, as a user runs it: a URL to open, and a clean stop."""
+    import signal
+    import socket
+    import subprocess
+    import sys
+    import urllib.request
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    command = [sys.executable, "-m", "quadgait", "studio", "--port", str(port), "--robot-port", "0"]
+    command += ["--gaits-dir", str(tmp_path)]
+    studio = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        lines = []
+        for line in studio.stdout:
+            lines.append(line)
+            if "open http://" in line:
+                break
+        url = line.split("open ", 1)[1].split()[0]
+        assert url == f"http://127.0.0.1:{port}", "".join(lines)
+        robot_port = int(
+            next(text for text in lines if "robot listening" in text).rsplit(":", 1)[1]
+        )
+        with urllib.request.urlopen(url, timeout=10) as page:
+            assert page.status == 200 and b"<html" in page.read(2000).lower()
+        studio.send_signal(signal.SIGTERM)
+        assert studio.wait(timeout=20) == 0
+        with pytest.raises(OSError):  # the simulated robot it started is gone too
+            socket.create_connection(("127.0.0.1", robot_port), timeout=2).close()
+    finally:
+        if studio.poll() is None:
+            studio.kill()

@@ -196,18 +196,25 @@ def test_keys_drive_the_robot(page, running):
     )
 
 
-def test_the_page_says_when_the_robot_goes_away(browser, tmp_path):
+def test_the_page_says_when_the_robot_goes_away_and_when_it_is_back(browser, tmp_path):
     setup = Running(tmp_path)
+    again = None
     try:
         page = open_studio(browser, setup.studio)
         setup.robot.close()  # the robot process ends
         page.get_by_text("Robot disconnected").first.wait_for(timeout=20_000)
-        page.get_by_text("disconnected", exact=False).first.wait_for()
+        page.get_by_text("disconnected — reconnecting", exact=False).first.wait_for()
         screenshot(page, "disconnected")
+        # A robot on the same port again: the studio finds it by itself.
+        again = SimulatedRobot(port=setup.robot.port, gaits_dir=str(tmp_path))
+        page.get_by_text("Robot connected").first.wait_for(timeout=30_000)
+        assert setup.studio.connected
         page.close()
     finally:
         setup.client.close()
         setup.studio.close()
+        if again is not None:
+            again.close()
 
 
 def test_a_fall_is_shown_and_reset_stands_the_robot_up(page, running):

@@ -173,7 +173,7 @@ class Studio:
     def _reconnect(self) -> bool:
         try:
             client = self._connect()
-        except ConnectionError:
+        except (OSError, TimeoutError, RobotError):  # not back yet, or not answering properly
             return False
         old, self.client = self.client, client
         if old is not None:
@@ -274,7 +274,9 @@ class Studio:
     def _on_telemetry(self, message: dict[str, Any]) -> None:
         self.state = message
         now = time.monotonic()
-        if message.get("fallen") and not self.fallen:
+        if not message.get("fallen"):
+            self.fallen = False  # stood up again (a reset from here or from anyone)
+        elif not self.fallen:
             self.fallen = True
             self._notify(
                 "The robot fell",

@@ -8,6 +8,7 @@ to any robot. `run` is the `quadgait studio` command.
 from __future__ import annotations
 
 import re
+import signal
 import subprocess
 import sys
 import threading
@@ -89,6 +90,10 @@ class SimulatedRobot:
                 self.process.wait()
 
 
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def run(
     robot: str | None = None,
     port: int = 8080,
@@ -102,6 +107,8 @@ def run(
     """`quadgait studio`: serve the studio until Ctrl-C (and end the robot it started)."""
     from quadgait.studio.app import Studio
 
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _interrupt)  # `kill` ends the robot it started, too
     simulated = None
     if robot is None:
         print(f"starting the simulated {model} …", flush=True)
