@@ -178,7 +178,9 @@ def _parser() -> argparse.ArgumentParser:
         help="web page address to bind (127.0.0.1: this machine only)",
     )
     studio.add_argument(
-        "--model", default="ers210", help="robot to simulate: name or robot file (ers210)"
+        "--model",
+        help="robot file or name: the one to simulate (default ers210), or, with --robot, "
+        "the running robot's file if quadgait does not ship it",
     )
     studio.add_argument("--gait", default="trot", help="gait the simulated robot starts with")
     studio.add_argument("--robot-port", type=int, default=7710, help="simulated robot's TCP port")

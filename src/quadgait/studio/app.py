@@ -78,7 +78,10 @@ class _Outbox:
 
 
 class Studio:
-    """The studio for the robot at `robot_host:robot_port`, served on http://host:port."""
+    """The studio for the robot at `robot_host:robot_port`, served on http://host:port.
+
+    `model` is the robot's file (name or path) when it is not one quadgait ships.
+    """
 
     def __init__(
         self,
@@ -87,12 +90,20 @@ class Studio:
         host: str = "127.0.0.1",
         port: int = 8080,
         token: str | None = None,
+        model: str | None = None,
     ) -> None:
         self.address = (robot_host, robot_port)
         self.token = token
         self.client: RobotClient | None = self._connect()
         info = self.client.info
-        self.robot = robots.load(info["robot"])
+        # The robot's file: given (a name or a path), or the shipped one the robot names.
+        self.robot = robots.load(model or info["robot"])
+        if self.robot.name != info["robot"]:
+            self.client.close()
+            raise ValueError(
+                f"the robot at {robot_host}:{robot_port} is {info['robot']!r}, "
+                f"but the robot file given is {self.robot.name!r}"
+            )
         self.gait = Gait.model_validate(info["gait"])
         self.command = (0.0, 0.0, 0.0)
         self.state: dict[str, Any] = {}

@@ -98,7 +98,7 @@ def run(
     robot: str | None = None,
     port: int = 8080,
     host: str = "127.0.0.1",
-    model: str = "ers210",
+    model: str | None = None,
     gait: str = "trot",
     robot_port: int = 7710,
     gaits_dir: str = "robot-gaits",
@@ -111,6 +111,7 @@ def run(
         signal.signal(signal.SIGTERM, _interrupt)  # `kill` ends the robot it started, too
     simulated = None
     if robot is None:
+        model = model or "ers210"
         print(f"starting the simulated {model} …", flush=True)
         simulated = SimulatedRobot(model, gait, robot_port, gaits_dir)
         address = (simulated.host, simulated.port)
@@ -119,7 +120,7 @@ def run(
         address = parse_address(robot)
     studio = None
     try:
-        studio = Studio(*address, host=host, port=port, token=token)
+        studio = Studio(*address, host=host, port=port, token=token, model=model)
         print(f"quadgait studio: open {studio.url} in a browser (Ctrl-C stops)", flush=True)
         while True:
             time.sleep(1.0)
