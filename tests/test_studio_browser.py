@@ -257,3 +257,28 @@ def test_a_gait_saved_from_the_page_is_kept_on_the_robot(page, running):
     gait = page.get_by_role("combobox", name="gait", exact=True)
     gait.click()
     page.get_by_role("option", name="my-trot", exact=True).wait_for()
+
+
+def test_gait_files_download_and_upload_through_the_page(page, running, tmp_path):
+    import yaml
+
+    from quadgait import gait as gait_module
+
+    with page.expect_download() as download:
+        page.get_by_role("button", name="Download gait file").click()
+    path = tmp_path / download.value.suggested_filename
+    download.value.save_as(path)
+    assert gait_module.load(path) == gait_module.parse(running.gait())  # the robot's gait
+
+    mine = gait_module.preset("pace").replace(name="my-pace", beta=0.55)
+    upload = tmp_path / "my-pace.yaml"
+    gait_module.save(mine, upload)
+    page.locator('input[type="file"]').set_input_files(str(upload))
+    eventually(lambda: running.gait()["name"] == "my-pace", what="the uploaded gait walks")
+    assert running.gait()["power_ratio"] == 0.55
+
+    broken = tmp_path / "broken.yaml"
+    broken.write_text(yaml.safe_dump({"power_ratio": 3}))
+    page.locator('input[type="file"]').set_input_files(str(broken))
+    page.get_by_text("broken.yaml is not a gait file").first.wait_for(timeout=15_000)
+    assert running.gait()["name"] == "my-pace"  # still the last valid gait

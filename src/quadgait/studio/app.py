@@ -458,7 +458,9 @@ class Studio:
         def _(event) -> None:
             name = self.gait_name.value.strip() or self.gait.name
             gait = self.gait.replace(name=name)
-            event.client.send_file_download(f"{name}.yaml", gait.to_yaml().encode())
+            event.client.send_file_download(
+                f"{name}.yaml", gait.to_yaml().encode(), save_immediately=True
+            )
 
         @upload.on_upload
         def _(event) -> None:
