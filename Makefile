@@ -19,7 +19,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	bash scripts/system-packages.sh
-	$(BIN)/ruff check src tests bench
+	$(BIN)/ruff check src tests bench docs
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)

@@ -37,7 +37,7 @@ def studio_pictures() -> None:
                 page.goto(studio.url)
                 page.get_by_text("β power ratio").wait_for()
                 _close_notifications(page)
-                studio._drive_to(0.15, 0.0, 0.2)
+                studio.drive(vx=0.15, wz=0.2)
                 time.sleep(8)  # a few strides: traces and live plots fill in
                 page.screenshot(path=str(IMAGES / "studio.png"))
                 page.get_by_role("tab", name="Live").click()

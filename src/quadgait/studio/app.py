@@ -334,22 +334,27 @@ class Studio:
     # -- the kinematic preview -------------------------------------------------------------------
 
     def _preview_loop(self) -> None:
-        frame = 0.008
-        drawn = 0.0
+        """The kinematic preview in real time: one engine frame per frame period."""
+        drawn = deadline = 0.0
         while not self._closing.is_set():
             with self._preview_lock:
                 preview = self._preview
                 if preview is not None:
                     preview.step(self.command)
                     pose = preview.pose()
+                    frame = preview.engine.frame
             if preview is None:
                 self._closing.wait(0.1)
+                deadline = 0.0
                 continue
             now = time.monotonic()
             if now - drawn >= 1.0 / TELEMETRY_RATE:
                 drawn = now
                 self._show_pose(*pose)
-            time.sleep(frame)
+            deadline = max(deadline + frame, now)  # no catching up after a stall
+            pause = deadline - time.monotonic()
+            if pause > 0:
+                time.sleep(pause)
 
     def _set_preview(self, on: bool) -> None:
         with self._preview_lock:
@@ -544,6 +549,10 @@ class Studio:
         low, high, _ = COMMAND_RANGES[axis]
         values[axis] = float(np.clip(round(values[axis] + sign * KEY_STEPS[axis], 4), low, high))
         self._drive_to(*values.values())
+
+    def drive(self, vx: float = 0.0, vy: float = 0.0, wz: float = 0.0) -> None:
+        """Send the robot this walk command (m/s, m/s, rad/s), as the Drive sliders do."""
+        self._drive_to(vx, vy, wz)
 
     def _drive_to(self, vx: float, vy: float, wz: float) -> None:
         for axis, value in zip(COMMAND_RANGES, (vx, vy, wz), strict=True):
