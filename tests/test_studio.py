@@ -611,3 +611,14 @@ def test_quadgait_studio_serves_the_page_and_ends_its_robot(tmp_path) -> None:
     finally:
         if studio.poll() is None:
             studio.kill()
+
+
+def test_every_live_plot_line_is_a_column_the_live_data_gives(ers210) -> None:
+    from quadgait.studio.live import PLOTS
+
+    live = LiveData(ers210)
+    for second in range(3):
+        live.add(message(second * 0.5, xy=(0.05 * second, 0.0)))
+    for _, _, lines, _ in PLOTS:
+        columns = live.series(*(column for column, *_ in lines))
+        assert len(columns) == len(lines) + 1 and all(len(c) == 3 for c in columns)

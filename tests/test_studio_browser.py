@@ -268,7 +268,10 @@ def test_gait_files_download_and_upload_through_the_page(page, running, tmp_path
         page.get_by_role("button", name="Download gait file").click()
     path = tmp_path / download.value.suggested_filename
     download.value.save_as(path)
-    assert gait_module.load(path) == gait_module.parse(running.gait())  # the robot's gait
+    # The robot's gait, under the name in the page's name box.
+    downloaded = gait_module.load(path)
+    assert downloaded.name == path.stem
+    assert downloaded == gait_module.parse(running.gait()).replace(name=path.stem)
 
     mine = gait_module.preset("pace").replace(name="my-pace", beta=0.55)
     upload = tmp_path / "my-pace.yaml"

@@ -34,7 +34,7 @@ from quadgait.sim.render import KinematicWalk
 from quadgait.stroke import Shape
 from quadgait.studio import figures
 from quadgait.studio.controls import COMMAND_RANGES, KEY_STEPS, Parameter, parameters
-from quadgait.studio.live import LiveData
+from quadgait.studio.live import LiveData, LivePlots
 from quadgait.studio.scene import FollowCamera, PawTraces, RobotView, StepRegions, add_floor
 
 log = logging.getLogger("quadgait.studio")
@@ -237,7 +237,6 @@ class Studio:
                 self.fallen = False
                 self.live.clear()
                 self.traces.clear()
-                self.camera.reset()
             elif kind == "stop":
                 client.stop()
         except RobotError as error:
@@ -298,7 +297,7 @@ class Studio:
         if self._preview is None and message.get("torso") is not None:
             self._show_pose(np.asarray(message["torso"]), np.asarray(message["joints"]))
         if self._due("live", now):
-            self._draw_live()
+            self.live_plots.draw()
         if self._due("timing", now):
             phase = float(message.get("phase", 0.0))
             self.timing_plot.figure = figures.mark_phase(self._timing_figure, phase)
@@ -360,7 +359,6 @@ class Studio:
         with self._preview_lock:
             self._preview = KinematicWalk(self.robot, self.gait) if on else None
         self.traces.clear()
-        self.camera.reset()
         self._show_status()
 
     # -- the page --------------------------------------------------------------------------------
@@ -404,7 +402,7 @@ class Studio:
             self.stroke_plot = gui.add_plotly(go.Figure(), aspect=0.75)
             self.steps_plot = gui.add_plotly(go.Figure(), aspect=0.8)
         with panel.add_tab("Live", viser.Icon.ACTIVITY):
-            self._build_live_plots(gui)
+            self.live_plots = LivePlots(gui, self.live)
         panel.dock_left()
         panel.set_width(460)
 
@@ -574,7 +572,6 @@ class Studio:
         @follow.on_update
         def _(_) -> None:
             self.camera.enabled = follow.value
-            self.camera.reset()
 
         @self.show_traces.on_update
         def _(_) -> None:
@@ -587,60 +584,6 @@ class Studio:
         @preview.on_update
         def _(_) -> None:
             self._set_preview(preview.value)
-
-    def _build_live_plots(self, gui) -> None:
-        import viser.uplot as uplot
-
-        def series(label: str, colour: str, dash: bool = False) -> uplot.Series:
-            style: dict[str, Any] = {"label": label, "stroke": colour, "width": 2}
-            if dash:
-                style["dash"] = [6, 4]
-            return uplot.Series(**style)
-
-        time_axis = uplot.Series(label="s")
-        self.speed_plot = gui.add_uplot(
-            (np.zeros(2),) * 5,
-            (
-                time_axis,
-                series("vx applied", "#1f77b4", True),
-                series("vx measured", "#1f77b4"),
-                series("vy applied", "#d62728", True),
-                series("vy measured", "#d62728"),
-            ),
-            title="speed m/s: applied (dashed) vs measured",
-            scales={"x": {"time": False}},
-            aspect=1.8,
-        )
-        self.turn_plot = gui.add_uplot(
-            (np.zeros(2),) * 3,
-            (time_axis, series("wz applied", "#2ca02c", True), series("wz measured", "#2ca02c")),
-            title="turning rad/s: applied vs measured",
-            scales={"x": {"time": False}},
-            aspect=2.2,
-        )
-        self.attitude_plot = gui.add_uplot(
-            (np.zeros(2),) * 3,
-            (time_axis, series("roll °", "#9467bd"), series("pitch °", "#ff7f0e")),
-            title="body roll and pitch, degrees",
-            scales={"x": {"time": False}},
-            aspect=2.2,
-        )
-        self.use_plot = gui.add_uplot(
-            (np.zeros(2),) * 3,
-            (time_axis, series("speed %", "#17becf"), series("torque %", "#8c564b")),
-            title="servo use, worst joint: % of speed limit, % of stall torque",
-            scales={"x": {"time": False}, "y": {"auto": False, "range": [0, 110]}},
-            aspect=2.2,
-        )
-
-    def _draw_live(self) -> None:
-        live = self.live
-        if len(live.samples) < 2:
-            return
-        self.speed_plot.data = live.series("applied_vx", "measured_vx", "applied_vy", "measured_vy")
-        self.turn_plot.data = live.series("applied_wz", "measured_wz")
-        self.attitude_plot.data = live.series("roll", "pitch")
-        self.use_plot.data = live.series("speed_use", "torque_use")
 
     # -- figures ---------------------------------------------------------------------------------
 

@@ -24,6 +24,44 @@ from quadgait.robots import Robot
 from quadgait.sim.run import yaw_roll_pitch
 
 HISTORY_SECONDS = 10.0
+PLOTS: tuple[tuple[str, float, tuple[tuple[str, str, str, bool], ...], dict | None], ...] = (
+    (
+        "speed m/s: applied (dashed) vs measured",
+        1.8,
+        (
+            ("applied_vx", "vx applied", "#1f77b4", True),
+            ("measured_vx", "vx measured", "#1f77b4", False),
+            ("applied_vy", "vy applied", "#d62728", True),
+            ("measured_vy", "vy measured", "#d62728", False),
+        ),
+        None,
+    ),
+    (
+        "turning rad/s: applied vs measured",
+        2.2,
+        (
+            ("applied_wz", "wz applied", "#2ca02c", True),
+            ("measured_wz", "wz measured", "#2ca02c", False),
+        ),
+        None,
+    ),
+    (
+        "body roll and pitch, degrees",
+        2.2,
+        (("roll", "roll °", "#9467bd", False), ("pitch", "pitch °", "#ff7f0e", False)),
+        None,
+    ),
+    (
+        "servo use, worst joint: % of speed limit, % of stall torque",
+        2.2,
+        (
+            ("speed_use", "speed %", "#17becf", False),
+            ("torque_use", "torque %", "#8c564b", False),
+        ),
+        {"auto": False, "range": [0, 110]},
+    ),
+)
+"""The live plots: title, aspect, (column, label, colour, dashed) per line, y scale."""
 SPEED_WINDOW = 0.5
 """Seconds of torso motion averaged into one measured speed (a trot's stroke is 0.3–0.5 s)."""
 
@@ -130,3 +168,34 @@ class LiveData:
 def _array(values) -> np.ndarray:
     """Telemetry's joint values, or zeros where the robot does not measure them."""
     return np.zeros(12) if values is None else np.asarray(values, dtype=float)
+
+
+class LivePlots:
+    """The Live tab: one uPlot chart per entry of `PLOTS`, redrawn from a `LiveData`."""
+
+    def __init__(self, gui, live: LiveData) -> None:
+        import viser.uplot as uplot
+
+        self.live = live
+        self._charts = []
+        for title, aspect, lines, y_scale in PLOTS:
+            series = [uplot.Series(label="s")]
+            for _, label, colour, dashed in lines:
+                style: dict = {"label": label, "stroke": colour, "width": 2}
+                if dashed:
+                    style["dash"] = [6, 4]
+                series.append(uplot.Series(**style))
+            scales: dict = {"x": {"time": False}}
+            if y_scale is not None:
+                scales["y"] = y_scale
+            chart = gui.add_uplot(
+                (np.zeros(2),) * len(series), tuple(series), title=title, scales=scales,
+                aspect=aspect,
+            )  # fmt: skip
+            self._charts.append((chart, tuple(column for column, *_ in lines)))
+
+    def draw(self) -> None:
+        if len(self.live.samples) < 2:
+            return
+        for chart, columns in self._charts:
+            chart.data = self.live.series(*columns)

@@ -9,7 +9,6 @@ leg's step-limit region on the floor under it (Fig. 7), and a camera that follow
 
 from __future__ import annotations
 
-import contextlib
 import time
 from collections import deque
 
@@ -152,66 +151,48 @@ class StepRegions:
 
 
 class FollowCamera:
-    """Moves every client's camera with the body, keeping the angle and distance each chose.
+    """Keeps every page's camera on the body; each page orbits and zooms as it likes.
 
     A new page is placed behind the robot's left once its browser has reported a camera (until
-    then viser has none to move). A slow page may apply its own start-up view after that, so
-    for a while after its first report a page whose view has lost the robot is placed again.
+    then viser has none to move). A slow page may apply its own far start-up view after that,
+    so for a while a page seen from far away is placed again. While following, a page's camera
+    is moved with the body so that it keeps looking at it, from the angle and distance chosen.
     """
 
     OFFSET = np.array([-0.45, -0.55, 0.25])
     """Where a new page's camera starts, from the body centre, m."""
-    CHECK = 20.0
-    """Seconds after a page's first camera report during which a lost view is placed again."""
+    CHECK = 30.0
+    """Seconds after placing a page during which a far view (a start-up view) is replaced."""
+    FAR = 2.0
+    """A camera this far from what it looks at, m, has not been placed by the studio."""
 
     def __init__(self, server: viser.ViserServer) -> None:
         self.server = server
         self.enabled = True
-        self._last: np.ndarray | None = None
-        self._reported: dict[int, float] = {}  # client -> time of its first camera report
-        self._placed: set[int] = set()
-        server.on_client_connect(self._watch)
-        server.on_client_disconnect(lambda client: self._forget(client.client_id))
-
-    def _watch(self, client: viser.ClientHandle) -> None:
-        client_id = client.client_id
-        client.camera.on_update(lambda _: self._reported.setdefault(client_id, time.monotonic()))
-
-    def _forget(self, client_id: int) -> None:
-        self._reported.pop(client_id, None)
-        self._placed.discard(client_id)
+        self._placed: dict[int, float] = {}  # client -> when the studio placed its camera
+        server.on_client_disconnect(lambda client: self._placed.pop(client.client_id, None))
 
     def follow(self, position: np.ndarray) -> None:
-        position = np.asarray(position, dtype=float)
-        last, self._last = self._last, position.copy()
-        shift = np.zeros(3) if last is None else position - last
-        shift[2] = 0.0  # the body's bobbing would shake the view
+        target = np.asarray(position, dtype=float)
         now = time.monotonic()
         for client_id, client in self.server.get_clients().items():
             camera = client.camera
-            if self._needs_placing(client_id, camera, position, now):
-                camera.position = position + self.OFFSET
-                camera.look_at = position  # after position: it aims the camera
-                self._placed.add(client_id)
-            elif self.enabled and np.any(np.abs(shift) > 1e-5):
-                with contextlib.suppress(AssertionError):  # no camera reported yet
-                    # Moving a viser camera moves its look-at point with it: the view keeps
-                    # its angle.
-                    camera.position = camera.position + shift
-
-    def _needs_placing(self, client_id: int, camera, position: np.ndarray, now: float) -> bool:
-        first_report = self._reported.get(client_id)
-        if first_report is None:
-            return False  # nothing to move yet
-        if client_id not in self._placed:
-            return True
-        if now - first_report > self.CHECK:
-            return False
-        aim = np.asarray(camera.look_at)
-        return bool(np.hypot(*(aim[:2] - position[:2])) > 0.3)
-
-    def reset(self) -> None:
-        self._last = None
+            try:
+                aim, eye = np.asarray(camera.look_at), np.asarray(camera.position)
+            except AssertionError:  # the browser has not reported a camera yet
+                continue
+            placed = self._placed.get(client_id)
+            far = np.linalg.norm(eye - aim) > self.FAR
+            if placed is None or (far and now - placed < self.CHECK):
+                camera.position = target + self.OFFSET
+                camera.look_at = target  # after position: it aims the camera
+                self._placed.setdefault(client_id, now)
+            elif self.enabled:
+                shift = target - aim
+                shift[2] = 0.0  # the body's bobbing would shake the view
+                if np.hypot(shift[0], shift[1]) > 1e-3:
+                    # Moving a viser camera moves its look-at point with it: same angle.
+                    camera.position = eye + shift
 
 
 def add_floor(server: viser.ViserServer) -> None:
