@@ -622,3 +622,35 @@ def test_every_live_plot_line_is_a_column_the_live_data_gives(ers210) -> None:
     for _, _, lines, _ in PLOTS:
         columns = live.series(*(column for column, *_ in lines))
         assert len(columns) == len(lines) + 1 and all(len(c) == 3 for c in columns)
+
+
+def test_the_sender_survives_a_value_json_cannot_carry() -> None:
+    """NaN never reaches the robot, and the studio keeps sending what comes after it."""
+    sent, notes = [], []
+
+    class Client:
+        def set_gait(self, **changes):
+            import json
+
+            json.dumps(changes, allow_nan=False)  # as RobotClient.request does
+            sent.append(changes)
+            return {"gait": {}}
+
+        def set_command(self, *command):
+            sent.append(command)
+
+    page = SimpleNamespace(_outbox=_Outbox(), client=Client(), _closing=threading.Event())
+    page._send_gait = lambda changes: page.client.set_gait(**changes)
+    page._act = lambda kind, argument: None
+    page._lost = lambda reason: notes.append(reason)
+    page._notify = lambda title, body, *_: notes.append(title)
+    thread = threading.Thread(target=Studio._send_loop, args=(page,), daemon=True)
+    thread.start()
+    page._outbox.put(gait={"power_ratio": float("nan")})
+    time.sleep(0.2)
+    page._outbox.put(command=(0.1, 0.0, 0.0))
+    time.sleep(0.2)
+    page._closing.set()
+    thread.join(2)
+    assert notes == ["Not sent"]
+    assert sent == [(0.1, 0.0, 0.0)]

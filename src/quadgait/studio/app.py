@@ -212,6 +212,9 @@ class Studio:
                     self.client.set_command(*command)
             except (ConnectionError, TimeoutError, OSError) as error:
                 self._lost(str(error))
+            except Exception as error:  # e.g. a value JSON cannot carry: say so, keep sending
+                log.exception("could not send %s", taken)
+                self._notify("Not sent", f"{type(error).__name__}: {error}", "red", 10.0)
 
     def _send_gait(self, changes: dict[str, Any]) -> None:
         try:
