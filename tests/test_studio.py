@@ -9,8 +9,10 @@ between the page's callbacks and the robot, and the `quadgait studio` command's 
 from __future__ import annotations
 
 import socket
+import sys
 import threading
 import time
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -654,3 +656,31 @@ def test_the_sender_survives_a_value_json_cannot_carry() -> None:
     thread.join(2)
     assert notes == ["Not sent"]
     assert sent == [(0.1, 0.0, 0.0)]
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the parent-death signal is Linux's")
+def test_the_simulated_robot_ends_when_the_studio_is_killed(tmp_path) -> None:
+    import subprocess
+
+    script = (
+        "import os, signal\n"
+        "from quadgait.studio.launch import SimulatedRobot\n"
+        f"robot = SimulatedRobot(port=0, gaits_dir={str(tmp_path)!r})\n"
+        "print(robot.process.pid, flush=True)\n"
+        "os.kill(os.getpid(), signal.SIGKILL)\n"
+    )
+    parent = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=60
+    )
+    robot = Path(f"/proc/{int(parent.stdout.split()[0])}")
+
+    def alive() -> bool:  # a zombie waiting for its (dead) parent's reaper counts as ended
+        try:
+            return "State:\tZ" not in (robot / "status").read_text()
+        except FileNotFoundError:
+            return False
+
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and alive():
+        time.sleep(0.1)
+    assert not alive(), "the robot outlived the studio that started it"

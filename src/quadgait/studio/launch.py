@@ -32,6 +32,18 @@ def parse_address(text: str) -> tuple[str, int]:
     return host.strip("[]") or "127.0.0.1", number
 
 
+def _end_with_parent() -> None:
+    """In the robot process (Linux): get SIGTERM when the studio's process dies, however.
+
+    (Strictly, when the thread that started it ends: start the robot from a thread that lives
+    as long as the studio, such as the main one.)
+    """
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
 class SimulatedRobot:
     """A `quadgait robot` process on this machine, on loopback; `close` ends it."""
 
@@ -58,7 +70,12 @@ class SimulatedRobot:
             "--host", "127.0.0.1", "--port", str(port), "--gaits-dir", str(Path(gaits_dir)),
         ]  # fmt: skip
         process = subprocess.Popen(
-            command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1
+            command,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            bufsize=1,
+            preexec_fn=_end_with_parent if sys.platform == "linux" else None,
         )
         deadline = time.monotonic() + START_TIMEOUT
         assert process.stdout is not None
