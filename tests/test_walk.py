@@ -170,3 +170,12 @@ def test_stance_speed_limit_is_where_the_first_joint_reaches_its_speed_limit(tro
 def test_unknown_direction_names_the_choices(trot, limits):
     with pytest.raises(ValueError, match="choose from forward"):
         walk.largest_command(trot, limits, "upward")
+
+
+def test_dead_reckoning_follows_a_constant_turn():
+    # 0.1 m/s forward while turning at 0.5 rad/s: a circle of radius 0.2 m about (0, 0.2).
+    pose = (0.0, 0.0, 0.0)
+    for _ in range(250):
+        pose = walk.dead_reckoning(pose, (0.1, 0.0, 0.5), 0.008)
+    yaw = 0.5 * 2.0
+    assert pose == pytest.approx((0.2 * np.sin(yaw), 0.2 * (1 - np.cos(yaw)), yaw), abs=2e-7)

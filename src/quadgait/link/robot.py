@@ -34,7 +34,7 @@ from quadgait.gait import Gait, GaitError
 from quadgait.link import protocol
 from quadgait.link.backend import Backend, BodyState, SimulatedBackend
 from quadgait.robots import Robot
-from quadgait.walk import Command, StepLimits, step_limits
+from quadgait.walk import Command, StepLimits, dead_reckoning, step_limits
 
 log = logging.getLogger("quadgait.robot")
 
@@ -203,7 +203,7 @@ class Controller:
                 log.exception("could not answer %s", request.type)
         if not self.fallen:
             targets = self.engine.step(self.command)
-            self._integrate_odometry()
+            self.odometry[:] = dead_reckoning(self.odometry, self.engine.command, self.engine.frame)
             self.backend.write(targets)
             self.backend.advance()
             self.state = self.backend.read()
@@ -323,18 +323,6 @@ class Controller:
         if self.gait_store is None:
             raise protocol.ProtocolError("not_supported", "this robot keeps no gaits")
         return self.gait_store / f"{name}.yaml"
-
-    def _integrate_odometry(self) -> None:
-        vx, vy, wz = self.engine.command
-        x, y, yaw = self.odometry
-        frame = self.engine.frame
-        middle = yaw + 0.5 * wz * frame  # midpoint heading: exact for constant turning arcs
-        cos, sin = np.cos(middle), np.sin(middle)
-        self.odometry[:] = (
-            x + frame * (cos * vx - sin * vy),
-            y + frame * (sin * vx + cos * vy),
-            yaw + frame * wz,
-        )
 
     # -- telemetry -------------------------------------------------------------------------------
 

@@ -25,6 +25,7 @@ from quadgait.engine import Engine
 from quadgait.gait import Gait
 from quadgait.robots import Robot
 from quadgait.sim.run import Recording
+from quadgait.walk import dead_reckoning
 
 FRAME_RATE = 25
 """Video frames per second."""
@@ -39,22 +40,19 @@ class KinematicWalk:
 
     def __init__(self, robot: Robot, gait: Gait) -> None:
         self.engine = Engine(robot, gait)
-        self.position = np.zeros(2)
-        self.yaw = 0.0
+        self.odometry = (0.0, 0.0, 0.0)  # x, y, yaw
 
     def step(self, command: np.ndarray | tuple) -> None:
         engine = self.engine
         engine.step(np.asarray(command, dtype=float))
-        vx, vy, wz = engine.command
-        cos, sin = np.cos(self.yaw), np.sin(self.yaw)
-        self.position += engine.frame * np.array([cos * vx - sin * vy, sin * vx + cos * vy])
-        self.yaw += engine.frame * wz
+        self.odometry = dead_reckoning(self.odometry, engine.command, engine.frame)
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Torso (x y z, w x y z) and the twelve joint angles."""
+        x, y, yaw = self.odometry
         torso = np.empty(7)
-        torso[:3] = [*self.position, self.engine.body_height]
-        torso[3:] = _quaternion(self.yaw, self.engine.body_pitch)
+        torso[:3] = [x, y, self.engine.body_height]
+        torso[3:] = _quaternion(yaw, self.engine.body_pitch)
         return torso, self.engine.targets.copy()
 
 

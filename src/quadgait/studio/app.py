@@ -42,7 +42,7 @@ log = logging.getLogger("quadgait.studio")
 TELEMETRY_RATE = 30.0
 """Hz of telemetry the studio asks for (the 3D view's frame rate)."""
 FIGURE_DELAY = 0.15
-"""Seconds a change waits before its figures are drawn (they cost ~80 ms of Python)."""
+"""Seconds a change waits before its figures are drawn (~90 ms of Python with step limits)."""
 PERIODS = {"status": 0.5, "live": 0.25, "timing": 0.25, "traces": 0.1, "sync": 2.0}
 """Seconds between refreshes of the slower parts of the page."""
 
@@ -55,6 +55,11 @@ class _Outbox:
         self.gait: dict[str, Any] = {}
         self.command: tuple[float, float, float] | None = None
         self.actions: list[tuple[str, Any]] = []  # ("load", name), ("save", name), ("reset", None)
+
+    def pending(self, field: str, default: Any) -> Any:
+        """The gait value waiting to be sent for `field`, else `default`."""
+        with self.condition:
+            return self.gait.get(field, default)
 
     def put(self, gait: dict | None = None, command=None, action=None) -> None:
         with self.condition:
@@ -110,7 +115,8 @@ class Studio:
         self.fallen = False
         self.connected = True
         self.rejection = ""
-        self._limits: tuple[Gait, walk.StepLimits] | None = None
+        # The gait the figures were last drawn for, its arrays and step limits.
+        self._drawn: tuple[Gait, walk.GaitArrays, walk.StepLimits] | None = None
         self._closing = threading.Event()
         self._outbox = _Outbox()
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="studio-figures")
@@ -119,7 +125,6 @@ class Studio:
         self._preview: KinematicWalk | None = None
         self._preview_lock = threading.Lock()
         self._shown_name = self.gait.name
-        self._timing_gait = self.gait
 
         self.server = viser.ViserServer(
             host=host, port=port, label="quadgait studio", verbose=False
@@ -240,8 +245,6 @@ class Studio:
                 self.fallen = False
                 self.live.clear()
                 self.traces.clear()
-            elif kind == "stop":
-                client.stop()
         except RobotError as error:
             self._rejected(error)
 
@@ -489,7 +492,7 @@ class Studio:
                 self._outbox.put(gait={parameter.field: value})
                 return
             # The other coordinate as the robot has it (a slider may show it clipped).
-            foot = list(self._outbox.gait.get(parameter.field, getattr(self.gait, parameter.field)))
+            foot = list(self._outbox.pending(parameter.field, getattr(self.gait, parameter.field)))
             foot[parameter.coordinate] = value
             self._outbox.put(gait={parameter.field: foot})
 
@@ -603,14 +606,12 @@ class Studio:
         self._figures_due.clear()
         try:
             gait, command = self.gait, np.array(self.command)
-            if self._limits is None or self._limits[0] != gait:
+            if self._drawn is None or self._drawn[0] != gait:  # a new gait, not just a command
                 arrays = walk.GaitArrays.of(self.robot, [gait])
-                self._limits = (gait, walk.step_limits(self.robot, arrays, directions=72))
-            limits = self._limits[1]
-            arrays = walk.GaitArrays.of(self.robot, [gait])
+                self._drawn = (gait, arrays, walk.step_limits(self.robot, arrays, directions=72))
+                self._timing_figure = figures.timing(gait)
+            _, arrays, limits = self._drawn
             vectors = plots.scaled_strokes(arrays, limits, command)[0] if np.any(command) else None
-            if gait is not self._timing_gait:
-                self._timing_gait, self._timing_figure = gait, figures.timing(gait)
             self.stroke_plot.figure = figures.stroke(gait, self.robot, vectors, limits=limits)
             self.steps_plot.figure = figures.steps(gait, self.robot, limits, command)
             self.regions.set_outlines(plots.step_outlines(arrays, limits) / 1000.0)
@@ -621,8 +622,6 @@ class Studio:
 
     def _sync_controls(self, gait: Gait) -> None:
         """Show the robot's gait on every control (without sending anything back)."""
-        if not hasattr(self, "sliders"):
-            return
         for parameter, slider in self.sliders.items():
             slider.value = min(max(parameter.shown(gait), parameter.low), parameter.high)
         self.stroke_shape.value = gait.stroke.value

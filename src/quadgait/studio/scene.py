@@ -76,15 +76,21 @@ class PawTraces:
 
     def __init__(self, server: viser.ViserServer, rate: float, root: str = "/traces") -> None:
         self.points: deque[np.ndarray] = deque(maxlen=max(2, round(TRACE_SECONDS * rate)))
-        colours = np.array([LEG_COLOURS[name] for name in LEG_NAMES], dtype=np.uint8)
-        self._colours = colours
+        # Both ends of a segment in its leg's colour: (4, 2, 3), one segment per leg.
+        self._colours = np.repeat(
+            np.array([LEG_COLOURS[name] for name in LEG_NAMES], dtype=np.uint8)[:, None], 2, axis=1
+        )
         self._lines = server.scene.add_line_segments(
             root,
-            points=np.zeros((4, 2, 3), np.float32),
-            colors=np.repeat(colours[:, None], 2, axis=1),
+            points=self._empty(),
+            colors=self._colours,
             thickness=2.0,
             thickness_units="screen",
         )
+
+    @staticmethod
+    def _empty() -> np.ndarray:
+        return np.zeros((4, 2, 3), np.float32)
 
     def add(self, paws: np.ndarray) -> None:
         self.points.append(np.asarray(paws, dtype=np.float32))
@@ -95,14 +101,13 @@ class PawTraces:
         path = np.stack(self.points)  # (n, 4, 3)
         segments = np.stack((path[:-1], path[1:]), axis=2)  # (n-1, 4, 2, 3)
         segments = segments.transpose(1, 0, 2, 3).reshape(-1, 2, 3)
-        colours = np.repeat(self._colours, len(path) - 1, axis=0)
         self._lines.points = segments
-        self._lines.colors = np.repeat(colours[:, None], 2, axis=1)
+        self._lines.colors = np.repeat(self._colours, len(path) - 1, axis=0)
 
     def clear(self) -> None:
         self.points.clear()
-        self._lines.points = np.zeros((4, 2, 3), np.float32)
-        self._lines.colors = np.repeat(self._colours[:, None], 2, axis=1)
+        self._lines.points = self._empty()
+        self._lines.colors = self._colours
 
 
 class StepRegions:
