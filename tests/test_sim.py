@@ -47,8 +47,37 @@ def test_model_carries_the_robot_files_ranges_torques_and_masses():
         joint = ERS210.legs[name[:2]].joints[index % 3]
         np.testing.assert_allclose(model.joint(name).range, [joint.lower, joint.upper])
         np.testing.assert_allclose(model.actuator(name).forcerange, [-0.5, 0.5])
-        # Back-EMF damping: the torque the servo can deliver is zero at the no-load speed.
-        assert np.isclose(model.joint(name).damping[0] * joint.no_load_speed, joint.max_torque)
+        # Back-EMF: the torque the servo can deliver is zero at the no-load speed, and the
+        # joint's actuator force (servo + back-EMF) never passes the stall torque.
+        back_emf = model.actuator(f"{name}_back_emf")
+        assert np.isclose(-back_emf.biasprm[2] * joint.no_load_speed, joint.max_torque)
+        np.testing.assert_allclose(model.jnt_actfrcrange[model.joint(name).id], [-0.5, 0.5])
+    assert model.nu == 24 and sim_model.SERVO_COUNT == 12
+
+
+def test_torque_at_the_joint_follows_the_motors_torque_speed_envelope():
+    """Driving, the torque falls to zero at the no-load speed; braking, it stays at the stall
+    torque (the servo's current limit), never above."""
+    model = sim_model.compile_model(ERS210)
+    data = mujoco.MjData(model)
+    stall, no_load = 0.5, 4.0
+    for speed in (-6.0, -3.0, -1.0, 0.0, 1.0, 3.0, 6.0):
+        for target in (-2.0, 2.0):  # far below or above: the servo saturates
+            data.qpos[:] = 0
+            data.qpos[3] = 1.0
+            data.qvel[:] = 0
+            data.qvel[6] = speed  # fl rotator
+            data.ctrl[:] = 0
+            data.ctrl[0] = target
+            mujoco.mj_forward(model, data)
+            torque = sim_model.joint_torque(data)[0]
+            push = np.sign(target)
+            if push * speed >= 0:  # driving with the motion: falls with speed
+                expected = push * stall * max(1 - abs(speed) / no_load, -1.0)
+            else:  # braking: the stall torque
+                expected = push * stall
+            assert torque == pytest.approx(np.clip(expected, -stall, stall), abs=1e-9)
+            assert abs(torque) <= stall + 1e-12
 
 
 def test_servo_cannot_drive_a_joint_past_its_no_load_speed():
@@ -58,7 +87,7 @@ def test_servo_cannot_drive_a_joint_past_its_no_load_speed():
     data.qpos[:7] = [0, 0, 1.0, 1, 0, 0, 0]
     start = np.tile([-1.5, 0.0, 2.3], 4)
     data.qpos[7:] = start
-    data.ctrl[:] = -start  # a jump of up to 4.6 rad
+    data.ctrl[: sim_model.SERVO_COUNT] = -start  # a jump of up to 4.6 rad
     fastest = 0.0
     for _ in range(1000):
         data.qpos[:7] = [0, 0, 1.0, 1, 0, 0, 0]  # hold the torso in the air
@@ -156,7 +185,7 @@ def test_an_exported_model_replays_a_recording_in_plain_mujoco(tmp_path, capsys)
     data.qpos[7:] = recorded["joints"][0]
     substeps = round(0.008 / model.opt.timestep)
     for frame in range(1, len(recorded["time"])):
-        data.ctrl[:] = recorded["targets"][frame]
+        data.ctrl[:12] = recorded["targets"][frame]  # controls 12-23: the back-EMF, none
         mujoco.mj_step(model, data, nstep=substeps)
         np.testing.assert_allclose(data.qpos[:3], recorded["torso"][frame, :3], atol=1e-6)
     assert list(recorded["joint_names"]) == list(ERS210.joint_names)

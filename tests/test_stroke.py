@@ -187,8 +187,11 @@ def test_stepping_in_place_goes_straight_up_and_down(shape):
     np.testing.assert_allclose(paws[:, :2], np.broadcast_to(landing[:2], (101, 2)), atol=0)
     heights = paws[:, 2] - landing[2]
     assert heights.max() == pytest.approx(0.02)
-    assert np.all(np.diff(heights[:50]) > 0)
-    assert np.all(np.diff(heights[51:]) < 0)
+    if shape == Shape.TRAPEZOID:  # holds its lift between the rise and the fall
+        assert np.all(np.diff(heights[:50]) >= 0) and np.all(np.diff(heights[51:]) <= 0)
+    else:
+        assert np.all(np.diff(heights[:50]) > 0)
+        assert np.all(np.diff(heights[51:]) < 0)
     if shape == Shape.RECTANGLE:  # up then down at constant speed
         np.testing.assert_allclose(heights, 0.02 * np.minimum(2 * s, 2 - 2 * s), atol=1e-15)
 
@@ -419,3 +422,21 @@ def test_sample_covers_one_stroke_evenly():
     np.testing.assert_array_equal(
         paws, paw_position("hermite", phases, landing, leaving, 0.02, 0.5)
     )
+
+
+@pytest.mark.parametrize(("rise", "fall"), [(0.1, 0.3), (0.25, 0.25), (0.05, 0.5), (0.7, 0.6)])
+def test_trapezoid_rises_in_its_rise_and_comes_down_in_its_fall(rise, fall):
+    landing, leaving = np.array([0.03, 0.07, -0.12]), np.array([-0.03, 0.07, -0.12])
+    lift, beta = 0.02, 0.4
+    s = np.linspace(0, 1, 401)
+    paws = paw_position(
+        "trapezoid", swing_phase(s, beta), landing, leaving, lift, beta, (rise, fall, 0.0)
+    )
+    heights = paws[:, 2] - landing[2]
+    expected = lift * np.minimum(np.minimum(s / rise, 1.0), (1 - s) / fall)
+    np.testing.assert_allclose(heights, expected, atol=1e-15)
+    if rise + fall <= 1:  # full lift from the end of the rise to the start of the fall
+        held = (s >= rise) & (s <= 1 - fall)
+        np.testing.assert_allclose(heights[held], lift, atol=1e-15)
+    # Across at constant speed, from leaving back to landing.
+    np.testing.assert_allclose(paws[:, 0], leaving[0] + s * (landing[0] - leaving[0]), atol=1e-15)

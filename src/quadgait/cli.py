@@ -5,6 +5,7 @@
     quadgait gait show trot                     a gait's parameters, step limits, top speeds
     quadgait plot timing --gait trot -o t.png   the paper's Figs. 3, 2, 7 for any gait
     quadgait studio                             the gait designer in the browser, live
+    quadgait tune -o fast.yaml                  search for the fastest honest gait
     quadgait demo                               run the motion engine and draw the figures
 
 Every subcommand has --help. Errors (bad values, unreachable points, broken files) print one
@@ -24,6 +25,7 @@ import numpy as np
 
 from quadgait import __version__, kinematics, robots, walk
 from quadgait import gait as gait_module
+from quadgait.tune import command as tune_command
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -193,6 +195,8 @@ def _parser() -> argparse.ArgumentParser:
     robot_option(export)
     export.add_argument("-o", "--output", required=True, help="output file (.xml)")
     export.set_defaults(run=_export)
+
+    tune_command.add_parser(commands, robot_option)
 
     demo = commands.add_parser("demo", help="run the motion engine on a gait and draw its figures")
     demo.add_argument("--gait", default="trot", help="preset name or gait file (default: trot)")

@@ -143,6 +143,7 @@ class BatchEngine:
         self._beta = np.ascontiguousarray(np.broadcast_to(arrays.power_ratio[:, None], shape))
         self._timing = stroke.Timing(self._beta)
         self._lift = np.ascontiguousarray(arrays.lift)
+        self._profile = tuple(np.ascontiguousarray(part) for part in arrays.profile)
         self._groups = arrays.shape_groups
         self._apply_command(self.requested)
 
@@ -213,7 +214,12 @@ class BatchEngine:
         """Joint angles (N, 12) for the present leg phases, before the servo limits."""
         if len(self._groups) == 1:
             along, height = stroke.progress(
-                self._groups[0][0], self._phase, self._step_length, self._lift, self._timing
+                self._groups[0][0],
+                self._phase,
+                self._step_length,
+                self._lift,
+                self._timing,
+                self._profile,
             )
         else:
             along, height = np.empty_like(self._phase), np.empty_like(self._phase)
@@ -224,6 +230,7 @@ class BatchEngine:
                     self._step_length[rows],
                     self._lift[rows],
                     self._beta[rows],
+                    tuple(part[rows] for part in self._profile),
                 )
         self._along, self._height = along, height
         (ox, cx, ux), (oy, cy, uy), (oz, cz, uz) = self._terms

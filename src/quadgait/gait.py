@@ -16,6 +16,15 @@ field                  paper   meaning
 ``stroke``             Stroke  swing shape: rectangle, hermite, half_ellipse, bezier
 ``front_lift``         FrontZ  lift height of the front paws, m
 ``back_lift``          BackZ   lift height of the rear paws, m
+``swing_rise``         —       trapezoid swing: fraction of the swing spent rising
+``swing_fall``         —       trapezoid swing: fraction of the swing spent coming down
+``swing_lead``         —       trapezoid swing: how early it starts rising, before lift-off,
+                               as a fraction of the swing's duration
+``step_fraction``      —       the share of its step limit the gait uses at most (1: all)
+``step_limit``         —       what bounds a step: ``joint_speed`` (the designed path must
+                               need no joint faster than its recommended speed) or ``reach``
+                               (reach and joint ranges alone, the paper's maximum step; the
+                               engine's rate limit then shapes the path at speed)
 =====================  ======  ==========================================================
 
 The paper's symbols (``FH``, ``beta``, ``phi``, ``alpha``, ``FrontZ``, ...) are accepted as
@@ -30,6 +39,7 @@ fl 0, fr α, rr φ, rl φ − α (modulo 1). Walk, trot, pace, bound and gallop 
 
 from __future__ import annotations
 
+import enum
 import os
 from pathlib import Path
 from typing import Any
@@ -59,9 +69,24 @@ BOUNDS: dict[str, tuple[str, float, float, str]] = {
     "period": ("period", 0.001, 60.0, "s"),
     "front_lift": ("FrontZ", 0.0, 0.5, "m"),
     "back_lift": ("BackZ", 0.0, 0.5, "m"),
+    "step_fraction": ("step_fraction", 0.05, 1.0, ""),
+    "swing_rise": ("swing_rise", 0.02, 1.0, ""),
+    "swing_fall": ("swing_fall", 0.02, 1.0, ""),
+    "swing_lead": ("swing_lead", 0.0, 1.0, ""),
 }
 FOOT_BOUND = 0.5
 """Largest |x| or |y| of a foot position relative to its shoulder, m, for any robot."""
+
+
+class StepLimit(enum.StrEnum):
+    """What bounds a gait's step (see `quadgait.walk.step_limits`)."""
+
+    JOINT_SPEED = "joint_speed"
+    """Every sampled point of the designed stroke is reachable, in range, and needs no joint
+    faster than its recommended speed: the engine's targets follow the designed path."""
+    REACH = "reach"
+    """Reachable and in range only (the paper's maximum step). At speed the engine's rate limit
+    shapes the path; `quadgait.walk.commanded_paths` shows the path it really commands."""
 
 
 class GaitError(ValueError):
@@ -97,6 +122,11 @@ class Gait(BaseModel):
     stroke: Shape = Field(description="swing shape")
     front_lift: float = Field(description="FrontZ: front paw lift height, m")
     back_lift: float = Field(description="BackZ: rear paw lift height, m")
+    swing_rise: float = Field(0.25, description="trapezoid: share of the swing spent rising")
+    swing_fall: float = Field(0.25, description="trapezoid: share of the swing coming down")
+    swing_lead: float = Field(0.0, description="trapezoid: rise starts this early (of swing)")
+    step_limit: StepLimit = Field(StepLimit.JOINT_SPEED, description="what bounds a step")
+    step_fraction: float = Field(1.0, description="share of the step limit the gait uses")
 
     @field_validator(*BOUNDS)
     @classmethod
@@ -120,6 +150,14 @@ class Gait(BaseModel):
         if isinstance(value, str) and value not in {shape.value for shape in Shape}:
             allowed = ", ".join(shape.value for shape in Shape)
             raise ValueError(f"unknown stroke shape {value!r}; allowed: {allowed}")
+        return value
+
+    @field_validator("step_limit", mode="before")
+    @classmethod
+    def _known_step_limit(cls, value: object) -> object:
+        if isinstance(value, str) and value not in {limit.value for limit in StepLimit}:
+            allowed = ", ".join(limit.value for limit in StepLimit)
+            raise ValueError(f"unknown step limit {value!r}; allowed: {allowed}")
         return value
 
     def replace(self, **changes: Any) -> Gait:

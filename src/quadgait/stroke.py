@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike
 
 __all__ = [
     "BEZIER_MIN_POWER_RATIO",
+    "DEFAULT_SWING_PROFILE",
     "Shape",
     "Timing",
     "in_stance",
@@ -59,10 +60,14 @@ class Shape(enum.StrEnum):
     """Half-ellipse locus (UT Austin Villa style)."""
     BEZIER = "bezier"
     """Quartic Bezier (MIT Cheetah / CHAMP style) that starts and ends at the stance velocity."""
+    TRAPEZOID = "trapezoid"
+    """For speed: up in the first `rise` of the swing, across, down in its last `fall`."""
 
 
 BEZIER_MIN_POWER_RATIO = 0.1
 """Below this β the Bezier swing is computed as if β were this value (see `_bezier`)."""
+DEFAULT_SWING_PROFILE = (0.25, 0.25, 0.0)
+"""The trapezoid's rise, fall and lead as fractions of the swing, where a caller gives none."""
 
 # Constants as 0-d arrays: a ufunc takes these about 0.2 µs faster than Python floats.
 _ZERO = np.array(0.0)
@@ -95,6 +100,7 @@ _hypot = np.hypot
 #   s       swing fraction: 0 in stance, (phase − β) / (1 − β) in the swing, in [0, 1];
 #   length  the horizontal length of leaving − landing (...) m (only the rectangle uses it);
 #   lift (...) m;  power_ratio β (...);
+#   profile (rise, fall, lead) fractions of the swing (...) (only the trapezoid uses them);
 # and returns (c, v) as in the module docstring. In stance that is (u, 0), and at s = 0 and s = 1
 # it is (1, 0) and (0, 0).
 
@@ -105,6 +111,7 @@ def _rectangle(
     length: ArrayLike | None,
     lift: ArrayLike,
     power_ratio: ArrayLike,
+    profile: tuple[ArrayLike, ...],
 ) -> tuple[np.ndarray, np.ndarray]:
     # Fig. 2's rectangle: up by lift, across parallel to the chord, down by lift, at constant
     # speed. So the swing time splits by path length 2 lift + D, with D the chord's horizontal
@@ -127,6 +134,7 @@ def _hermite(
     length: ArrayLike | None,
     lift: ArrayLike,
     power_ratio: ArrayLike,
+    profile: tuple[ArrayLike, ...],
 ) -> tuple[np.ndarray, np.ndarray]:
     # Fig. 2's Hermite curve through leaving P0, apex P1 (chord midpoint + lift·z) and landing
     # P2. It is two cubic Hermite segments p(t) = h00 Pa + h10 ma + h01 Pb + h11 mb, t in
@@ -148,6 +156,7 @@ def _half_ellipse(
     length: ArrayLike | None,
     lift: ArrayLike,
     power_ratio: ArrayLike,
+    profile: tuple[ArrayLike, ...],
 ) -> tuple[np.ndarray, np.ndarray]:
     # Half-ellipse locus: (1 − cos πs) / 2 along the chord from leaving, height lift · sin πs.
     # c = u (1 + cos πs) / 2 is u in stance (s = 0) and (1 + cos πs) / 2 in the swing (u = 1).
@@ -161,6 +170,7 @@ def _bezier(
     length: ArrayLike | None,
     lift: ArrayLike,
     power_ratio: ArrayLike,
+    profile: tuple[ArrayLike, ...],
 ) -> tuple[np.ndarray, np.ndarray]:
     # Quartic Bezier B(s) = Σ Pi · C(4, i) s^i (1 − s)^(4 − i). Its control points, written as
     # (fraction of the chord from leaving toward landing, fraction of lift), with r = (1 − β) / β:
@@ -180,8 +190,35 @@ def _bezier(
     return along, lift * _SIXTEEN * (k * k)
 
 
+def _trapezoid(
+    u: np.ndarray,
+    s: np.ndarray,
+    length: ArrayLike | None,
+    lift: ArrayLike,
+    power_ratio: ArrayLike,
+    profile: tuple[ArrayLike, ...],
+) -> tuple[np.ndarray, np.ndarray]:
+    # A swing designed for speed. A fast gait's paw lags its target (servo lag, and the rate
+    # limit on the targets), so a swing that rises slowly leaves the paw on the floor for its
+    # first part and scuffs. The trapezoid rises to full lift within `rise` of the swing, keeps
+    # it, and comes down in the last `fall`, in straight lines; and it may start rising `lead`
+    # (a fraction of the swing's duration) before lift-off, while the paw still moves with the
+    # ground, so that the lagging paw really leaves the floor when its swing begins. With
+    # t = (phase − β) / (1 − β), the swing fraction extended back into the stance
+    # (t = s + (u − 1) β / (1 − β)):
+    #     v = lift · max(0, min((t + lead) / rise, 1, (1 − t) / fall)).
+    # Along the chord it moves at constant speed, c = 1 − s (as the Hermite does), which keeps
+    # the peak horizontal paw speed, and so the joints' speed, as low as a swing allows. The
+    # fractions come from the gait (`swing_rise`, `swing_fall`, `swing_lead`); the engine's rate
+    # limit rounds the corners (`quadgait.walk.commanded_paths` gives the path it commands).
+    rise, fall, lead = profile
+    t = s + (u - _ONE) * power_ratio / _maximum(_ONE - power_ratio, _TINY)
+    height = _minimum(_minimum((t + lead) / rise, _ONE), (_ONE - t) / fall)
+    return u - s, lift * _maximum(height, _ZERO)
+
+
 _Swing = Callable[
-    [np.ndarray, np.ndarray, ArrayLike | None, ArrayLike, ArrayLike],
+    [np.ndarray, np.ndarray, ArrayLike | None, ArrayLike, ArrayLike, tuple[ArrayLike, ...]],
     tuple[np.ndarray, np.ndarray],
 ]
 _SWINGS: dict[str, _Swing] = {
@@ -189,6 +226,7 @@ _SWINGS: dict[str, _Swing] = {
     Shape.HERMITE: _hermite,
     Shape.HALF_ELLIPSE: _half_ellipse,
     Shape.BEZIER: _bezier,
+    Shape.TRAPEZOID: _trapezoid,
 }
 
 
@@ -213,6 +251,7 @@ def progress(
     step_length: ArrayLike | None,
     lift_height: ArrayLike,
     power_ratio: ArrayLike | Timing,
+    profile: tuple[ArrayLike, ...] = DEFAULT_SWING_PROFILE,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Where the paw is along its stroke at `phase`, as (along, height), each (...).
 
@@ -225,6 +264,7 @@ def progress(
     it (its swing time splits by path length); for the other shapes it may be None.
     shape, phase, lift_height and power_ratio are as for `paw_position`. All broadcast.
     power_ratio may be a `Timing` made from it once; phase must then lie in [0, 1).
+    profile: the trapezoid's (rise, fall, lead), fractions of the swing; others ignore it.
 
     Raises ValueError for an unknown shape, or for the rectangle without a step_length.
     """
@@ -242,8 +282,9 @@ def progress(
             step_length,
             lift_height,
             power_ratio.power_ratio,
+            profile,
         )
-    return _progress(swing, phase, step_length, lift_height, power_ratio)
+    return _progress(swing, phase, step_length, lift_height, power_ratio, profile)
 
 
 def _progress(
@@ -252,6 +293,7 @@ def _progress(
     step_length: ArrayLike | None,
     lift_height: ArrayLike,
     power_ratio: ArrayLike,
+    profile: tuple[ArrayLike, ...],
 ) -> tuple[np.ndarray, np.ndarray]:
     phase = phase - _floor(phase) if getattr(phase, "size", 0) > _LARGE else _mod(phase, _ONE)
     # Take the min with the guarded β, not β itself. Then β = 0 gives u = 1 at every phase but 0,
@@ -260,7 +302,7 @@ def _progress(
     on_floor = _minimum(phase, beta)  # time on the floor so far this stroke
     stance_fraction = on_floor / beta
     swing_fraction = (phase - on_floor) / (_ONE_PLUS - power_ratio)
-    return swing(stance_fraction, swing_fraction, step_length, lift_height, power_ratio)
+    return swing(stance_fraction, swing_fraction, step_length, lift_height, power_ratio, profile)
 
 
 def paw_position(
@@ -270,6 +312,7 @@ def paw_position(
     leaving: ArrayLike,
     lift_height: ArrayLike,
     power_ratio: ArrayLike,
+    profile: tuple[ArrayLike, ...] = DEFAULT_SWING_PROFILE,
 ) -> np.ndarray:
     """The paw position (..., 3) in m at `phase` of its stroke.
 
@@ -278,6 +321,7 @@ def paw_position(
     landing, leaving (..., 3): where the paw touches down and lifts off, in m, level frame, z up.
     lift_height (...): how high the swing rises above the line from leaving to landing, in m.
     power_ratio (...): β in [0, 1], the fraction of the period on the floor.
+    profile: (rise, fall, lead) (...), the trapezoid's, as fractions of the swing.
 
     All arguments broadcast. None of these produce NaN: β = 0 (always in the air; at phase 0
     exactly the paw is at `landing`), β = 1 (always on the floor; the swing takes no time), lift 0,
@@ -292,7 +336,7 @@ def paw_position(
     step = _subtract(leaving, landing)
     # The rectangle's across segment: its horizontal length (the chord's, on level ground).
     length = _hypot(step[..., 0], step[..., 1]) if swing is _rectangle else None
-    along, height = _progress(swing, phase, length, lift_height, power_ratio)
+    along, height = _progress(swing, phase, length, lift_height, power_ratio, profile)
     paw = along[..., None] * step
     paw += landing
     z = paw[..., 2]
@@ -316,6 +360,7 @@ def sample(
     lift_height: ArrayLike,
     power_ratio: ArrayLike,
     n: int = 200,
+    profile: tuple[ArrayLike, ...] = DEFAULT_SWING_PROFILE,
 ) -> tuple[np.ndarray, np.ndarray]:
     """One stroke, for plots: phases (n,) evenly over [0, 1) and paw positions (n, 3) in m.
 
@@ -324,7 +369,7 @@ def sample(
     phases = np.arange(n) / n
     landing = np.asarray(landing, dtype=float)
     leaving = np.asarray(leaving, dtype=float)
-    return phases, paw_position(shape, phases, landing, leaving, lift_height, power_ratio)
+    return phases, paw_position(shape, phases, landing, leaving, lift_height, power_ratio, profile)
 
 
 def _unknown(shape: object) -> str:

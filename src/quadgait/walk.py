@@ -28,7 +28,7 @@ from functools import cached_property
 import numpy as np
 
 from quadgait import kinematics, stroke
-from quadgait.gait import Gait
+from quadgait.gait import Gait, StepLimit
 from quadgait.posture import Posture
 from quadgait.robots import LEG_NAMES, Robot
 
@@ -206,6 +206,8 @@ class GaitArrays:
     lift: np.ndarray  # (N, 4) m
     shapes: tuple[stroke.Shape, ...]
     posture: Posture
+    profile: tuple[np.ndarray, ...]  # the trapezoid's (rise, fall, lead), (N, 4) each
+    reach_only: np.ndarray  # (N,) True where the step limit is `StepLimit.REACH`
 
     @classmethod
     def of(cls, robot: Robot, gaits: Sequence[Gait]) -> GaitArrays:
@@ -230,6 +232,11 @@ class GaitArrays:
             lift=np.stack((front_lift, front_lift, back_lift, back_lift), axis=-1),
             shapes=tuple(stroke.Shape(gait.stroke) for gait in gaits),
             posture=posture,
+            profile=tuple(
+                np.repeat(column(field)[:, None], 4, axis=1)
+                for field in ("swing_rise", "swing_fall", "swing_lead")
+            ),
+            reach_only=np.array([gait.step_limit == StepLimit.REACH for gait in gaits]),
         )
 
     @property
@@ -267,16 +274,24 @@ class GaitArrays:
     ) -> np.ndarray:
         """Level-frame paw positions (N, ..., 4, 3) at leg phases (N, ..., 4)."""
         extra = phase.ndim - 2
-        lift = self.lift[(slice(None),) + (None,) * extra]
+        per_leg = (slice(None), *(None,) * extra, slice(None))
+        lift = self.lift[per_leg]
+        profile = tuple(part[per_leg] for part in self.profile)
         beta = self.power_ratio[(slice(None),) + (None,) * (extra + 1)]
         if len(self.shape_groups) == 1:
-            return stroke.paw_position(self.shapes[0], phase, landing, leaving, lift, beta)
+            return stroke.paw_position(self.shapes[0], phase, landing, leaving, lift, beta, profile)
         landing, leaving = np.broadcast_arrays(landing, leaving)
-        phase, lift, beta = np.broadcast_arrays(phase, lift, beta)
+        phase, lift, beta, *profile = np.broadcast_arrays(phase, lift, beta, *profile)
         paws = np.empty(landing.shape)
         for shape, rows in self.shape_groups:
             paws[rows] = stroke.paw_position(
-                shape, phase[rows], landing[rows], leaving[rows], lift[rows], beta[rows]
+                shape,
+                phase[rows],
+                landing[rows],
+                leaving[rows],
+                lift[rows],
+                beta[rows],
+                tuple(part[rows] for part in profile),
             )
         return paws
 
@@ -314,10 +329,12 @@ class _StrokeSampler:
         return joint, reachable, speed
 
     def feasible(self, vectors: np.ndarray) -> np.ndarray:
-        """(N, K, 4) True where the whole stroke is reachable, in range and slow enough."""
+        """(N, K, 4) True where the whole stroke is reachable, in range and slow enough (for
+        gaits whose step limit is `StepLimit.REACH`, reachable and in range)."""
         joint, reachable, speed = self.joints(vectors)
         inside = kinematics.within_limits(self.legs, joint)
         slow = np.all(speed <= self.legs.max_speed * (1 + 1e-6), axis=-1)
+        slow |= self.gaits.reach_only[:, None, None, None]
         return np.all(reachable & inside & slow, axis=2)
 
 
@@ -332,8 +349,9 @@ def step_limits(
 
     For every direction a bisection finds the longest stroke whose `samples` points over one
     period (plus the exact lift-off point) are reachable, inside the joint ranges, and need no
-    joint speed above its limit between consecutive samples. Zero where even stepping in place
-    is impossible at this posture (`why_stuck` says why).
+    joint speed above its limit between consecutive samples (the last only for gaits whose
+    `step_limit` is `joint_speed`), times the gait's `step_fraction`. Zero where even stepping
+    in place is impossible at this posture (`why_stuck` says why).
     """
     sampler = _StrokeSampler(robot, gaits, samples)
     angles = np.arange(directions) * (2 * np.pi / directions)
@@ -346,7 +364,8 @@ def step_limits(
         ok = sampler.feasible(middle[..., None] * unit)
         low = np.where(ok, middle, low)
         high = np.where(ok, high, middle)
-    length = np.where(possible, low, 0.0)
+    fraction = np.array([gait.step_fraction for gait in gaits.gaits])[:, None, None]
+    length = np.where(possible, low, 0.0) * fraction
     return StepLimits(angles, np.swapaxes(length, 1, 2))  # (N, 4, K)
 
 

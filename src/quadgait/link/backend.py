@@ -70,7 +70,7 @@ class SimulatedBackend(Backend):
     def __init__(self, robot: Robot, frame: float, body_height: float, pitch: float) -> None:
         import mujoco
 
-        from quadgait.sim.model import compile_model
+        from quadgait.sim.model import SERVO_COUNT, compile_model, joint_torque
         from quadgait.sim.run import has_fallen, load_threshold
 
         self._mujoco = mujoco
@@ -83,6 +83,8 @@ class SimulatedBackend(Backend):
         self._paws = [self.model.site(f"{name}_paw").id for name in robot.legs]
         self._has_fallen = has_fallen
         self._load = load_threshold(robot)
+        self._servos = SERVO_COUNT
+        self._joint_torque = joint_torque
 
     def start(self, targets: np.ndarray) -> None:
         self.reset(targets)
@@ -93,11 +95,11 @@ class SimulatedBackend(Backend):
         mujoco, data = self._mujoco, self.data
         mujoco.mj_resetData(self.model, data)
         stand(self.robot, self.model, data, self._pitch, targets)
-        data.ctrl[:] = targets
+        data.ctrl[: self._servos] = targets
         mujoco.mj_forward(self.model, data)
 
     def write(self, targets: np.ndarray) -> None:
-        self.data.ctrl[:] = targets
+        self.data.ctrl[: self._servos] = targets
 
     def advance(self) -> None:
         self._mujoco.mj_step(self.model, self.data, nstep=self.substeps)
@@ -107,9 +109,8 @@ class SimulatedBackend(Backend):
         torso = data.qpos[:7].copy()
         fallen = bool(self._has_fallen(torso, self._height))
         contacts = data.sensordata[:4] > self._load  # the paws' touch sensors
-        # The servo's own torque: the position actuator's output less the back-EMF damping.
         speeds = data.qvel[6:].copy()
-        torques = data.actuator_force - self.model.dof_damping[6:] * speeds
+        torques = self._joint_torque(data).copy()  # the servo and its back-EMF, at the joint
         return BodyState(data.qpos[7:].copy(), torso, contacts, fallen, speeds, torques)
 
 

@@ -104,8 +104,9 @@ class Servo(_Strict):
     """Position-servo figures shared by the robot's joints (the simulator's; estimates).
 
     The servo applies clip(kp·(target − q) − kv·q̇, ±max_torque) and the motor's back-EMF
-    acts as joint damping max_torque / no_load_speed, so the torque it can deliver falls to zero
-    at the no-load speed, as in a DC servo.
+    subtracts (max_torque / no_load_speed)·q̇, the sum clipped to ±max_torque: the torque it can
+    deliver falls to zero at the no-load speed, as in a DC servo, and braking never passes the
+    stall torque (`quadgait.sim.model`).
     """
 
     kp: Positive = Field(description="position gain, N·m/rad")

@@ -10,11 +10,18 @@ frame is, in the body frame, a rotation by θ about det(D)·D·a, and an offset 
 hinge gets axis det(D)·D·a and each link offset D·v.
 
 Servos (physical honesty): each joint has a position actuator applying
-clip(kp·(target − q) − kv·q̇, ±max_torque·strength), inside the joint's range, and the motor's
-back-EMF as joint damping max_torque·strength / no_load_speed. The torque a servo can deliver
-therefore falls linearly to zero at the no-load speed, as in a DC servo, so impacts and
-back-driving cannot spin a joint arbitrarily fast. Targets reach the servos rate-limited to the
-recommended joint speeds by the motion engine.
+u = clip(kp·(target − q) − kv·q̇, ±τs) with τs = max_torque·strength, inside the joint's range,
+and the motor's back-EMF as a second actuator on the same joint, a damper −(τs / ω0)·q̇ with ω0
+the no-load speed. The joint's actuator force range clips their sum to ±τs, so the torque at the
+joint is
+
+    τ = clip(u − (τs / ω0)·q̇, −τs, τs):
+
+driving, it falls linearly to zero at the no-load speed, as in a DC servo (impacts and
+back-driving cannot spin a joint arbitrarily fast); braking, it never exceeds the stall torque
+(the servo's current limit). `joint_torque` reads τ. Targets reach the servos rate-limited to
+the recommended joint speeds by the motion engine. The first `SERVO_COUNT` controls are the
+servos' targets; the back-EMF actuators take no control.
 
 Contacts: only the paws, torso and head touch the floor. The floor has priority in contacts,
 so its friction coefficient (a run parameter, by default the robot file's `paw_friction`) is
@@ -32,6 +39,8 @@ from quadgait.robots import Chain, Leg, Robot
 
 DEFAULT_TIMESTEP = 0.002
 """Physics time step, s (4 steps per 8 ms motion frame)."""
+SERVO_COUNT = 12
+"""Controls 0–11 are the servos' position targets (the robot file's joint order)."""
 
 _LEG_AXES = {
     # Joint axes and link offsets in the leg frame (kinematics module docstring).
@@ -56,6 +65,32 @@ class Variation:
     timestep: float = DEFAULT_TIMESTEP
     no_load_speed_scale: float = 1.0
     extra: dict = field(default_factory=dict, compare=False)
+
+    @classmethod
+    def sample(
+        cls,
+        rng: np.random.Generator,
+        robot_mass: float,
+        strength_spread: float = 0.15,
+        com_shift: float = 0.010,
+        extra_mass_share: float = 0.10,
+        **settings: float,
+    ) -> Variation:
+        """A random robot unlike the nominal one, as its real siblings are (paper §8: "it may
+        turn a bit after a few steps"): each servo's strength within ±`strength_spread`, the
+        torso's centre of mass moved by up to `com_shift` m (a uniform direction, a uniform
+        distance), up to `extra_mass_share` of the robot's mass added to the torso. `settings`
+        (timestep, floor_friction, no_load_speed_scale) pass through."""
+        strength = 1.0 + rng.uniform(-strength_spread, strength_spread, 12)
+        direction = rng.normal(size=3)
+        direction /= max(float(np.linalg.norm(direction)), 1e-12)
+        offset = direction * rng.uniform(0.0, com_shift)
+        return cls(
+            strength=tuple(float(x) for x in strength.round(4)),
+            com_offset=tuple(float(x) for x in offset.round(5)),
+            extra_mass=round(float(rng.uniform(0.0, extra_mass_share * robot_mass)), 4),
+            **settings,
+        )
 
     def strengths(self) -> np.ndarray:
         values = np.broadcast_to(np.asarray(self.strength, dtype=float), (12,))
@@ -128,7 +163,8 @@ def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
 
     strengths = variation.strengths().reshape(4, 3)
     for index, leg in enumerate(robot.legs.values()):
-        _add_leg(spec, torso, robot, leg, strengths[index], variation)
+        _add_leg(spec, torso, robot, leg, strengths[index])
+    _add_back_emf(spec, robot, variation)
     return spec
 
 
@@ -138,7 +174,6 @@ def _add_leg(
     robot: Robot,
     leg: Leg,
     strengths: np.ndarray,
-    variation: Variation,
 ) -> None:
     flip = mirror(leg)
     handedness = float(np.prod(flip))  # det(D)
@@ -198,16 +233,17 @@ def _add_leg(
     servo = robot.servo
     for joint, axis, parent, strength in zip(leg.joints, axes, bodies, strengths, strict=True):
         torque = joint.max_torque * strength
-        speed = joint.no_load_speed * variation.no_load_speed_scale
-        parent.add_joint(
+        hinge = parent.add_joint(
             name=joint.name,
             type=mujoco.mjtJoint.mjJNT_HINGE,
             axis=list(axis),
             range=[joint.lower, joint.upper],
             limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            damping=torque / speed,  # back-EMF: delivered torque reaches 0 at no-load speed
             armature=servo.armature,
         )
+        # The sum of the servo and its back-EMF never exceeds the stall torque (braking too).
+        hinge.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        hinge.actfrcrange = [-torque, torque]
         actuator = spec.add_actuator(
             name=joint.name,
             target=joint.name,
@@ -218,6 +254,34 @@ def _add_leg(
         actuator.forcerange = [-torque, torque]
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
         actuator.ctrlrange = [joint.lower, joint.upper]
+
+
+def _add_back_emf(spec: mujoco.MjSpec, robot: Robot, variation: Variation) -> None:
+    """One damper actuator per joint, −(τs / ω0)·q̇: torque reaches 0 at the no-load speed.
+
+    Added after all twelve servos, so that controls 0–11 stay the servos' targets.
+    """
+    strengths = variation.strengths()
+    joints = [joint for leg in robot.legs.values() for joint in leg.joints]
+    for joint, strength in zip(joints, strengths, strict=True):
+        damping = (
+            joint.max_torque * strength / (joint.no_load_speed * variation.no_load_speed_scale)
+        )
+        back_emf = spec.add_actuator(
+            name=f"{joint.name}_back_emf",
+            target=joint.name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+        )
+        back_emf.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+        back_emf.gainprm[0] = 0.0
+        back_emf.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        back_emf.biasprm[:3] = [0.0, 0.0, -damping]
+
+
+def joint_torque(data: mujoco.MjData) -> np.ndarray:
+    """The torque each servo applies at its joint (12,), N·m: its actuator and back-EMF summed,
+    clipped to the stall torque (the joints' actuator force)."""
+    return data.qfrc_actuator[6:]
 
 
 def compile_model(robot: Robot, variation: Variation | None = None) -> mujoco.MjModel:

@@ -11,8 +11,15 @@ command:
 * roll and pitch (rad, RMS and largest magnitude), whether it fell;
 * foot slip: mean horizontal speed of paws bearing load — their touch sensors reading over 5% of
   the robot's weight (m/s);
-* joint speeds (99th percentile of |q̇|, rad/s) and servo torques (99th percentile of |τ|,
-  N·m), each against its limit from the robot file.
+* swing contact: the share of swing time (the engine's phase says the leg swings) during which
+  the paw touches the floor — its touch sensor reads over 1% of the robot's weight;
+* joint speeds (99th percentile of |q̇|, rad/s) and the torque at the joints (99th percentile of
+  |τ|, N·m, the servo and its back-EMF together: `model.joint_torque`), each against its limit
+  from the robot file, and the share of samples with a joint past its no-load speed or its stall
+  torque.
+
+Joint speeds, torques and swing contacts are sampled at every physics step, not once a frame:
+a search would otherwise find what happens between samples.
 
 A robot has fallen when its torso drops below 40% of the gait's body height or tilts past 60°.
 """
@@ -30,7 +37,7 @@ import numpy as np
 from quadgait.engine import BatchEngine
 from quadgait.gait import Gait
 from quadgait.robots import Robot
-from quadgait.sim.model import Variation, compile_model
+from quadgait.sim.model import SERVO_COUNT, Variation, compile_model
 
 FELL_HEIGHT = 0.4
 """Fallen: torso centre below this fraction of the gait's body height."""
@@ -59,6 +66,9 @@ class WalkResult:
     joint_speed_over_limit: float
     torque_p99: list[float]
     torque_limit: list[float]
+    swing_contact: float
+    over_no_load_speed: float
+    over_stall_torque: float
     commanded: list[float]
     applied: list[float]
     seconds: float
@@ -73,12 +83,15 @@ class WalkResult:
 @dataclass
 class Recording:
     """Time series of one run: time (T,), torso pose (T, 7: x y z, quaternion w x y z),
-    joint positions and joint targets (T, 12)."""
+    joint positions and joint targets (T, 12), and the physics settings it ran with (time step,
+    s; floor friction), so that a replay can use the same."""
 
     time: np.ndarray
     torso: np.ndarray
     joints: np.ndarray
     targets: np.ndarray
+    timestep: float | None = None
+    floor_friction: float | None = None
 
     def save(self, path: str | os.PathLike[str], joint_names: Sequence[str]) -> None:
         """Write an .npz atomically (temporary file, then rename)."""
@@ -91,6 +104,8 @@ class Recording:
             joints=self.joints,
             targets=self.targets,
             joint_names=np.array(joint_names),
+            timestep=np.nan if self.timestep is None else self.timestep,
+            floor_friction=np.nan if self.floor_friction is None else self.floor_friction,
         )
         os.replace(temporary, path)
 
@@ -148,23 +163,21 @@ def walk_batch(
     batch = mujoco.batch.Batch(models[0], count, nthread=threads)
     batch.set_models(models)
     qpos, qvel, ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
-    force = batch.bind("actuator_force")
+    joint_force = batch.bind("qfrc_actuator")  # torque at each joint (`model.joint_torque`)
     site_xpos = batch.bind("site_xpos")
     touch = batch.bind("sensordata")  # the four paws' touch sensors, N
     place_on_floor(robot, models[0], engine, qpos)
     batch.forward()
 
     paw_sites = [models[0].site(f"{name}_paw").id for name in robot.legs]
-    groups = {k: np.flatnonzero(np.array(substeps) == k) for k in sorted(set(substeps))}
     frames = round(seconds / frame)
     settle_frames = round(settle / frame)
     ramp_frames = max(1, settle_frames // 2)
     height = engine.gaits.posture.height
+    steps = _PhysicsSamples(np.array(substeps), frames, settle_frames)
 
     torso = np.empty((frames + 1, count, 7))
     joints = np.empty((frames + 1, count, 12))
-    joint_speed = np.empty((frames, count, 12))
-    torque = np.empty((frames, count, 12))
     targets_log = np.empty((frames + 1, count, 12))
     paws = np.empty((frames + 1, count, 4, 3))
     loads = np.zeros((frames + 1, count, 4))
@@ -173,24 +186,28 @@ def walk_batch(
     for index in range(frames):
         ramp = min(1.0, (index + 1) / ramp_frames)
         targets = engine.step(commands * ramp)
-        ctrl[:] = targets
-        for steps, ids in groups.items():
-            batch.step(ids, nstep=steps)
+        ctrl[:, :SERVO_COUNT] = targets
+        swinging = ~engine.stance
+        for substep, group, ids in steps.schedule:
+            batch.step(ids, nstep=1)
+            steps.record(index, substep, group, qvel[ids, 6:], joint_force[ids, 6:], touch[ids])
+        steps.record_swing(index, swinging)
         torso[index + 1] = qpos[:, :7]
         joints[index + 1] = qpos[:, 7:]
         targets_log[index + 1] = targets
-        joint_speed[index] = qvel[:, 6:]
-        torque[index] = force
         paws[index + 1] = site_xpos[:, paw_sites]
         loads[index + 1] = touch
 
     limits = robot.joint_array("max_speed").reshape(12)
+    no_load = robot.joint_array("no_load_speed").reshape(12)
     torque_limits = robot.joint_array("max_torque").reshape(12)
+    contact = contact_threshold(robot)
     results = [
         _measure(
             torso[:, row],
-            joint_speed[:, row],
-            torque[:, row],
+            steps.speeds(row),
+            steps.torques(row),
+            steps.swing_contact(row, contact),
             paws[:, row],
             loads[:, row] > load_threshold(robot),
             frame,
@@ -199,6 +216,7 @@ def walk_batch(
             commands[row],
             engine.command[row],
             limits,
+            no_load * variations[row].no_load_speed_scale,
             torque_limits * variations[row].strengths(),
             seconds,
             settle,
@@ -211,10 +229,79 @@ def walk_batch(
     if record:
         time = np.arange(frames + 1) * frame
         recordings = [
-            Recording(time, torso[:, row], joints[:, row], targets_log[:, row])
+            Recording(
+                time,
+                torso[:, row],
+                joints[:, row],
+                targets_log[:, row],
+                variations[row].timestep,
+                variations[row].floor_friction or robot.paw_friction,
+            )
             for row in range(count)
         ]
     return results, recordings
+
+
+class _PhysicsSamples:
+    """Joint speeds, joint torques and swing contacts at every physics step of a batch run.
+
+    Robots of one physics time step form a group; each motion frame, `schedule` steps each group
+    one physics step at a time (a 1 ms robot 8 times, a 2 ms one 4 times per 8 ms frame), and
+    `record` keeps what the step left.
+    """
+
+    def __init__(self, substeps: np.ndarray, frames: int, settle_frames: int) -> None:
+        self.settle = settle_frames
+        self.groups = {k: np.flatnonzero(substeps == k) for k in sorted(set(substeps.tolist()))}
+        self.schedule = [
+            (substep, k, ids)
+            for substep in range(max(self.groups))
+            for k, ids in self.groups.items()
+            if substep < k
+        ]
+        self.where = {}  # robot row -> (group size k, column in the group)
+        self._speed, self._torque, self._contact, self._swing = {}, {}, {}, {}
+        for k, ids in self.groups.items():
+            n = len(ids)
+            self._speed[k] = np.empty((frames, k, n, 12), dtype=np.float32)
+            self._torque[k] = np.empty((frames, k, n, 12), dtype=np.float32)
+            self._contact[k] = np.zeros((frames, k, n, 4), dtype=np.float32)
+            self._swing[k] = np.zeros((frames, n, 4), dtype=bool)
+            for column, row in enumerate(ids):
+                self.where[int(row)] = (k, column)
+
+    def record(self, frame, substep, group, speeds, torques, touch) -> None:
+        """What physics step `substep` of `frame` left for the robots of `group`."""
+        self._speed[group][frame, substep] = speeds
+        self._torque[group][frame, substep] = torques
+        self._contact[group][frame, substep] = touch
+
+    def record_swing(self, frame: int, swinging: np.ndarray) -> None:
+        """(N, 4) which legs the engine swings this frame."""
+        for k, ids in self.groups.items():
+            self._swing[k][frame] = swinging[ids]
+
+    def _column(self, table: dict, row: int) -> np.ndarray:
+        k, column = self.where[row]
+        return table[k][self.settle :, :, column]
+
+    def speeds(self, row: int) -> np.ndarray:
+        """(samples, 12) joint speeds after settling, rad/s."""
+        return self._column(self._speed, row).reshape(-1, 12)
+
+    def torques(self, row: int) -> np.ndarray:
+        """(samples, 12) torques at the joints after settling, N·m."""
+        return self._column(self._torque, row).reshape(-1, 12)
+
+    def swing_contact(self, row: int, threshold: float) -> float:
+        """Share of swing samples (leg × physics step) whose paw touches the floor."""
+        k, column = self.where[row]
+        swing = self._swing[k][self.settle :, column]  # (frames, 4)
+        touching = self._contact[k][self.settle :, :, column] > threshold  # (frames, k, 4)
+        swing_samples = swing.sum() * k
+        if swing_samples == 0:
+            return 0.0
+        return float((touching & swing[:, None, :]).sum() / swing_samples)
 
 
 def place_on_floor(robot: Robot, model: mujoco.MjModel, engine: BatchEngine, qpos) -> None:
@@ -246,6 +333,12 @@ def has_fallen(torso: np.ndarray, height: float) -> np.ndarray:
     )
 
 
+def contact_threshold(robot: Robot) -> float:
+    """A paw touches the floor when its touch sensor reads more than 1% of the robot's weight, N
+    (the swing-contact measure: above the contact solver's noise, far below any push)."""
+    return 0.01 * robot.total_mass * 9.81
+
+
 def load_threshold(robot: Robot) -> float:
     """A paw bears load when its touch sensor reads more than 5% of the robot's weight, N."""
     return 0.05 * robot.total_mass * 9.81
@@ -264,6 +357,7 @@ def _measure(
     torso: np.ndarray,
     joint_speed: np.ndarray,
     torque: np.ndarray,
+    swing_contact: float,
     paws: np.ndarray,
     loaded: np.ndarray,
     frame: float,
@@ -272,6 +366,7 @@ def _measure(
     commanded: np.ndarray,
     applied: np.ndarray,
     speed_limits: np.ndarray,
+    no_load_speeds: np.ndarray,
     torque_limits: np.ndarray,
     seconds: float,
     settle: float,
@@ -294,8 +389,9 @@ def _measure(
     paw_moves = np.linalg.norm(np.diff(paws[window, :, :2], axis=0), axis=-1) / frame
     touching = loaded[settle_frames:-1] & loaded[settle_frames + 1 :]
     slip = float(paw_moves[touching].mean()) if touching.any() else 0.0
-    speeds = np.percentile(np.abs(joint_speed[settle_frames:]), 99, axis=0)
-    torques = np.percentile(np.abs(torque[settle_frames:]), 99, axis=0)
+    joint_speed, torque = np.abs(joint_speed), np.abs(torque)  # after settling, every step
+    speeds = np.percentile(joint_speed, 99, axis=0)
+    torques = np.percentile(torque, 99, axis=0)
     return WalkResult(
         vx=float(forward.sum() / duration),
         vy=float(left.sum() / duration),
@@ -314,6 +410,9 @@ def _measure(
         joint_speed_over_limit=float(np.max(speeds / speed_limits)),
         torque_p99=torques.round(4).tolist(),
         torque_limit=torque_limits.tolist(),
+        swing_contact=round(swing_contact, 5),
+        over_no_load_speed=float(np.mean(np.any(joint_speed > no_load_speeds, axis=1))),
+        over_stall_torque=float(np.mean(np.any(torque > torque_limits * (1 + 1e-6), axis=1))),
         commanded=commanded.tolist(),
         applied=np.asarray(applied).round(5).tolist(),
         seconds=seconds,
@@ -373,7 +472,17 @@ def worst(results: Sequence[WalkResult], command: Sequence[float]) -> WalkResult
             picked[key] = float(values[np.argmax(np.abs(values))])
         else:
             picked[key] = float(values[np.argmin(values * sign)])
-    for key in ("roll_rms", "roll_max", "pitch_rms", "pitch_max", "slip", "joint_speed_over_limit"):
+    for key in (
+        "roll_rms",
+        "roll_max",
+        "pitch_rms",
+        "pitch_max",
+        "slip",
+        "joint_speed_over_limit",
+        "swing_contact",
+        "over_no_load_speed",
+        "over_stall_torque",
+    ):
         picked[key] = max(getattr(result, key) for result in results)
     picked["distance"] = min(result.distance for result in results)
     picked["heading_drift"] = max((r.heading_drift for r in results), key=abs)

@@ -1,0 +1,263 @@
+"""`quadgait tune`: search for the fastest honest gait of a robot, and verify what it found.
+
+    quadgait tune --robot ers210 --objective forward --trials 600 -o ers210-fast.yaml
+
+Runs an Optuna study (`quadgait.tune.study`) with a progress bar; Ctrl-C stops cleanly and
+keeps the best so far; the same command again continues the study. Then the best gait is
+verified on robots and conditions the search never saw, and a report is written beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import multiprocessing
+import os
+import shlex
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from quadgait import gait as gait_module
+from quadgait import robots
+from quadgait.tune import report, space, study
+from quadgait.tune.objective import OBJECTIVES
+
+
+def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]) -> None:
+    tune = commands.add_parser(
+        "tune",
+        help="search for the fastest honest gait in simulation (Optuna, CMA-ES)",
+        description=(
+            "Search gait parameters for speed on the simulated robot. Each trial walks one gait "
+            "at its largest command on several simulated robots (physics steps 2 and 1 ms, "
+            "floor frictions 0.8 and 1.0, varied servos, masses and centres of mass) and scores "
+            "the worst measured speed, upright, penalising swing paws on the floor and joints "
+            "past their motors' limits. The best gait is verified on fresh robots and conditions "
+            "and written to OUTPUT with a report beside it. Stop with Ctrl-C; the same command "
+            "continues the study. Watch it live with `optuna-dashboard STORAGE`."
+        ),
+    )
+    robot_option(tune)
+    tune.add_argument(
+        "--objective",
+        choices=tuple(OBJECTIVES),
+        default="forward",
+        help="what to maximise: one direction, or omni (all four against the paper's figures)",
+    )
+    tune.add_argument("--trials", type=int, default=300, help="finished trials wanted (300)")
+    tune.add_argument(
+        "--start",
+        help="gait to start from and to take unsearched fields from (default: the "
+        "robot's shipped fast gait, else its trot)",
+    )
+    tune.add_argument("--space", help="search space file (default: the one shipped for the robot)")
+    tune.add_argument(
+        "--storage",
+        help="Optuna storage URL (default: sqlite file beside OUTPUT); "
+        "postgresql://... lets workers on several machines join one study",
+    )
+    tune.add_argument("--study", help="study name (default: ROBOT-OBJECTIVE-SAMPLER)")
+    tune.add_argument("--jobs", type=int, default=1, help="worker processes on this machine (1)")
+    tune.add_argument("--seed", type=int, default=0, help="sampler and robot-variation seed (0)")
+    tune.add_argument(
+        "--sampler", choices=study.SAMPLERS, default="cmaes", help="search method (cmaes)"
+    )
+    tune.add_argument(
+        "--robots",
+        type=int,
+        default=3,
+        help="simulated robots per trial: the nominal one and ROBOTS-1 varied ones (3)",
+    )
+    tune.add_argument("--seconds", type=float, default=4.0, help="simulated seconds a run (4)")
+    tune.add_argument("--batch", type=int, default=8, help="trials simulated together (8)")
+    tune.add_argument("--no-verify", action="store_true", help="skip the verification runs")
+    tune.add_argument("--quiet", action="store_true", help="no progress bar")
+    tune.add_argument("-o", "--output", required=True, help="the best gait's file (.yaml)")
+    tune.set_defaults(run=run)
+
+
+def settings_from(arguments: argparse.Namespace) -> study.Settings:
+    robot = robots.load(arguments.robot)
+    search = space.load(arguments.space, robot) if arguments.space else space.shipped(robot)
+    start = gait_module.resolve(arguments.start or _default_start(robot), robot)
+    output = Path(arguments.output)
+    if output.suffix not in {".yaml", ".yml"}:
+        raise ValueError(f"--output must be a .yaml gait file, got {output}")
+    if arguments.jobs < 1:
+        raise ValueError("--jobs must be at least 1")
+    return study.Settings(
+        robot=robot,
+        space=search,
+        start=start,
+        objective=arguments.objective,
+        trials=arguments.trials,
+        output=output,
+        storage=arguments.storage,
+        study=arguments.study,
+        seed=arguments.seed,
+        sampler=arguments.sampler,
+        robots=arguments.robots,
+        seconds=arguments.seconds,
+        batch=arguments.batch,
+        threads=max(1, (os.cpu_count() or 1) // arguments.jobs),
+    )
+
+
+def _default_start(robot: robots.Robot) -> str:
+    shipped = {path.stem for path in gait_module.PRESETS_DIR.glob("*.yaml")}
+    for name in (f"{robot.name}-fast", f"{robot.name}-trot"):
+        if name in shipped:
+            return name
+    return "trot"
+
+
+def run(arguments: argparse.Namespace) -> int:
+    settings = settings_from(arguments)
+    settings.output.parent.mkdir(parents=True, exist_ok=True)
+    the_study = study.open_study(settings)
+    done = len(study.completed(the_study))
+    print(
+        f"study {settings.study_name!r} in {settings.storage_url}: {done} of "
+        f"{settings.trials} trials done; {len(settings.space.parameters)} parameters "
+        f"from {settings.space.source}",
+        file=sys.stderr,
+    )
+    helpers = _start_helpers(settings, arguments.jobs - 1)
+    started = time.monotonic()
+    interrupted = False
+    bar = _bar(settings, done, arguments.quiet)
+    try:
+        study.work(settings, the_study, bar.update if bar else None)
+    except KeyboardInterrupt:
+        interrupted = True
+        print("\nstopped: keeping the trials finished so far", file=sys.stderr)
+    finally:
+        if bar:
+            bar.close()
+        for helper in helpers:
+            helper.join(timeout=None if not interrupted else 30)
+    return _finish(settings, the_study, arguments, interrupted, time.monotonic() - started)
+
+
+def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -> int:
+    description = (
+        f"Found by quadgait tune ({settings.objective}, {settings.sampler}, seed "
+        f"{settings.seed}) for {settings.robot.name}; see {settings.output.stem}.report.md."
+    )
+    best = study.best_gait(the_study, settings.output.stem, description)
+    if best is None:
+        print("no trial finished: nothing to write", file=sys.stderr)
+        return 1
+    gait_module.save(best, settings.output)
+    print(f"wrote {settings.output}", file=sys.stderr)
+    verification = None
+    if not arguments.no_verify:
+        print("verifying on fresh robots and conditions ...", file=sys.stderr)
+        try:
+            verification = report.verify(
+                settings.robot, best, settings.objective, settings.seed, threads=settings.threads
+            )
+        except KeyboardInterrupt:
+            print("verification stopped", file=sys.stderr)
+    trial = study.best_trial(the_study)
+    numbers, best_values = study.history(the_study)
+    speeds = _honest_speeds(settings, the_study)
+    summary = {
+        "command": "quadgait " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+        if sys.argv[1:2] == ["tune"]
+        else "quadgait tune",
+        "date": study.timestamp(),
+        "robot": settings.robot.name,
+        "objective": settings.objective,
+        "sampler": settings.sampler,
+        "seed": settings.seed,
+        "trials": len(study.completed(the_study)),
+        "wall_seconds": study.wall_time(the_study),
+        "session_seconds": elapsed,
+        "best_trial": trial.number,
+        "best_value": trial.value,
+        "interrupted": interrupted,
+        "storage": settings.storage_url,
+        "study": settings.study_name,
+    }
+    paths = report.write(
+        settings.output,
+        settings.robot,
+        best,
+        settings.objective,
+        summary,
+        verification,
+        numbers,
+        best_values,
+        speeds,
+    )
+    print("wrote " + ", ".join(str(path) for path in paths), file=sys.stderr)
+    if verification is not None:
+        for one in verification.score.directions:
+            unit = "rad/s" if one.direction == "turn" else "m/s"
+            print(
+                f"verified {one.direction}: {one.speed:.3f} {unit} (worst of "
+                f"{len(report.VERIFY_PHYSICS) * verification.robots} runs), swing contact "
+                f"{one.swing_contact:.1%}, upright {'yes' if one.upright else 'no'}"
+            )
+        if not verification.honest:
+            print("the best gait did not hold up as honest on fresh robots", file=sys.stderr)
+    return 130 if interrupted else 0
+
+
+def _honest_speeds(settings: study.Settings, the_study) -> np.ndarray:
+    """Best speed so far along the objective's first direction among honest trials."""
+    trials = sorted(study.completed(the_study), key=lambda t: t.number)
+    direction = OBJECTIVES[settings.objective][0]
+    best, values = 0.0, []
+    for trial in trials:
+        attrs = trial.user_attrs
+        ok = all(
+            attrs.get(f"{d}_upright")
+            and attrs.get(f"{d}_swing_contact", 1.0) <= settings.space.swing_contact
+            and attrs.get(f"{d}_over_no_load_speed", 1.0) == 0
+            for d in OBJECTIVES[settings.objective]
+        )
+        if ok:
+            best = max(best, float(attrs.get(f"{direction}_speed", 0.0)))
+        values.append(best)
+    return np.array(values)
+
+
+def _bar(settings: study.Settings, done: int, quiet: bool):
+    if quiet:
+        return None
+    from tqdm import tqdm
+
+    bar = tqdm(total=settings.trials, initial=done, unit="trial", dynamic_ncols=True)
+
+    class Bar:
+        def update(self, progress: study.Progress) -> None:
+            bar.n = progress.done
+            if progress.best is not None:
+                speeds = ", ".join(f"{k} {v:.3f}" for k, v in progress.best_speeds.items())
+                bar.set_postfix_str(f"best {progress.best:.3f} ({speeds})")
+            bar.refresh()
+
+        def close(self) -> None:
+            bar.close()
+
+    return Bar()
+
+
+def _start_helpers(settings: study.Settings, count: int) -> list:
+    context = multiprocessing.get_context("spawn")
+    helpers = [context.Process(target=_helper, args=(settings,), daemon=True) for _ in range(count)]
+    for helper in helpers:
+        helper.start()
+    return helpers
+
+
+def _helper(settings: study.Settings) -> None:
+    """A second worker process on the same study (`--jobs`); Ctrl-C reaches it too."""
+    with contextlib.suppress(KeyboardInterrupt):
+        study.work(settings, study.open_study(settings))

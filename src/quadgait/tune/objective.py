@@ -1,0 +1,233 @@
+"""How good is a gait? A trial's score, measured on simulated robots under many conditions.
+
+A trial walks one gait at the largest command its step limits allow (`quadgait walk --max`) in
+each direction the objective names, on every robot of a `Conditions` set at once (one
+`mujoco.batch` run): the robust physics conditions (time step 2 and 1 ms × floor friction 0.8
+and 1.0) for the nominal robot and for robots varied as real ones are (servo strength ±15%,
+centre of mass moved up to 10 mm, up to 10% extra mass). Per direction it keeps the worst of
+all those runs:
+
+* speed: the body's measured speed along the direction (a fall, or a roll or pitch past the
+  space's tilt limit, counts as no progress at all);
+* swing contact: the share of swing time a paw touched the floor (every physics step);
+* joints past their no-load speed, torques past the stall torque: shares of physics steps.
+
+The score is each direction's worst speed as a share of the paper's figure for it (224 mm/s
+forward and backward, 200 mm/s sideways, 2.2 rad/s turning), less penalties for swing contact
+above the space's limit and for any joint past what its motor can do; `omni` takes the least
+over the four directions. A gait that dragged its paws or overdrove a joint scores below one
+that did not, however fast its body went.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from quadgait import walk
+from quadgait.gait import Gait
+from quadgait.robots import Robot
+from quadgait.sim.model import Variation
+from quadgait.sim.run import ROBUST_CONDITIONS, WalkResult, walk_batch
+
+PAPER_FIGURES = {"forward": 0.224, "backward": 0.224, "sideways": 0.200, "turn": 2.2}
+"""The paper's hand-designed trot on the real ERS-210: m/s, m/s, m/s (to the right), rad/s."""
+OBJECTIVES: dict[str, tuple[str, ...]] = {
+    "forward": ("forward",),
+    "backward": ("backward",),
+    "sideways": ("sideways",),
+    "turn": ("turn",),
+    "omni": ("forward", "backward", "sideways", "turn"),
+}
+"""Objective -> the directions a trial walks (sideways: to the right; turn: clockwise)."""
+_ALONG = {"forward": (0, 1.0), "backward": (0, -1.0), "sideways": (1, -1.0), "turn": (2, -1.0)}
+PENALTY = 5.0
+"""Score lost per unit share of swing contact above the limit, or of steps past a motor limit."""
+INFEASIBLE = -1.0
+"""The score of a gait the robot refuses (out of range, cannot step in place)."""
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """The simulated robots every trial walks on: one `Variation` each."""
+
+    variations: tuple[Variation, ...]
+    seconds: float = 4.0
+    settle: float = 1.0
+
+    @classmethod
+    def robust(
+        cls,
+        robot: Robot,
+        robots: int,
+        seed: int,
+        seconds: float = 4.0,
+        settle: float = 1.0,
+        physics: Sequence[tuple[float, float]] = ROBUST_CONDITIONS,
+        base: Variation | None = None,
+    ) -> Conditions:
+        """Each (time step, friction) pair in `physics` for the nominal robot and for
+        `robots − 1` varied ones drawn from `seed` (`Variation.sample`)."""
+        base = base or Variation()
+        rng = np.random.default_rng(seed)
+        drawn = [base] + [
+            Variation.sample(rng, robot.total_mass, no_load_speed_scale=base.no_load_speed_scale)
+            for _ in range(robots - 1)
+        ]
+        variations = tuple(
+            Variation(
+                strength=np.asarray(one.strength) * np.asarray(base.strength),
+                com_offset=one.com_offset,
+                extra_mass=one.extra_mass,
+                floor_friction=friction,
+                timestep=timestep,
+                no_load_speed_scale=base.no_load_speed_scale,
+            )
+            for one in drawn
+            for timestep, friction in physics
+        )
+        return cls(variations, seconds, settle)
+
+
+@dataclass
+class DirectionScore:
+    """What the worst of a direction's runs measured (speed in m/s, or rad/s for turning)."""
+
+    direction: str
+    command: float
+    speed: float
+    share_of_paper: float
+    upright: bool
+    swing_contact: float
+    over_no_load_speed: float
+    over_stall_torque: float
+    roll_max: float
+    pitch_max: float
+    joint_speed_p99: list[float]
+    torque_p99: list[float]
+
+
+@dataclass
+class Score:
+    """A trial's result: `value` (what the search maximises) and each direction's figures."""
+
+    value: float
+    directions: list[DirectionScore]
+    feasible: bool = True
+    reason: str = ""
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def speed_along(result: WalkResult, direction: str) -> float:
+    """The measured body speed along a named direction (sideways: right; turn: clockwise)."""
+    axis, sign = _ALONG[direction]
+    return sign * (result.vx, result.vy, result.wz)[axis]
+
+
+def evaluate(
+    robot: Robot,
+    gaits: Sequence[Gait | None],
+    objective: str,
+    conditions: Conditions,
+    swing_contact_limit: float = 0.08,
+    tilt_limit: float = math.radians(15.0),
+    threads: int = 0,
+    reasons: Sequence[str] = (),
+) -> list[Score]:
+    """Score each gait (None: refused, with its reason in `reasons`) in one batch of runs."""
+    directions = OBJECTIVES[objective]
+    scores: list[Score | None] = [None] * len(gaits)
+    runs: list[tuple[int, str, np.ndarray]] = []
+    for index, gait in enumerate(gaits):
+        if gait is None:
+            reason = reasons[index] if index < len(reasons) else "refused"
+            scores[index] = Score(INFEASIBLE, [], feasible=False, reason=reason)
+            continue
+        arrays = walk.GaitArrays.of(robot, [gait])
+        limits = walk.step_limits(robot, arrays)
+        for direction in directions:
+            runs.append((index, direction, walk.largest_command(arrays, limits, direction)[0]))
+    batch_gaits, batch_commands, batch_variations = [], [], []
+    for index, _, command in runs:
+        for variation in conditions.variations:
+            batch_gaits.append(gaits[index])
+            batch_commands.append(command)
+            batch_variations.append(variation)
+    results: list[WalkResult] = []
+    if batch_gaits:
+        results, _ = walk_batch(
+            robot,
+            batch_gaits,
+            batch_commands,
+            conditions.seconds,
+            conditions.settle,
+            batch_variations,
+            threads=threads,
+        )
+    per_gait: dict[int, list[DirectionScore]] = {}
+    count = len(conditions.variations)
+    for number, (index, direction, command) in enumerate(runs):
+        chunk = results[number * count : (number + 1) * count]
+        per_gait.setdefault(index, []).append(
+            _direction_score(direction, command, chunk, tilt_limit)
+        )
+    for index, found in per_gait.items():
+        scores[index] = Score(_value(found, swing_contact_limit), found)
+    return [score for score in scores if score is not None]
+
+
+def _direction_score(
+    direction: str, command: np.ndarray, results: Sequence[WalkResult], tilt_limit: float
+) -> DirectionScore:
+    axis, sign = _ALONG[direction]
+    speeds = []
+    for result in results:
+        upright = not result.fell and max(result.roll_max, result.pitch_max) <= tilt_limit
+        speeds.append(
+            speed_along(result, direction) if upright else min(0.0, speed_along(result, direction))
+        )
+    upright = all(not r.fell and max(r.roll_max, r.pitch_max) <= tilt_limit for r in results)
+    speed = float(min(speeds))
+    return DirectionScore(
+        direction=direction,
+        command=float(sign * command[axis]),
+        speed=round(speed, 5),
+        share_of_paper=round(speed / PAPER_FIGURES[direction], 4),
+        upright=upright,
+        swing_contact=max(r.swing_contact for r in results),
+        over_no_load_speed=max(r.over_no_load_speed for r in results),
+        over_stall_torque=max(r.over_stall_torque for r in results),
+        roll_max=max(r.roll_max for r in results),
+        pitch_max=max(r.pitch_max for r in results),
+        joint_speed_p99=np.max([r.joint_speed_p99 for r in results], axis=0).round(4).tolist(),
+        torque_p99=np.max([r.torque_p99 for r in results], axis=0).round(4).tolist(),
+    )
+
+
+def _value(directions: Sequence[DirectionScore], swing_contact_limit: float) -> float:
+    values = []
+    for one in directions:
+        penalty = (
+            max(0.0, one.swing_contact - swing_contact_limit)
+            + one.over_no_load_speed
+            + one.over_stall_torque
+        )
+        values.append(one.share_of_paper - PENALTY * penalty)
+    return round(float(min(values)), 5)
+
+
+def honest(score: Score, swing_contact_limit: float) -> bool:
+    """Whether every direction walked upright, swing paws within the limit, no joint past its
+    motor's no-load speed or stall torque."""
+    return score.feasible and all(
+        one.upright
+        and one.swing_contact <= swing_contact_limit
+        and one.over_no_load_speed == 0
+        and one.over_stall_torque == 0
+        for one in score.directions
+    )

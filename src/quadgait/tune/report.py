@@ -1,0 +1,217 @@
+"""Does the best gait hold up, and what did the search do? Verification and the report.
+
+A search's own figure flatters its best gait: that gait won among many on the same few
+robots. `verify` walks it again, for longer, on robots and physics conditions the search never
+saw (fresh `Variation`s from another seed; time steps down to 0.5 ms; other floor
+frictions), and that figure is the one reported. `write` leaves beside the output gait file:
+
+* ``<name>.report.md`` — the gait's parameters, its verification figures per direction (worst
+  measured speed, swing contact, tilt, joint speed and torque percentiles against the limits),
+  the trials, the time, and how to reproduce each figure;
+* ``<name>.report.png`` — best score and best honest speed against trial number;
+* ``<name>.report.json`` — the same figures for scripts.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from quadgait.files import write_atomically
+from quadgait.gait import Gait
+from quadgait.robots import Robot
+from quadgait.tune.objective import (
+    OBJECTIVES,
+    PAPER_FIGURES,
+    Conditions,
+    Score,
+    evaluate,
+    honest,
+)
+
+VERIFY_PHYSICS: tuple[tuple[float, float], ...] = (
+    (0.002, 0.7),
+    (0.001, 0.9),
+    (0.0005, 1.1),
+    (0.002, 1.2),
+)
+"""(time step s, floor friction) pairs of the verification; the search sees none of them."""
+VERIFY_SEED_OFFSET = 10_000
+"""Verification robots are drawn from seed + this, never from the search's seed."""
+
+
+@dataclass
+class Verification:
+    score: Score
+    robots: int
+    seconds: float
+    seed: int
+    swing_contact_limit: float
+
+    @property
+    def honest(self) -> bool:
+        return honest(self.score, self.swing_contact_limit)
+
+
+def verify(
+    robot: Robot,
+    gait: Gait,
+    objective: str,
+    seed: int,
+    robots: int = 4,
+    seconds: float = 8.0,
+    swing_contact_limit: float = 0.10,
+    tilt_limit: float = math.radians(15.0),
+    threads: int = 0,
+) -> Verification:
+    """Walk the gait on `robots` fresh simulated robots × `VERIFY_PHYSICS`, `seconds` each."""
+    conditions = Conditions.robust(
+        robot, robots + 1, seed + VERIFY_SEED_OFFSET, seconds=seconds, physics=VERIFY_PHYSICS
+    )
+    fresh = Conditions(conditions.variations[len(VERIFY_PHYSICS) :], seconds, conditions.settle)
+    [score] = evaluate(robot, [gait], objective, fresh, swing_contact_limit, tilt_limit, threads)
+    return Verification(score, robots, seconds, seed + VERIFY_SEED_OFFSET, swing_contact_limit)
+
+
+def plot(numbers: np.ndarray, best: np.ndarray, speeds: np.ndarray, title: str, unit: str):
+    """Best score so far, and best honest speed so far, against trial number."""
+    figure, axes = plt.subplots(figsize=(7, 4), layout="constrained")
+    axes.step(numbers, best, where="post", label="best score (share of the paper's figure)")
+    axes.set_xlabel("trial")
+    axes.set_ylabel("score")
+    axes.grid(alpha=0.3)
+    if len(speeds):
+        twin = axes.twinx()
+        twin.step(numbers, speeds, where="post", color="tab:orange", label=f"best honest {unit}")
+        twin.set_ylabel(unit)
+        lines = axes.get_lines() + twin.get_lines()
+        axes.legend(lines, [line.get_label() for line in lines], loc="lower right")
+    axes.set_title(title)
+    return figure
+
+
+def write(
+    output: Path,
+    robot: Robot,
+    gait: Gait,
+    objective: str,
+    summary: dict,
+    verification: Verification | None,
+    numbers: np.ndarray,
+    best: np.ndarray,
+    speeds: np.ndarray,
+) -> list[Path]:
+    """Write the report files beside `output`; return their paths."""
+    stem = output.with_suffix("")
+    unit = "rad/s" if objective == "turn" else "mm/s"
+    scale = 1.0 if objective == "turn" else 1000.0
+    figure = plot(numbers, best, speeds * scale, f"{gait.name}: quadgait tune {objective}", unit)
+    picture = Path(f"{stem}.report.png")
+    partial = picture.with_name(picture.name + ".partial.png")
+    figure.savefig(partial, dpi=110)
+    plt.close(figure)
+    partial.replace(picture)
+    data = {
+        **summary,
+        "gait": gait.model_dump(mode="json"),
+        "verification": None
+        if verification is None
+        else {
+            "honest": verification.honest,
+            "robots": verification.robots,
+            "seconds": verification.seconds,
+            "seed": verification.seed,
+            "physics": [list(pair) for pair in VERIFY_PHYSICS],
+            **verification.score.as_dict(),
+        },
+    }
+    json_path = Path(f"{stem}.report.json")
+    write_atomically(json_path, json.dumps(data, indent=1) + "\n")
+    markdown = Path(f"{stem}.report.md")
+    write_atomically(markdown, _markdown(output, robot, gait, objective, summary, verification))
+    return [markdown, picture, json_path]
+
+
+def _markdown(
+    output: Path,
+    robot: Robot,
+    gait: Gait,
+    objective: str,
+    summary: dict,
+    verification: Verification | None,
+) -> str:
+    lines = [
+        f"# {gait.name}: tuned for {objective} on {robot.title}",
+        "",
+        f"Made by `{summary['command']}` on {summary['date']}.",
+        f"Trials: {summary['trials']} finished ({summary['sampler']}, seed {summary['seed']}), "
+        f"{summary['wall_seconds']:.0f} s of search; best trial {summary['best_trial']}, "
+        f"search score {summary['best_value']:.3f}."
+        + (" Stopped early (Ctrl-C)." if summary.get("interrupted") else ""),
+        "",
+        "## Verification",
+        "",
+    ]
+    if verification is None:
+        lines.append("Not verified (--no-verify).")
+    else:
+        physics = ", ".join(f"{step * 1000:g} ms / μ {mu:g}" for step, mu in VERIFY_PHYSICS)
+        lines += [
+            f"{verification.robots} fresh simulated robots (seed {verification.seed}) × "
+            f"{len(VERIFY_PHYSICS)} physics conditions ({physics}), {verification.seconds:g} s "
+            "each; worst run shown. Honest (upright, swing contact ≤ "
+            f"{verification.swing_contact_limit:.0%}, no joint past its motor's limits): "
+            f"**{'yes' if verification.honest else 'no'}**.",
+            "",
+            "| direction | command | measured (worst) | paper | share | swing contact "
+            "| roll / pitch max | past no-load speed | past stall torque |",
+            "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: |",
+        ]
+        for one in verification.score.directions:
+            unit = "rad/s" if one.direction == "turn" else "m/s"
+            lines.append(
+                f"| {one.direction} | {one.command:.3f} {unit} | **{one.speed:.3f} {unit}** "
+                f"| {PAPER_FIGURES[one.direction]:g} | {one.share_of_paper:.2f} "
+                f"| {one.swing_contact:.1%} | {math.degrees(one.roll_max):.1f}° / "
+                f"{math.degrees(one.pitch_max):.1f}° | {one.over_no_load_speed:.2%} "
+                f"| {one.over_stall_torque:.2%} |"
+            )
+        lines += ["", "Joints, 99th percentile over every physics step (worst direction):", ""]
+        lines += _joint_table(robot, verification.score)
+    lines += [
+        "",
+        "## Parameters",
+        "",
+        "```yaml",
+        gait.to_yaml().strip(),
+        "```",
+        "",
+        "Reproduce one figure: `quadgait walk --robot "
+        f"{robot.name} --gait {output} --max {OBJECTIVES[objective][0]} --seconds 8 --robust`.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _joint_table(robot: Robot, score: Score) -> list[str]:
+    speeds = np.max([one.joint_speed_p99 for one in score.directions], axis=0)
+    torques = np.max([one.torque_p99 for one in score.directions], axis=0)
+    rows = [
+        "| joint | speed p99 | recommended | no-load | torque p99 | stall |",
+        "| --- | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    joints = [joint for leg in robot.legs.values() for joint in leg.joints]
+    for index, joint in enumerate(joints):
+        rows.append(
+            f"| {joint.name} | {speeds[index]:.2f} rad/s | {joint.max_speed:.3f} "
+            f"| {joint.no_load_speed:.2f} | {torques[index]:.3f} N·m | {joint.max_torque:.2f} |"
+        )
+    return rows

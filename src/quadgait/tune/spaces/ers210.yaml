@@ -1,0 +1,29 @@
+# quadgait search space: ers210
+# What `quadgait tune --robot ers210` searches unless --space names another file. Every bound
+# lies inside the paper's ranges (§5: FH, BH 50–150 mm; FrontZ, BackZ 0–35 mm; β, φ, α in 0–1)
+# and the robot file's gait limits; the fields not listed come from the start gait.
+robot: ers210
+description: Trots with the speed swing (trapezoid), step limited by reach.
+fixed:
+  stroke: trapezoid        # rises early and fast, so that a lagging paw leaves the floor
+  step_limit: reach        # the paper's maximum step; the engine's rate limit shapes the path
+  left_right_phase: 0.5    # a trot: diagonal pairs together (α = 0.5, φ = 0)
+  diagonal_phase: 0.0
+parameters:
+  front_height: [0.080, 0.150]     # FH, m
+  back_height: [0.080, 0.150]      # BH, m
+  front_foot.x: [-0.030, 0.050]    # stroke centres relative to the shoulder, m
+  front_foot.y: [-0.010, 0.040]
+  back_foot.x: [-0.030, 0.050]
+  back_foot.y: [-0.010, 0.040]
+  power_ratio: [0.30, 0.70]        # β
+  period: {low: 0.16, high: 0.60, log: true}   # s
+  front_lift: [0.003, 0.030]       # FrontZ, m
+  back_lift: [0.003, 0.030]        # BackZ, m
+  swing_rise: [0.05, 0.50]
+  swing_fall: [0.05, 0.50]
+  swing_lead: [0.0, 0.50]
+  step_fraction: [0.10, 0.90]      # share of the reach-limited step the gait uses
+constraints:
+  swing_contact: 0.08      # the search keeps a margin under the 10% a result may have
+  tilt: 15                 # degrees of roll or pitch

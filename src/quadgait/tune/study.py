@@ -1,0 +1,319 @@
+"""How does a search run? An Optuna study of gait trials: storage, workers, resuming, the best.
+
+`tune` fills an Optuna study (CMA-ES by default; random search and Kohl & Stone's policy
+gradient for comparison) with trials until it holds the number asked for. Each worker asks for
+a batch of trials, turns each into a gait (`space.SearchSpace.gait`), scores the batch in one
+`mujoco.batch` run (`objective.evaluate`) and tells the study. The storage is SQLite by
+default (a file beside the output) or any URL Optuna takes (`postgresql://...`, so that
+workers on several machines join one study). Stopped at any moment — Ctrl-C, or even SIGKILL —
+and started again with the same command, a study continues where it was: finished trials are
+kept, and the trials a dead worker of this machine left running are marked failed and done
+again. The best gait so far is written (atomically) whenever it improves.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import socket
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import optuna
+
+from quadgait import gait as gait_module
+from quadgait.engine import BatchEngine
+from quadgait.gait import Gait, GaitError
+from quadgait.robots import Robot
+from quadgait.tune.objective import OBJECTIVES, Conditions, Score, evaluate
+from quadgait.tune.policy_gradient import PolicyGradient
+from quadgait.tune.space import SearchSpace
+
+SAMPLERS = ("cmaes", "random", "policy-gradient")
+_HOST = socket.gethostname()
+
+
+@dataclass
+class Settings:
+    """Everything one search needs (the `quadgait tune` options)."""
+
+    robot: Robot
+    space: SearchSpace
+    start: Gait
+    objective: str = "forward"
+    trials: int = 300
+    output: Path = Path("best.yaml")
+    storage: str | None = None
+    study: str | None = None
+    seed: int = 0
+    sampler: str = "cmaes"
+    robots: int = 3
+    seconds: float = 4.0
+    batch: int = 8
+    threads: int = 0
+    sigma: float = 0.2
+
+    def __post_init__(self) -> None:
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}")
+        if self.sampler not in SAMPLERS:
+            raise ValueError(f"sampler must be one of {', '.join(SAMPLERS)}")
+        if self.trials < 1 or self.batch < 1 or self.robots < 1:
+            raise ValueError("trials, batch and robots must be at least 1")
+
+    @property
+    def storage_url(self) -> str:
+        if self.storage:
+            return self.storage
+        return f"sqlite:///{self.output.with_suffix('.study.db').resolve()}"
+
+    @property
+    def study_name(self) -> str:
+        return self.study or f"{self.robot.name}-{self.objective}-{self.sampler}"
+
+
+@dataclass
+class Progress:
+    """What a worker reports after each batch."""
+
+    done: int
+    total: int
+    best: float | None
+    best_speeds: dict[str, float] = field(default_factory=dict)
+
+
+def open_study(settings: Settings) -> optuna.Study:
+    """Create the study, or load it to continue; fail the trials dead workers left running."""
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    storage = optuna.storages.RDBStorage(
+        settings.storage_url, heartbeat_interval=60, grace_period=300
+    )
+    study = optuna.create_study(
+        storage=storage,
+        study_name=settings.study_name,
+        direction="maximize",
+        sampler=_sampler(settings),
+        load_if_exists=True,
+    )
+    for key, value in (("robot", settings.robot.name), ("objective", settings.objective)):
+        stored = study.user_attrs.get(key)
+        if stored is None:
+            study.set_user_attr(key, value)
+        elif stored != value:
+            raise ValueError(
+                f"study {settings.study_name!r} in {settings.storage_url} searches "
+                f"{key} {stored!r}, not {value!r}: choose another --study"
+            )
+    fail_orphans(study)
+    return study
+
+
+def _sampler(settings: Settings) -> optuna.samplers.BaseSampler:
+    if settings.sampler == "cmaes":
+        x0 = {
+            parameter.name: parameter.value(unit)
+            for parameter, unit in zip(
+                settings.space.parameters, settings.space.point(settings.start), strict=True
+            )
+        }
+        return optuna.samplers.CmaEsSampler(
+            x0=x0, sigma0=settings.sigma, seed=settings.seed, warn_independent_sampling=False
+        )
+    return optuna.samplers.RandomSampler(seed=settings.seed)
+
+
+def fail_orphans(study: optuna.Study) -> int:
+    """Mark failed the running trials whose worker is gone: a process of this machine that no
+    longer lives, or (any machine) one whose heartbeat stopped. Returns how many."""
+    failed = 0
+    with contextlib.suppress(Exception):
+        failed += len(optuna.storages.fail_stale_trials(study) or [])
+    for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        host, _, pid = str(trial.user_attrs.get("worker", "")).rpartition(":")
+        if host == _HOST and pid.isdigit() and not _alive(int(pid)):
+            study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+            failed += 1
+    return failed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def completed(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
+    return study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+
+
+def work(
+    settings: Settings,
+    study: optuna.Study,
+    report: Callable[[Progress], None] | None = None,
+    should_stop: Callable[[], bool] = lambda: False,
+) -> None:
+    """Run batches of trials until the study holds `settings.trials` finished ones."""
+    conditions = Conditions.robust(
+        settings.robot, settings.robots, settings.seed, seconds=settings.seconds
+    )
+    distributions = _distributions(settings.space)
+    policy = PolicyGradient(len(settings.space.parameters), seed=settings.seed)
+    if settings.sampler == "policy-gradient":
+        policy.resume(settings.space, completed(study), settings.space.point(settings.start))
+    checker = BatchEngine(settings.robot, [settings.start])
+    best = _best_value(study)
+    while not should_stop():
+        taken = len(
+            study.get_trials(
+                deepcopy=False,
+                states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING),
+            )
+        )
+        count = min(settings.batch, settings.trials - taken)
+        if count <= 0:
+            break
+        if settings.sampler == "policy-gradient":
+            for point in policy.ask(count):
+                study.enqueue_trial(_params(settings.space, point), skip_if_exists=False)
+        trials = [study.ask(distributions) for _ in range(count)]
+        for trial in trials:
+            trial.set_user_attr("worker", f"{_HOST}:{os.getpid()}")
+            with contextlib.suppress(Exception):
+                study._storage.record_heartbeat(trial._trial_id)
+        gaits, reasons = [], []
+        for trial in trials:
+            gait, reason = _candidate(settings, checker, trial)
+            gaits.append(gait)
+            reasons.append(reason)
+        try:
+            scores = evaluate(
+                settings.robot,
+                gaits,
+                settings.objective,
+                conditions,
+                settings.space.swing_contact,
+                settings.space.tilt,
+                settings.threads,
+                reasons,
+            )
+        except BaseException:
+            for trial in trials:
+                study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            raise
+        for trial, gait, score in zip(trials, gaits, scores, strict=True):
+            _remember(trial, gait, score)
+            study.tell(trial, score.value)
+        if settings.sampler == "policy-gradient":
+            policy.tell(
+                [settings.space.point(g) if g else None for g in gaits],
+                [s.value for s in scores],
+            )
+        round_best = max(score.value for score in scores)
+        if best is None or round_best > best:
+            best = round_best
+        if report is not None:
+            report(_progress(settings, study))
+
+
+def _distributions(space: SearchSpace) -> dict[str, optuna.distributions.FloatDistribution]:
+    return {
+        p.name: optuna.distributions.FloatDistribution(p.low, p.high, log=p.log)
+        for p in space.parameters
+    }
+
+
+def _params(space: SearchSpace, point: np.ndarray) -> dict[str, float]:
+    return {p.name: p.value(float(u)) for p, u in zip(space.parameters, point, strict=True)}
+
+
+def _candidate(
+    settings: Settings, checker: BatchEngine, trial: optuna.Trial
+) -> tuple[Gait | None, str]:
+    """The trial's gait, or None and why the robot refuses it."""
+    point = [
+        parameter.unit(trial.params[parameter.name]) for parameter in settings.space.parameters
+    ]
+    try:
+        gait = settings.space.gait(settings.start, point, _gait_name(settings))
+        checker.prepare_gaits([gait], provisional=checker.step_limits)
+    except GaitError as error:
+        return None, str(error).splitlines()[-1].strip()
+    return gait, ""
+
+
+def _gait_name(settings: Settings) -> str:
+    return settings.output.stem
+
+
+def _remember(trial: optuna.Trial, gait: Gait | None, score: Score) -> None:
+    trial.set_user_attr("feasible", score.feasible)
+    if not score.feasible:
+        trial.set_user_attr("reason", score.reason[:500])
+        return
+    trial.set_user_attr("gait", gait.model_dump(mode="json"))
+    for one in score.directions:
+        trial.set_user_attr(f"{one.direction}_speed", one.speed)
+        trial.set_user_attr(f"{one.direction}_swing_contact", one.swing_contact)
+        trial.set_user_attr(f"{one.direction}_upright", one.upright)
+        trial.set_user_attr(f"{one.direction}_over_no_load_speed", one.over_no_load_speed)
+
+
+def _best_value(study: optuna.Study) -> float | None:
+    values = [trial.value for trial in completed(study) if trial.value is not None]
+    return max(values) if values else None
+
+
+def best_trial(study: optuna.Study) -> optuna.trial.FrozenTrial | None:
+    """The best finished trial with a gait (the highest score)."""
+    candidates = [t for t in completed(study) if t.value is not None and "gait" in t.user_attrs]
+    return max(candidates, key=lambda t: (t.value, -t.number)) if candidates else None
+
+
+def best_gait(study: optuna.Study, name: str, description: str) -> Gait | None:
+    trial = best_trial(study)
+    if trial is None:
+        return None
+    data = dict(trial.user_attrs["gait"])
+    data.update(name=name, description=description)
+    return gait_module.parse(data)
+
+
+def _progress(settings: Settings, study: optuna.Study) -> Progress:
+    trial = best_trial(study)
+    speeds = {}
+    if trial is not None:
+        speeds = {
+            direction: trial.user_attrs.get(f"{direction}_speed", math.nan)
+            for direction in OBJECTIVES[settings.objective]
+        }
+    return Progress(len(completed(study)), settings.trials, trial.value if trial else None, speeds)
+
+
+def history(study: optuna.Study) -> tuple[np.ndarray, np.ndarray]:
+    """Finished trials in the order they were numbered: (numbers, best score so far)."""
+    trials = sorted(completed(study), key=lambda t: t.number)
+    numbers = np.array([t.number for t in trials])
+    values = np.array([t.value for t in trials], dtype=float)
+    return numbers, np.maximum.accumulate(values) if len(values) else values
+
+
+def wall_time(study: optuna.Study) -> float:
+    """Seconds from the first trial's start to the last one's end."""
+    trials = completed(study)
+    if not trials:
+        return 0.0
+    start = min(t.datetime_start for t in trials if t.datetime_start)
+    end = max(t.datetime_complete for t in trials if t.datetime_complete)
+    return (end - start).total_seconds()
+
+
+def timestamp() -> str:
+    return time.strftime("%Y-%m-%d %H:%M:%S")
