@@ -65,6 +65,23 @@ def test_gait_show_reports_step_limits_and_largest_commands(capsys):
     assert data["largest_command"]["forward_m_s"] > 0.05
 
 
+def test_gait_show_reports_how_the_rate_limit_changes_the_path_at_top_speed(capsys, tmp_path):
+    _, out, _ = run(capsys, "gait", "show", "trot", "--json")
+    trot = json.loads(out)["commanded_at_largest_forward"]
+    top = json.loads(out)["largest_command"]["forward_m_s"]
+    assert trot["command"][0] == pytest.approx(top, abs=1e-5)
+    assert max(trot["stance_departure_mm"].values()) < 0.01  # the trot's path is within limits
+    assert trot["lift_height_mm"] == pytest.approx(trot["designed_lift_height_mm"], abs=0.01)
+    path = tmp_path / "reach.yaml"
+    reach = gait.preset("ers210-trot").replace(step_limit="reach", stroke="trapezoid")
+    path.write_text(reach.to_yaml())
+    _, out, _ = run(capsys, "gait", "show", str(path), "--json")
+    assert min(json.loads(out)["commanded_at_largest_forward"]["stance_departure_mm"].values()) > 1
+    _, out, _ = run(capsys, "gait", "show", str(path))
+    assert "stance path departs from the designed one by at most (mm)" in out
+    assert "lift height (mm)" in out
+
+
 def test_gait_show_rejects_a_gait_outside_the_robots_ranges(capsys, tmp_path):
     path = tmp_path / "tall.yaml"
     trot = (gait.PRESETS_DIR / "trot.yaml").read_text()

@@ -238,3 +238,107 @@ def test_matplotlib_timing_figure_spans_two_periods_with_the_marker(trot) -> Non
     assert axes.get_xlim() == (0, 2)
     markers = [line.get_xdata()[0] for line in axes.get_lines() if line.get_color() == "orange"]
     assert markers == pytest.approx([0.4, 1.4])
+
+
+# --- The path the engine really commands ---------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def reach_gait() -> gait_module.Gait:
+    """A gait whose steps only reach and the joint ranges bound: at speed the engine's servo
+    rate limit, not the design, shapes its path."""
+    return gait_module.preset("ers210-trot").replace(
+        step_limit="reach", stroke="trapezoid", step_fraction=0.5, front_lift=0.01, back_lift=0.01
+    )
+
+
+def _largest_forward(robot, gait) -> np.ndarray:
+    arrays = walk.GaitArrays.of(robot, [gait])
+    return walk.largest_command(arrays, walk.step_limits(robot, arrays), "forward")[0]
+
+
+def _commanded_traces(figure) -> dict[str, object]:
+    return {trace.meta: trace for trace in figure.data if trace.name == plots.COMMANDED_LABEL}
+
+
+def test_at_a_small_command_the_commanded_path_is_the_designed_one(robot, trot) -> None:
+    command = walk.Command(0.03, 0.0, 0.1)
+    commanded = plots.commanded_stroke(robot, trot, command)
+    frames = round(trot.period / robot.motion_frame)
+    assert commanded.paws.shape == commanded.designed.shape == (4, frames, 3)
+    assert commanded.targets.shape == (frames, 12)
+    # Forward kinematics of the targets, back in the level frame, give the designed paws.
+    assert commanded.departure.max() < 1e-3
+    np.testing.assert_allclose(commanded.lift, [trot.front_lift] * 2 + [trot.back_lift] * 2)
+    np.testing.assert_array_equal(commanded.stance, commanded.phases < trot.power_ratio)
+    # The figures draw no second path where there is nothing to see.
+    assert not _commanded_traces(figures.stroke(trot, robot, commanded=commanded))
+    drawn = plots.stroke(trot, robot, command)
+    assert not [line for axes in drawn.axes for line in axes.get_lines() if line.get_gid()]
+
+
+def test_a_reach_gait_at_its_largest_command_departs_within_the_speed_limits(
+    robot, reach_gait
+) -> None:
+    command = _largest_forward(robot, reach_gait)
+    commanded = plots.commanded_stroke(robot, reach_gait, command)
+    assert commanded.departure.min() > 0.005  # the rate limit cuts every leg's corners
+    assert commanded.stance_departure.max() > 0.005
+    # ...because the targets never change faster than the joints' speed limits allow.
+    step = robot.joint_array("max_speed").reshape(12) * robot.motion_frame
+    assert np.all(np.abs(np.diff(commanded.targets, axis=0)) <= step * (1 + 1e-9))
+    lower, upper = (robot.joint_array(bound).reshape(12) for bound in ("lower", "upper"))
+    assert np.all((commanded.targets >= lower) & (commanded.targets <= upper))
+
+
+def test_stroke_figures_draw_the_commanded_path_beside_the_designed_one(robot, reach_gait) -> None:
+    command = _largest_forward(robot, reach_gait)
+    commanded = plots.commanded_stroke(robot, reach_gait, command)
+    arrays = walk.GaitArrays.of(robot, [reach_gait])
+    origins = plots.shoulder_origins(robot, arrays)
+    vectors = plots.shown_vectors(robot, arrays, command)
+    traces = _commanded_traces(figures.stroke(reach_gait, robot, vectors, commanded=commanded))
+    assert list(traces) == list(LEG_NAMES)
+    assert [trace.showlegend for trace in traces.values()] == [True, False, False, False]
+    for index, (name, trace) in enumerate(traces.items()):
+        path = (commanded.path(index) - origins[index]) * 1000
+        np.testing.assert_allclose(trace.x, path[:, 0])
+        np.testing.assert_allclose(trace.y, path[:, 2])
+        assert trace.line.dash == "dash"
+        assert trace.xaxis == ("x" if name in plots.FRONT_LEGS else "x2")
+    drawn = plots.stroke(reach_gait, robot, walk.Command(*command))
+    lines = {line.get_gid(): line for axes in drawn.axes for line in axes.get_lines()}
+    for index, name in enumerate(LEG_NAMES):
+        line = lines[f"commanded {name}"]
+        path = (commanded.path(index) - origins[index]) * 1000
+        np.testing.assert_allclose(line.get_xydata(), path[:, [0, 2]])
+        assert line.get_linestyle() == "--"
+    legends = [text.get_text() for axes in drawn.axes for text in axes.get_legend().get_texts()]
+    assert legends.count(plots.COMMANDED_LABEL) == 2  # once in each panel
+    # Equal scale on shared z, and the whole stroke in view.
+    drawn.draw_without_rendering()
+    for axes in drawn.axes:
+        assert axes.get_aspect() == 1.0
+        low, high = axes.get_xlim()
+        for line in axes.get_lines():
+            assert low <= line.get_xdata().min() and line.get_xdata().max() <= high
+
+
+def test_step_figures_draw_the_commanded_paw_paths_from_above(robot, reach_gait) -> None:
+    command = _largest_forward(robot, reach_gait)
+    commanded = plots.commanded_stroke(robot, reach_gait, command)
+    arrays = walk.GaitArrays.of(robot, [reach_gait])
+    limits = walk.step_limits(robot, arrays, directions=72)
+    figure = figures.steps(reach_gait, robot, limits, command, commanded)
+    assert "NaN" not in figure.to_json()
+    traces = _commanded_traces(figure)
+    assert list(traces) == list(LEG_NAMES)
+    drawn = plots.steps(reach_gait, robot, walk.Command(*command))
+    (axes,) = drawn.axes
+    lines = {line.get_gid(): line for line in axes.get_lines()}
+    for index, name in enumerate(LEG_NAMES):
+        path = commanded.path(index) * 1000
+        np.testing.assert_allclose(traces[name].x, path[:, 1])  # y left across
+        np.testing.assert_allclose(traces[name].y, path[:, 0])  # x forward up
+        np.testing.assert_allclose(lines[f"commanded {name}"].get_xydata(), path[:, 1::-1])
+    assert not _commanded_traces(figures.steps(reach_gait, robot, limits, command))

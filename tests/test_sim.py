@@ -167,6 +167,45 @@ def test_walk_command_prints_the_measured_keys_as_json(capsys):
     assert data["commanded"][0] > 0 and data["vx"] > 0
 
 
+def test_walk_reports_swing_contact_and_steps_past_the_servo_limits(capsys):
+    arguments = ["walk", "--max", "forward", "--seconds", "1.5", "--settle", "0.5"]
+    assert main([*arguments, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("swing_contact", "over_no_load_speed", "over_stall_torque"):
+        assert 0.0 <= data[key] <= 1.0
+    assert main(arguments) == 0
+    out = capsys.readouterr().out
+    assert f"swing contact {data['swing_contact']:.1%} of swing time" in out
+    assert f"past its no-load speed {data['over_no_load_speed']:.1%}" in out
+    assert f"past its stall torque {data['over_stall_torque']:.1%}" in out
+    assert "torque at the joint p99 / limit (N·m)" in out
+
+
+def test_a_robust_walk_reports_the_largest_swing_contact_of_its_runs(capsys, monkeypatch):
+    runs = []
+
+    def spy(*arguments, **options):
+        worst, every = real(*arguments, **options)
+        runs.extend(every)
+        return worst, every
+
+    real = run.walk_robust
+    monkeypatch.setattr(run, "walk_robust", spy)
+    command = ["walk", "--vx", "0.15", "--seconds", "1.5", "--settle", "0.5", "--robust", "--json"]
+    assert main(command) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(runs) == len(run.ROBUST_CONDITIONS)
+    assert data["swing_contact"] == max(result.swing_contact for result in runs)
+    assert 0.0 <= data["swing_contact"] <= 1.0
+
+
+def test_an_exported_model_states_its_time_step(tmp_path, capsys):
+    xml = tmp_path / "ers210.xml"
+    assert main(["export", "mjcf", "-o", str(xml)]) == 0  # MuJoCo's default step, written out
+    assert 'timestep="0.002"' in xml.read_text()
+    capsys.readouterr()
+
+
 def test_an_exported_model_replays_a_recording_in_plain_mujoco(tmp_path, capsys):
     record = tmp_path / "run.npz"
     xml = tmp_path / "ers210.xml"
@@ -202,3 +241,31 @@ def test_slip_is_measured_on_loaded_paws_and_grows_on_a_slippery_floor():
         variation=sim_model.Variation(floor_friction=0.05),
     )
     assert icy.slip > 2 * grippy.slip
+
+
+def test_a_model_exported_with_a_time_step_and_friction_replays_a_run_made_with_them(
+    tmp_path, capsys
+):
+    physics = ["--timestep", "0.001", "--friction", "0.8"]
+    record = tmp_path / "run.npz"
+    xml = tmp_path / "ers210.xml"
+    walk = ["walk", "--vx", "0.1", "--seconds", "1.0", "--settle", "0.2", *physics]
+    assert main([*walk, "--record", str(record)]) == 0
+    assert main(["export", "mjcf", "-o", str(xml), *physics]) == 0
+    capsys.readouterr()
+    recorded = np.load(record)
+    assert float(recorded["timestep"]) == 0.001
+    assert float(recorded["floor_friction"]) == 0.8
+    assert 'timestep="0.001"' in xml.read_text()
+    model = mujoco.MjModel.from_xml_path(str(xml))
+    assert model.opt.timestep == 0.001
+    assert model.geom("floor").friction[0] == 0.8
+    data = mujoco.MjData(model)
+    data.qpos[:7] = recorded["torso"][0]
+    data.qpos[7:] = recorded["joints"][0]
+    substeps = round(0.008 / float(recorded["timestep"]))
+    for frame in range(1, len(recorded["time"])):
+        data.ctrl[: sim_model.SERVO_COUNT] = recorded["targets"][frame]  # 12-23: back-EMF
+        mujoco.mj_step(model, data, nstep=substeps)
+        np.testing.assert_allclose(data.qpos[:3], recorded["torso"][frame, :3], atol=1e-6)
+    assert recorded["torso"][-1, 0] > recorded["torso"][0, 0] + 0.02  # it walked forward

@@ -194,6 +194,10 @@ def _parser() -> argparse.ArgumentParser:
     export.add_argument("format", choices=("mjcf",), help="mjcf: MuJoCo XML")
     robot_option(export)
     export.add_argument("-o", "--output", required=True, help="output file (.xml)")
+    export.add_argument(
+        "--timestep", type=float, default=0.002, help="physics step, s (0.002; as `walk`)"
+    )
+    export.add_argument("--friction", type=float, help="floor friction (robot file's)")
     export.set_defaults(run=_export)
 
     tune_command.add_parser(commands, robot_option)
@@ -265,6 +269,8 @@ def _gait_list(arguments: argparse.Namespace) -> None:
 
 
 def _gait_show(arguments: argparse.Namespace) -> None:
+    from quadgait import plots
+
     robot = robots.load(arguments.robot)
     gait = gait_module.resolve(arguments.gait, robot)
     arrays = walk.GaitArrays.of(robot, [gait])
@@ -275,6 +281,13 @@ def _gait_show(arguments: argparse.Namespace) -> None:
         for name in directions
     }
     physical = {name: float(walk.stance_speed_limit(robot, arrays, name)[0]) for name in directions}
+    # What the engine really commands at the top forward speed, through its servo rate limit.
+    forward = walk.largest_command(arrays, limits, "forward")[0]
+    commanded = plots.commanded_stroke(robot, gait, forward)
+
+    def per_leg_mm(values: np.ndarray) -> dict[str, float]:
+        return dict(zip(robots.LEG_NAMES, (values * 1000).round(2).tolist(), strict=True))
+
     data = {
         "gait": gait.model_dump(mode="json"),
         "robot": robot.name,
@@ -296,6 +309,12 @@ def _gait_show(arguments: argparse.Namespace) -> None:
             "sideways_m_s": physical["sideways"],
             "turn_rad_s": physical["turn"],
         },
+        "commanded_at_largest_forward": {
+            "command": forward.round(5).tolist(),
+            "stance_departure_mm": per_leg_mm(commanded.stance_departure),
+            "lift_height_mm": per_leg_mm(commanded.lift),
+            "designed_lift_height_mm": per_leg_mm(arrays.lift[0]),
+        },
     }
     if arguments.json:
         print(json.dumps(data))
@@ -306,6 +325,16 @@ def _gait_show(arguments: argparse.Namespace) -> None:
         print(f"#   {key}: {data[key]}")
     print("#   (largest_command: what the step limits allow; stance_speed_limit: what the")
     print("#   joint speed limits allow a stance paw here; `quadgait walk` measures real speed)")
+    at_top = data["commanded_at_largest_forward"]
+    print(f"#   at the largest forward command, vx {forward[0]:.3f} m/s, the rate-limited targets:")
+    print(
+        f"#     stance path departs from the designed one by at most (mm): "
+        f"{at_top['stance_departure_mm']}"
+    )
+    print(
+        f"#     lift height (mm): {at_top['lift_height_mm']} "
+        f"(designed {at_top['designed_lift_height_mm']})"
+    )
 
 
 def _command(arguments: argparse.Namespace) -> walk.Command | None:
@@ -377,7 +406,12 @@ def _walk(arguments: argparse.Namespace) -> None:
     )
     print(f"fell: yes, at {result.fell_at:.2f} s" if result.fell else "fell: no")
     print(f"foot slip {result.slip * 1000:.1f} mm/s")
-    print("joint        speed p99 / limit (rad/s)   torque p99 / limit (N·m)")
+    print(f"swing contact {result.swing_contact:.1%} of swing time (a paw touched the floor)")
+    print(
+        f"physics steps with a joint past its no-load speed {result.over_no_load_speed:.1%}, "
+        f"past its stall torque {result.over_stall_torque:.1%}"
+    )
+    print("joint        speed p99 / limit (rad/s)   torque at the joint p99 / limit (N·m)")
     for index, name in enumerate(robot.joint_names):
         speed, speed_limit = result.joint_speed_p99[index], result.joint_speed_limit[index]
         torque, torque_limit = result.torque_p99[index], result.torque_limit[index]
@@ -434,10 +468,11 @@ def _studio(arguments: argparse.Namespace) -> None:
 
 def _export(arguments: argparse.Namespace) -> None:
     from quadgait.files import write_atomically
-    from quadgait.sim.model import to_mjcf
+    from quadgait.sim.model import Variation, to_mjcf
 
     robot = robots.load(arguments.robot)
-    write_atomically(arguments.output, to_mjcf(robot))
+    variation = Variation(timestep=arguments.timestep, floor_friction=arguments.friction)
+    write_atomically(arguments.output, to_mjcf(robot, variation))
     print(f"wrote {arguments.output}")
 
 

@@ -5,10 +5,15 @@
 * `steps`   — Fig. 7, the maximum step of each leg: the region its landing point may reach,
   with the present command's stroke vectors.
 
+With a command, the stroke figure also draws the paw path the motion engine really commands
+where it departs from the designed one (the servo rate limit cuts corners at speed, above all
+for gaits whose `step_limit` is `reach`), and the step figure draws it seen from above
+(`commanded_stroke`).
+
 Each returns a matplotlib `Figure` (no global pyplot state); `save` writes it atomically.
 What the figures show is computed here once, apart from the drawing (`timing_rows`,
-`stroke_paths`, `shown_vectors`, `scaled_strokes`, `step_outlines`, `stroke_segments`,
-`body_outline` and the titles), so that the studio's browser figures
+`stroke_paths`, `commanded_stroke`, `shown_vectors`, `scaled_strokes`, `step_outlines`,
+`stroke_segments`, `body_outline` and the titles), so that the studio's browser figures
 (`quadgait.studio.figures`) draw the same data.
 """
 
@@ -24,8 +29,9 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
 from quadgait import gait as gait_module
+from quadgait import kinematics, walk
 from quadgait import stroke as stroke_module
-from quadgait import walk
+from quadgait.engine import Engine
 from quadgait.files import write_atomically
 from quadgait.gait import Gait
 from quadgait.posture import rotation_y
@@ -36,6 +42,9 @@ LEG_COLOURS = {"fl": "#1f77b4", "fr": "#d62728", "rl": "#2ca02c", "rr": "#9467bd
 BODY_COLOUR = "#dddddd"
 FRONT_LEGS = ("fl", "fr")
 """The legs of the stroke figure's first panel; the others are drawn in the second."""
+COMMANDED_LABEL = "commanded (rate-limited)"
+COMMANDED_SHOWN_FROM = 0.001
+"""m: the stroke figure draws a leg's commanded path where it departs this far from the design."""
 
 
 # --- What the figures show (shared with quadgait.studio.figures) -------------------------------
@@ -71,8 +80,7 @@ def stroke_paths(
     """Fig. 2 as data: each leg's paw path (fl, fr, rl, rr) for stroke vectors (4, 2) m."""
     arrays = walk.GaitArrays.of(robot, [gait])
     landing, leaving = arrays.stroke_ends(np.asarray(vectors, dtype=float)[None])
-    # The shoulders where the pitched body holds them, in the level frame the strokes are in.
-    rotation = rotation_y(arrays.posture.pitch[0])
+    origins = shoulder_origins(robot, arrays)
     paths = {}
     for index, name in enumerate(LEG_NAMES):
         _, paws = stroke_module.sample(
@@ -83,13 +91,119 @@ def stroke_paths(
             gait.power_ratio,
             samples,
         )
-        origin = np.array([(rotation @ robot.legs[name].shoulder)[0], 0.0, 0.0])
+        origin = origins[index]
         paths[name] = StrokePath(
             path=(paws - origin) * 1000,
             landing=(landing[0, index] - origin) * 1000,
             leaving=(leaving[0, index] - origin) * 1000,
         )
     return paths
+
+
+def shoulder_origins(robot: Robot, arrays: walk.GaitArrays) -> np.ndarray:
+    """(4, 3) m: where the stroke figure puts each leg's x = 0, in the level frame — its shoulder's
+    x where the pitched body (first gait of `arrays`) holds it; y and z stay the level frame's."""
+    rotation = rotation_y(arrays.posture.pitch[0])
+    origins = np.zeros((4, 3))
+    for index, name in enumerate(LEG_NAMES):
+        origins[index, 0] = (rotation @ robot.legs[name].shoulder)[0]
+    return origins
+
+
+@dataclass(frozen=True)
+class CommandedStroke:
+    """The paw path the motion engine really commands, over one period of steady walking.
+
+    The engine's servo limits move each joint target at most max_speed × frame from the last
+    one: at speed this cuts the designed path's corners and reshapes the swing. Samples are the
+    engine's motion frames in time order:
+
+    ``phases`` (4, n): each leg's phase; ``stance`` (4, n): the leg is on the floor;
+    ``targets`` (n, 12) rad: the joint targets sent (robot file's order);
+    ``paws`` (4, n, 3) m: where those targets put each paw, level frame (forward kinematics);
+    ``designed`` (4, n, 3) m: the stroke's paw targets at the same phases, before the limits;
+    ``floor``: a paw centre's z on the floor, level frame, m.
+    """
+
+    phases: np.ndarray
+    stance: np.ndarray
+    targets: np.ndarray
+    paws: np.ndarray
+    designed: np.ndarray
+    floor: float
+
+    @property
+    def departure(self) -> np.ndarray:
+        """(4,) m: each leg's largest distance between the commanded and the designed paw."""
+        return np.linalg.norm(self.paws - self.designed, axis=-1).max(axis=1)
+
+    @property
+    def stance_departure(self) -> np.ndarray:
+        """(4,) m: the same over the stance samples only (0 for a leg with none)."""
+        distance = np.linalg.norm(self.paws - self.designed, axis=-1)
+        return np.where(self.stance, distance, 0.0).max(axis=1)
+
+    @property
+    def lift(self) -> np.ndarray:
+        """(4,) m: how high each commanded paw rises above the floor."""
+        return self.paws[..., 2].max(axis=1) - self.floor
+
+    def path(self, leg: int) -> np.ndarray:
+        """(n + 1, 3) m: leg `leg`'s commanded paw from touchdown round to it again (closed)."""
+        order = np.argsort(self.phases[leg], kind="stable")
+        return self.paws[leg, np.append(order, order[0])]
+
+
+def commanded_stroke(
+    robot: Robot,
+    gait: Gait,
+    command: walk.Command | np.ndarray,
+    periods: int = 3,
+) -> CommandedStroke:
+    """Run the motion engine on `command` (vx, vy, wz) for `periods` gait periods from a
+    standstill; the last period's joint targets, with their paw positions and the designed ones.
+
+    The first periods let the rate-limited targets settle into their steady cycle. A period
+    that is not a whole number of frames is sampled over the nearest whole number.
+    """
+    if periods < 1:
+        raise ValueError(f"periods must be at least 1, got {periods!r}")
+    vector = command.as_array() if isinstance(command, walk.Command) else np.asarray(command)
+    engine = Engine(robot, gait)
+    count = max(1, round(gait.period / engine.frame))
+    targets = np.empty((count, 12))
+    designed = np.empty((count, 4, 3))
+    clock = np.empty(count)
+    stance = np.empty((count, 4), dtype=bool)
+    first = (periods - 1) * count
+    for index in range(periods * count):
+        frame_targets = engine.step(vector)
+        if index >= first:
+            targets[index - first] = frame_targets
+            designed[index - first] = engine.paws
+            clock[index - first] = engine.clock
+            stance[index - first] = engine.stance
+    phases = (clock[None, :] + gait.leg_phase_offsets[:, None]) % 1.0  # (4, n)
+    posture = walk.GaitArrays.of(robot, [engine.gait]).posture
+    # Leg frame -> level frame: p_leg = M p_level + offset with M = D·Rᵀ (a reflection times a
+    # rotation, orthogonal), so p_level = Mᵀ (p_leg − offset).
+    angles = targets.reshape(count, 4, 3)
+    in_leg = np.stack(
+        [
+            kinematics.forward(robot.legs[name], angles[:, index])
+            for index, name in enumerate(LEG_NAMES)
+        ],
+        axis=1,
+    )  # (n, 4, 3)
+    level = np.einsum("lji,nlj->nli", posture.to_leg[0], in_leg - posture.offset[0])
+    return CommandedStroke(
+        phases=phases,
+        stance=stance.T,
+        targets=targets,
+        paws=np.swapaxes(level, 0, 1),
+        designed=np.swapaxes(designed, 0, 1),
+        floor=float(posture.floor[0]),
+    )
 
 
 def scaled_strokes(
@@ -203,13 +317,18 @@ def timing(gait: Gait, periods: int = 2, marker: float | None = None) -> Figure:
 def stroke(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Figure:
     """The paper's Fig. 2 for this gait: each leg's paw path from the side, shoulder at 0.
 
-    With no command, each leg takes a forward stroke of half its forward step limit.
+    With no command, each leg takes a forward stroke of half its forward step limit. With one,
+    a leg whose commanded path (`commanded_stroke`) departs from the designed one by more than
+    `COMMANDED_SHOWN_FROM` has it drawn dashed beside it.
     """
     arrays = walk.GaitArrays.of(robot, [gait])
     vectors = shown_vectors(robot, arrays, None if command is None else command.as_array())
+    commanded = None if command is None else commanded_stroke(robot, gait, command)
     figure = Figure(figsize=(8, 3.6), layout="constrained")
     panels = figure.subplots(1, 2, sharey=True)
-    for name, stroke_path in stroke_paths(gait, robot, vectors).items():
+    origins = shoulder_origins(robot, arrays)
+    labelled = set()
+    for index, (name, stroke_path) in enumerate(stroke_paths(gait, robot, vectors).items()):
         axes = panels[0 if name in FRONT_LEGS else 1]
         path = stroke_path.path
         axes.plot(path[:, 0], path[:, 2], color=LEG_COLOURS[name], label=LEG_LABELS[name])
@@ -217,6 +336,17 @@ def stroke(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Fig
             axes.plot(
                 point[0], point[2], mark, color=LEG_COLOURS[name], ms=9, mec="black", zorder=3
             )
+        if commanded is not None and commanded.departure[index] > COMMANDED_SHOWN_FROM:
+            drawn = (commanded.path(index) - origins[index]) * 1000
+            (line,) = axes.plot(
+                drawn[:, 0],
+                drawn[:, 2],
+                "--",
+                color=LEG_COLOURS[name],
+                label="_" if axes in labelled else COMMANDED_LABEL,
+            )
+            line.set_gid(f"commanded {name}")
+            labelled.add(axes)
     figure.suptitle(f"{stroke_title(gait)} (▼ landing, ▲ leaving)")
     for axes, title in zip(panels, ("front legs", "rear legs"), strict=True):
         axes.set_title(title)
@@ -226,14 +356,35 @@ def stroke(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Fig
         axes.grid(alpha=0.3)
         axes.legend(fontsize=8, loc="upper right")
     panels[0].set_ylabel("z above the body centre (mm)")
+    _fit_strokes(figure, panels)
     return figure
+
+
+def _fit_strokes(figure: Figure, panels) -> None:
+    """Widen the shared z range until each panel's whole stroke fits at equal scale.
+
+    On shared axes matplotlib meets an equal aspect by changing each panel's x limits, which
+    would cut off a stroke much longer than it is high; given enough z it only widens them.
+    """
+    figure.draw_without_rendering()  # lays the panels out: their shapes are known
+    width, height = figure.get_size_inches()
+    low, high = panels[0].get_ylim()
+    needed = high - low
+    for axes in panels:
+        box = axes.get_position()
+        x_low, x_high = axes.dataLim.intervalx
+        shape = (box.height * height) / (box.width * width)
+        needed = max(needed, 1.35 * (x_high - x_low) * shape)  # margins, as axes.margins(0.15)
+    middle = 0.5 * (low + high)
+    panels[0].set_ylim(middle - 0.5 * needed, middle + 0.5 * needed)
 
 
 def steps(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Figure:
     """The paper's Fig. 7 for this gait: each leg's maximum step, seen from above.
 
     For every direction of travel the curve marks the farthest landing point (half the maximum
-    stroke from the stroke centre); arrows show the command's stroke vectors if one is given.
+    stroke from the stroke centre); arrows show the command's stroke vectors if one is given,
+    and dashed lines the paws' commanded paths seen from above (`commanded_stroke`).
     """
     arrays = walk.GaitArrays.of(robot, [gait])
     limits = walk.step_limits(robot, arrays, directions=72)
@@ -257,6 +408,18 @@ def steps(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Figu
                 xytext=(start[1], start[0]),
                 arrowprops={"arrowstyle": "->", "color": "black"},
             )
+        commanded = commanded_stroke(robot, gait, command)
+        for index, name in enumerate(LEG_NAMES):
+            path = commanded.path(index) * 1000
+            (line,) = axes.plot(
+                path[:, 1],
+                path[:, 0],
+                "--",
+                color=LEG_COLOURS[name],
+                lw=1,
+                label=COMMANDED_LABEL if index == 0 else "_",
+            )
+            line.set_gid(f"commanded {name}")
     axes.set_title(steps_title(gait, scale))
     axes.invert_xaxis()  # y left is drawn to the left, as seen from above with x up
     axes.set_xlabel("y left (mm)")

@@ -30,6 +30,7 @@ the paw–floor friction.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import mujoco
@@ -290,7 +291,17 @@ def compile_model(robot: Robot, variation: Variation | None = None) -> mujoco.Mj
 
 
 def to_mjcf(robot: Robot, variation: Variation | None = None) -> str:
-    """The model as MJCF (XML) text, for replaying runs in plain MuJoCo."""
+    """The model as MJCF (XML) text, for replaying runs in plain MuJoCo.
+
+    The physics time step is always written out: MuJoCo's `to_xml` leaves out a value equal to
+    its default (0.002 s), and a reader should not have to know that default to replay a run.
+    """
     spec = build(robot, variation)
     spec.compile()
-    return spec.to_xml()
+    xml = spec.to_xml()
+    # `build` sets a non-default integrator, so the <option> tag is always there.
+    option = re.search(r"<option\b[^>]*>", xml)
+    if "timestep=" not in option.group():
+        start = option.start() + len("<option")
+        xml = f'{xml[:start]} timestep="{spec.option.timestep:.12g}"{xml[start:]}'
+    return xml

@@ -611,9 +611,14 @@ class Studio:
                 self._drawn = (gait, arrays, walk.step_limits(self.robot, arrays, directions=72))
                 self._timing_figure = figures.timing(gait)
             _, arrays, limits = self._drawn
-            vectors = plots.scaled_strokes(arrays, limits, command)[0] if np.any(command) else None
-            self.stroke_plot.figure = figures.stroke(gait, self.robot, vectors, limits=limits)
-            self.steps_plot.figure = figures.steps(gait, self.robot, limits, command)
+            vectors, commanded = None, None
+            if np.any(command):  # the engine's own path for this command (a few tens of ms)
+                vectors = plots.scaled_strokes(arrays, limits, command)[0]
+                commanded = plots.commanded_stroke(self.robot, gait, command)
+            self.stroke_plot.figure = figures.stroke(
+                gait, self.robot, vectors, limits=limits, commanded=commanded
+            )
+            self.steps_plot.figure = figures.steps(gait, self.robot, limits, command, commanded)
             self.regions.set_outlines(plots.step_outlines(arrays, limits) / 1000.0)
         except Exception:  # a figure must never take the studio down
             log.exception("could not draw the figures")

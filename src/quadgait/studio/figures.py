@@ -1,8 +1,10 @@
 """What do the paper's figures look like in the browser? Plotly versions for the studio's panel.
 
 * `timing` — Fig. 3: each leg's swing (raised) and stance over two periods, with the clock.
-* `stroke` — Fig. 2: each leg's paw path from the side, front and rear legs side by side.
-* `steps`  — Fig. 7: each leg's maximum step seen from above, with the command's strokes.
+* `stroke` — Fig. 2: each leg's paw path from the side, front and rear legs side by side, and
+  the path the engine commands where the servo rate limit makes it depart.
+* `steps`  — Fig. 7: each leg's maximum step seen from above, with the command's strokes and
+  the commanded paw paths.
 
 The data come from `quadgait.plots`, which draws the same figures with matplotlib; here is only
 the drawing, sized for a side panel about 400 px wide. Every figure serialises with `to_json`.
@@ -101,18 +103,22 @@ def stroke(
     robot: Robot,
     vectors: np.ndarray | None = None,
     limits: walk.StepLimits | None = None,
+    commanded: plots.CommandedStroke | None = None,
 ) -> go.Figure:
     """The paper's Fig. 2: each leg's paw path from the side (mm), shoulder at x = 0.
 
     `vectors` (4, 2) m are the legs' stroke vectors, already scaled; with none, each leg takes a
     forward stroke of half its forward step limit, from `limits` when given (computing them
-    costs tens of ms).
+    costs tens of ms). `commanded` (`plots.commanded_stroke` for the command of `vectors`) adds,
+    dashed, each leg's commanded path that departs from the designed one by more than
+    `plots.COMMANDED_SHOWN_FROM`.
     """
+    arrays = walk.GaitArrays.of(robot, [gait])
     if vectors is None:
-        arrays = walk.GaitArrays.of(robot, [gait])
         vectors = plots.shown_vectors(robot, arrays, limits=limits)
+    origins = plots.shoulder_origins(robot, arrays)
     traces = []
-    for name, path in plots.stroke_paths(gait, robot, vectors).items():
+    for index, (name, path) in enumerate(plots.stroke_paths(gait, robot, vectors).items()):
         # Front legs in the left panel (axes x, y), rear legs in the right one (x2, y2).
         axes = {"xaxis": "x", "yaxis": "y"} if name in plots.FRONT_LEGS else REAR_PANEL
         colour, label = plots.LEG_COLOURS[name], plots.LEG_LABELS[name]
@@ -145,6 +151,9 @@ def stroke(
                 **axes,
             )
         )
+        if commanded is not None and commanded.departure[index] > plots.COMMANDED_SHOWN_FROM:
+            drawn = (commanded.path(index) - origins[index]) * 1000
+            traces.append(_commanded_trace(name, drawn[:, 0], drawn[:, 2], traces, axes))
     layout = _layout(f"{plots.stroke_title(gait)} (▼ landing, ▲ leaving)", 300, top=50, legend=True)
     # Two panels side by side sharing z; equal scale: each panel's x follows its own y.
     axis_title = {"text": "x from the shoulder (mm)"}
@@ -174,11 +183,14 @@ def steps(
     robot: Robot,
     limits: walk.StepLimits,
     command: np.ndarray | None = None,
+    commanded: plots.CommandedStroke | None = None,
 ) -> go.Figure:
     """The paper's Fig. 7 seen from above (x forward up, y left to the left), in mm.
 
     Each leg's landing-point reach for these `limits`, its stroke centre, the body, and with a
     `command` (vx, vy, wz) its stroke vectors scaled within the limits, from leaving to landing.
+    `commanded` (`plots.commanded_stroke` for that command) adds each paw's commanded path,
+    dashed.
     """
     arrays = walk.GaitArrays.of(robot, [gait])
     body = plots.body_outline(robot)
@@ -232,6 +244,10 @@ def steps(
                     showlegend=index == 0,
                 )
             )
+    if commanded is not None:
+        for index, name in enumerate(LEG_NAMES):
+            path = commanded.path(index) * 1000
+            traces.append(_commanded_trace(name, path[:, 1], path[:, 0], traces))
     layout = _layout(plots.steps_title(gait, scale), 320, legend=True)
     layout["xaxis"] = _AXIS | {"autorange": "reversed", "title": {"text": "y left (mm)"}}
     layout["yaxis"] = _AXIS | {
@@ -240,6 +256,27 @@ def steps(
         "title": {"text": "x forward (mm)"},
     }
     return go.Figure(traces, layout)
+
+
+def _commanded_trace(
+    leg: str, x: np.ndarray, y: np.ndarray, traces: list, axes: dict | None = None
+) -> go.Scatter:
+    """One leg's commanded paw path, dashed in its colour; the legend names the first only.
+
+    `meta` holds the leg's name.
+    """
+    first = not any(trace.name == plots.COMMANDED_LABEL for trace in traces)
+    return go.Scatter(
+        x=x,
+        y=y,
+        mode="lines",
+        line={"color": plots.LEG_COLOURS[leg], "dash": "dash", "width": 1.5},
+        name=plots.COMMANDED_LABEL,
+        legendgroup="commanded",
+        showlegend=first,
+        meta=leg,
+        **(axes or {}),
+    )
 
 
 _AXIS = {"gridcolor": "#EBF0F8", "zerolinecolor": "#EBF0F8", "linecolor": "#C8D4E3", "ticks": ""}
