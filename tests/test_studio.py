@@ -144,6 +144,7 @@ def _page(robot: robots.Robot, gait: gait_module.Gait) -> SimpleNamespace:
     page = SimpleNamespace(
         sliders={p: SimpleNamespace(value=0.0) for p in parameters(robot)},
         stroke_shape=SimpleNamespace(value=""),
+        step_limit=SimpleNamespace(value=""),
         preset=SimpleNamespace(options=list(gait_module.PRESET_NAMES), value=""),
         gait_name=SimpleNamespace(value=""),
         _shown_name="",
@@ -167,6 +168,54 @@ def test_a_slider_sends_its_value_in_si_units(ers210) -> None:
     changes, command, actions = page._outbox.take(timeout=0.1)
     assert changes == {"front_height": pytest.approx(0.120), "power_ratio": pytest.approx(0.55)}
     assert command is None and actions == []
+
+
+def test_the_swing_profile_and_step_fraction_sliders_send_what_the_robot_takes(ers210) -> None:
+    trot = gait_module.preset("trot")
+    page = _page(ers210, trot)
+    _move(page, "swing rise (share of swing)", 0.3)
+    _move(page, "swing fall (share of swing)", 0.2)
+    _move(page, "swing lead (share of swing)", 0.1)
+    _move(page, "step fraction (share of step limit)", 0.8)
+    changes, _, _ = page._outbox.take(timeout=0.1)
+    wanted = {"swing_rise": 0.3, "swing_fall": 0.2, "swing_lead": 0.1, "step_fraction": 0.8}
+    assert changes == pytest.approx(wanted)
+    # The robot applies a change as `replace` on its gait, checked against its own ranges.
+    changed = gait_module.parse(trot.replace(**changes), ers210)
+    assert {field: getattr(changed, field) for field in wanted} == pytest.approx(wanted)
+
+
+def test_the_trapezoid_sliders_say_they_shape_only_the_trapezoid(ers210) -> None:
+    sliders = {p.field: p for p in parameters(ers210)}
+    for field in ("swing_rise", "swing_fall", "swing_lead"):
+        assert "trapezoid swing only" in sliders[field].hint, field
+    for field in ("swing_rise", "swing_fall", "swing_lead", "step_fraction"):
+        low, high = BOUNDS[field][1:3]
+        assert (sliders[field].low, sliders[field].high, sliders[field].scale) == (low, high, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("dropdown", "field", "choice"),
+    [("step_limit", "step_limit", "reach"), ("stroke_shape", "stroke", "trapezoid")],
+)
+def test_a_dropdown_sends_its_choice(ers210, dropdown, field, choice) -> None:
+    page = _page(ers210, gait_module.preset("trot"))
+    dropdown = getattr(page, dropdown)
+    dropdown.value = choice
+    Studio._choice_callback(page, field, dropdown)(_Event(by_a_person=False))
+    assert page._outbox.take(timeout=0.01) is None  # the studio showing the robot's value
+    Studio._choice_callback(page, field, dropdown)(_Event())
+    changes, _, _ = page._outbox.take(timeout=0.1)
+    assert changes == {field: choice}
+    assert getattr(gait_module.parse(page.gait.replace(**changes), ers210), field) == choice
+
+
+def test_the_step_limit_dropdown_shows_the_robots_gait(ers210) -> None:
+    reach = gait_module.preset("trot").replace(step_limit="reach")
+    page = _page(ers210, reach)
+    assert page.step_limit.value == "reach"
+    Studio._sync_controls(page, gait_module.preset("trot"))
+    assert page.step_limit.value == "joint_speed"
 
 
 def test_a_foot_slider_sends_both_coordinates_keeping_the_other(ers210) -> None:

@@ -28,7 +28,7 @@ import yaml
 
 from quadgait import gait as gait_module
 from quadgait import plots, robots, walk
-from quadgait.gait import Gait, GaitError
+from quadgait.gait import Gait, GaitError, StepLimit
 from quadgait.link import RobotClient, RobotError
 from quadgait.sim.render import KinematicWalk
 from quadgait.stroke import Shape
@@ -432,12 +432,9 @@ class Studio:
             "stroke shape",
             options=[shape.value for shape in Shape],
             initial_value=self.gait.stroke.value,
+            hint="the swing's path (Fig. 2); the swing rise, fall and lead shape the trapezoid",
         )
-
-        @self.stroke_shape.on_update
-        def _(event) -> None:
-            if event.client is not None:
-                self._outbox.put(gait={"stroke": self.stroke_shape.value})
+        self.stroke_shape.on_update(self._choice_callback("stroke", self.stroke_shape))
 
         for parameter in parameters(self.robot):
             slider = gui.add_slider(
@@ -450,6 +447,15 @@ class Studio:
             )
             self.sliders[parameter] = slider
             slider.on_update(self._slider_callback(parameter))
+        self.step_limit = gui.add_dropdown(
+            "step limit",
+            options=[limit.value for limit in StepLimit],
+            initial_value=self.gait.step_limit.value,
+            hint="what bounds a step: joint_speed (no joint faster than its recommended speed "
+            "on the designed path) or reach (reach and joint ranges alone, the paper's maximum "
+            "step)",
+        )
+        self.step_limit.on_update(self._choice_callback("step_limit", self.step_limit))
 
         with gui.add_folder("Files"):
             self.gait_name = gui.add_text("name", initial_value=self.gait.name)
@@ -482,6 +488,13 @@ class Studio:
                 return
             fields = loaded.model_dump(mode="json", exclude={"expected_feasible"})
             self._outbox.put(gait=fields)
+
+    def _choice_callback(self, field: str, dropdown: viser.GuiDropdownHandle):
+        def callback(event) -> None:
+            if event.client is not None:  # None: set by the studio, to show the robot's value
+                self._outbox.put(gait={field: dropdown.value})
+
+        return callback
 
     def _slider_callback(self, parameter: Parameter):
         def callback(event) -> None:
@@ -630,6 +643,7 @@ class Studio:
         for parameter, slider in self.sliders.items():
             slider.value = min(max(parameter.shown(gait), parameter.low), parameter.high)
         self.stroke_shape.value = gait.stroke.value
+        self.step_limit.value = gait.step_limit.value
         if gait.name in self.preset.options:
             self.preset.value = gait.name
         if self.gait_name.value.strip() in ("", self._shown_name):  # the user typed none

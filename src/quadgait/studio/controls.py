@@ -4,7 +4,9 @@ One `Parameter` per slider: the paper's symbol and name, the display unit (lengt
 the way the paper gives them) and the range the slider offers. The ranges are the robot's
 where its file has them (FH, BH, FrontZ, BackZ, period) and the gait's own bounds otherwise,
 so a slider never offers a value the file format itself refuses; the robot may still refuse a
-combination (a paw it cannot reach), and the studio shows why.
+combination (a paw it cannot reach), and the studio shows why. After the paper's parameters
+come quadgait's own: the trapezoid swing's rise, fall and lead, and the share of the step
+limit a gait uses. The two choices, stroke shape and step limit, are dropdowns (`app`).
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ class Parameter:
 
 
 def parameters(robot: Robot) -> list[Parameter]:
-    """The sliders for this robot, in the paper's order (§5)."""
+    """The sliders for this robot: the paper's parameters in its order (§5), then quadgait's."""
     limits = robot.gait_limits
     mm = 1000.0
     height = (limits.height[0] * mm, limits.height[1] * mm)
@@ -106,4 +108,34 @@ def parameters(robot: Robot) -> list[Parameter]:
                 hint=f"{name} paws' stroke centre, outward of the shoulder",
             )
         )
+    trapezoid_only = "shapes the trapezoid swing only"
+    for field, label, hint in (
+        (
+            "swing_rise",
+            "swing rise (share of swing)",
+            "share of the swing spent rising to full lift",
+        ),
+        (
+            "swing_fall",
+            "swing fall (share of swing)",
+            "share of the swing spent coming down from it",
+        ),
+        (
+            "swing_lead",
+            "swing lead (share of swing)",
+            "how early the paw starts rising, before lift-off, as a share of the swing's time",
+        ),
+    ):
+        listed.append(
+            Parameter(field, label, *BOUNDS[field][1:3], 0.01, hint=f"{hint}; {trapezoid_only}")
+        )
+    listed.append(
+        Parameter(
+            "step_fraction",
+            "step fraction (share of step limit)",
+            *BOUNDS["step_fraction"][1:3],
+            0.01,
+            hint="share of its step limit the gait uses at most (1: all of it)",
+        )
+    )
     return listed
