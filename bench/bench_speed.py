@@ -1,18 +1,22 @@
-"""Speed figures of gaits on the simulated robots, each measured with `--robust`.
+"""Speed figures of the shipped gaits on the simulated robots, each measured with `--robust`.
 
-Run:  .venv/bin/python bench/bench_speed.py [--gait GAIT] [--seconds 5]
+Run:  .venv/bin/python bench/bench_speed.py [--seconds 8] [--sensitivity GAIT]
 
-Each figure is what `quadgait walk --gait GAIT --max DIR --robust` measures on the simulated
-torso (the worst of physics steps 2 and 1 ms and floor frictions 0.8 and 1.0), next to the
-paper's figure and the physical limit of the posture (`walk.stance_speed_limit`). Then: the
-gallop preset, the top forward speed with the servo torque at −40% and +40% and with the
-no-load speed at −25% and +25%, and the Go1's own trot. Prints markdown for
-docs/performance.md.
+Each figure is what `quadgait walk --robot R --gait G --max DIR --seconds 8 --robust --json`
+measures on the simulated torso: the worst of physics steps 2 and 1 ms × floor frictions 0.8
+and 1.0, after 1 s of settling, with joint speeds, joint torques and swing contacts sampled at
+every physics step. Beside it: the paper's figure, the swing contact, the worst joint speed
+against its no-load speed, and the physical limit (`quadgait.speed_limit.physical_limit`: the
+best over postures of what the servos' loaded torque–speed curve allows stance and swing).
+Then the sensitivity of the fast gait's forward speed to the servo estimates (no-load speed
+3 / 4 / 5 rad/s, stall torque −40% / +40%) and to the contact model's softness. Prints
+markdown for docs/performance.md.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import platform
 import sys
@@ -27,109 +31,108 @@ from quadgait import gait as gait_module
 from quadgait import robots, walk
 from quadgait.sim.model import Variation
 from quadgait.sim.run import walk_robust
+from quadgait.speed_limit import physical_limit
+from quadgait.tune.objective import PAPER_FIGURES, speed_along
 
-PAPER = {"forward": 0.224, "backward": 0.224, "sideways": 0.200, "turn": 2.2}
-AXIS = {"forward": 0, "backward": 0, "sideways": 1, "turn": 2}
-UNIT = {"forward": "m/s", "backward": "m/s", "sideways": "m/s", "turn": "rad/s"}
+DIRECTIONS = ("forward", "backward", "sideways", "turn")
+HEADER = (
+    "| run | command | measured (worst of 4) | paper | swing contact | fell | roll / pitch max "
+    "| joint speed p99 / no-load | past no-load | physical limit | measured / limit |\n"
+    "| --- | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: | ---: | ---: |"
+)
 
 
 def measure(robot, gait, direction, seconds, variation=None):
+    """`quadgait walk --max DIRECTION --robust` in code: (command, worst result, speed)."""
     arrays = walk.GaitArrays.of(robot, [gait])
     limits = walk.step_limits(robot, arrays)
     command = walk.largest_command(arrays, limits, direction)[0]
     worst, _ = walk_robust(robot, gait, command, seconds, 1.0, variation)
-    axis = AXIS[direction]
-    sign = np.sign(command[axis])
-    measured = [worst.vx, worst.vy, worst.wz][axis] * sign
-    physical = float(walk.stance_speed_limit(robot, arrays, direction)[0])
-    return command, measured, physical, worst
+    return command, worst, speed_along(worst, direction)
 
 
-def row(label, command, measured, physical, worst, unit, target=None):
-    angles = f"{np.degrees(worst.roll_max):.1f}° / {np.degrees(worst.pitch_max):.1f}°"
-    target_text = f"{target:g}" if target is not None else "—"
-    ratio = measured / physical if physical > 0 else float("nan")
+def row(label, robot, command, worst, speed, direction, limit):
+    unit = "rad/s" if direction == "turn" else "m/s"
+    no_load = np.array([j.no_load_speed for leg in robot.legs.values() for j in leg.joints])
+    share = float(np.max(np.array(worst.joint_speed_p99) / no_load))
+    paper = f"{PAPER_FIGURES[direction]:g}" if robot.name == "ers210" else "—"
     return (
-        f"| {label} | {np.abs(command).max():.3f} | {measured:.3f} {unit} | {target_text} | "
-        f"{physical:.3f} | {ratio:.2f} | {'yes' if worst.fell else 'no'} | {angles} | "
-        f"{worst.slip * 1000:.0f} |"
+        f"| {label} | {np.abs(command).max():.3f} | **{speed:.3f} {unit}** | {paper} "
+        f"| {worst.swing_contact:.1%} | {'yes' if worst.fell else 'no'} "
+        f"| {np.degrees(worst.roll_max):.1f}° / {np.degrees(worst.pitch_max):.1f}° "
+        f"| {share:.2f} | {worst.over_no_load_speed:.2%} | {limit:.3f} | {speed / limit:.2f} |"
     )
+
+
+def table(robot, gait_name, seconds, limits):
+    gait = gait_module.resolve(gait_name, robot)
+    print(
+        f"\n#### {gait.name} on {robot.title} "
+        f"(`quadgait walk --robot {robot.name} --gait {gait_name} --max DIR --seconds "
+        f"{seconds:g} --robust`)\n"
+    )
+    print(HEADER)
+    for direction in DIRECTIONS:
+        command, worst, speed = measure(robot, gait, direction, seconds)
+        print(row(direction, robot, command, worst, speed, direction, limits[direction]))
+        sys.stdout.flush()
+
+
+def sensitivity(robot, gait_name, seconds, limit):
+    gait = gait_module.resolve(gait_name, robot)
+    print(f"\n#### {gait.name}: forward speed against the servo and contact estimates\n")
+    print(HEADER + " paw sinking |")
+    base = Variation()
+    for label, variation in (
+        ("as estimated (4 rad/s, 0.5 N·m)", base),
+        ("no-load speed 3 rad/s", dataclasses.replace(base, no_load_speed_scale=0.75)),
+        ("no-load speed 5 rad/s", dataclasses.replace(base, no_load_speed_scale=1.25)),
+        ("stall torque −40% (0.3 N·m)", dataclasses.replace(base, strength=0.6)),
+        ("stall torque +40% (0.7 N·m)", dataclasses.replace(base, strength=1.4)),
+        ("stiffer contact (time constant 0.01 s)", dataclasses.replace(base, floor_softness=0.01)),
+        ("softer contact (0.04 s)", dataclasses.replace(base, floor_softness=0.04)),
+        ("much softer contact (0.08 s)", dataclasses.replace(base, floor_softness=0.08)),
+    ):
+        command, worst, speed = measure(robot, gait, "forward", seconds, variation)
+        print(
+            row(label, robot, command, worst, speed, "forward", limit)
+            + f" {worst.sinking * 1000:.1f} mm |"
+        )
+        sys.stdout.flush()
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    default = "ers210-trot" if (gait_module.PRESETS_DIR / "ers210-trot.yaml").exists() else "trot"
-    parser.add_argument("--gait", default=default)
-    parser.add_argument("--seconds", type=float, default=5.0)
+    parser.add_argument("--seconds", type=float, default=8.0)
+    parser.add_argument(
+        "--gaits",
+        nargs="*",
+        default=["ers210:ers210-fast", "ers210:ers210-trot", "go1:go1-fast", "go1:go1-trot"],
+        help="ROBOT:GAIT pairs (default: the shipped tuned gaits and their starts)",
+    )
+    parser.add_argument("--sensitivity", default="ers210:ers210-fast", help="ROBOT:GAIT or ''")
     arguments = parser.parse_args()
     started = time.perf_counter()
-    ers210, go1 = robots.load("ers210"), robots.load("go1")
-    gait = gait_module.resolve(arguments.gait, ers210)
-    header = (
-        "| run | command | measured (worst of 4) | paper | physical limit | measured / limit |"
-        " fell | roll / pitch max | slip mm/s |\n| --- | ---: | ---: | ---: | ---: | ---: | --- |"
-        " --- | ---: |"
-    )
     machine = platform.processor() or platform.machine()
     print(
-        f"<!-- bench/bench_speed.py --gait {arguments.gait} --seconds {arguments.seconds:g}, "
-        f"{datetime.date.today()}, {machine} -->"
+        f"<!-- bench/bench_speed.py --seconds {arguments.seconds:g}, {datetime.date.today()}, "
+        f"{machine} -->"
     )
-    print(
-        f"\n### {gait.name} on the ERS-210 (`quadgait walk --gait {arguments.gait} --max DIR "
-        "--robust`)\n"
-    )
-    print(header)
-    for direction in ("forward", "backward", "sideways", "turn"):
-        result = measure(ers210, gait, direction, arguments.seconds)
-        print(row(direction, *result, UNIT[direction], PAPER[direction]))
-        sys.stdout.flush()
-
-    print("\n### The gallop preset on the ERS-210\n")
-    gallop = gait_module.preset("gallop")
-    try:
-        result = measure(ers210, gallop, "forward", arguments.seconds)
-        print(header)
-        print(row("gallop forward", *result, "m/s"))
-    except gait_module.GaitError as error:
-        print(f"Rejected before it moves: {error}")
-
-    print("\n### Top forward speed against the servo estimates (the same gait)\n")
-    print(header)
-    for label, variation in (
-        ("torque −40% (0.3 N·m)", Variation(strength=0.6)),
-        ("torque as estimated (0.5 N·m)", Variation()),
-        ("torque +40% (0.7 N·m)", Variation(strength=1.4)),
-        ("no-load speed −25% (3 rad/s)", Variation(no_load_speed_scale=0.75)),
-        ("no-load speed +25% (5 rad/s)", Variation(no_load_speed_scale=1.25)),
-    ):
-        result = measure(ers210, gait, "forward", arguments.seconds, variation)
-        print(row(label, *result, "m/s"))
-        sys.stdout.flush()
-
-    print("\n### The Go1 trot (`quadgait walk --robot go1 --gait go1-trot --max DIR --robust`)\n")
-    go1_trot = gait_module.resolve("go1-trot", go1)
-    print(header)
-    for direction in ("forward", "backward", "sideways", "turn"):
-        result = measure(go1, go1_trot, direction, arguments.seconds)
-        print(row(f"{direction} (--max)", *result, UNIT[direction]))
-        sys.stdout.flush()
-    # The Go1's joints allow steps far beyond what this open-loop trot keeps its balance at;
-    # so also moderate commands, as `quadgait walk --robot go1 --gait go1-trot --vx 1.0 --robust`.
-    arrays = walk.GaitArrays.of(go1, [go1_trot])
-    for label, command, axis in (
-        ("forward 1.0 m/s", (1.0, 0.0, 0.0), 0),
-        ("backward 0.5 m/s", (-0.5, 0.0, 0.0), 0),
-        ("left 0.3 m/s", (0.0, 0.3, 0.0), 1),
-        ("turn left 1.0 rad/s", (0.0, 0.0, 1.0), 2),
-    ):
-        worst, _ = walk_robust(go1, go1_trot, command, arguments.seconds, 1.0)
-        measured = [worst.vx, worst.vy, worst.wz][axis] * np.sign(command[axis])
-        unit = "rad/s" if axis == 2 else "m/s"
-        name = ("forward", "left", "turn_left")[axis]
-        physical = float(walk.stance_speed_limit(go1, arrays, name)[0])
-        print(row(label, np.array(command), measured, physical, worst, unit))
-        sys.stdout.flush()
+    limits: dict[str, dict[str, float]] = {}
+    for pair in arguments.gaits:
+        robot_name, gait_name = pair.split(":")
+        robot = robots.load(robot_name)
+        if robot_name not in limits:
+            limits[robot_name] = {d: physical_limit(robot, d).speed for d in DIRECTIONS}
+        try:
+            table(robot, gait_name, arguments.seconds, limits[robot_name])
+        except gait_module.GaitError as error:
+            print(f"\n{gait_name} on {robot_name}: refused ({error})")
+    if arguments.sensitivity:
+        robot_name, gait_name = arguments.sensitivity.split(":")
+        robot = robots.load(robot_name)
+        limit = limits.get(robot_name, {}).get("forward") or physical_limit(robot).speed
+        sensitivity(robot, gait_name, arguments.seconds, limit)
     print(f"\n(bench took {time.perf_counter() - started:.0f} s)")
 
 

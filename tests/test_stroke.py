@@ -438,5 +438,23 @@ def test_trapezoid_rises_in_its_rise_and_comes_down_in_its_fall(rise, fall):
     if rise + fall <= 1:  # full lift from the end of the rise to the start of the fall
         held = (s >= rise) & (s <= 1 - fall)
         np.testing.assert_allclose(heights[held], lift, atol=1e-15)
-    # Across at constant speed, from leaving back to landing.
-    np.testing.assert_allclose(paws[:, 0], leaving[0] + s * (landing[0] - leaving[0]), atol=1e-15)
+    # Up first, then across at constant speed, then down: across from the end of the rise to
+    # the start of the fall (where those overlap, at the point that splits the swing rise:fall).
+    split = rise / (rise + fall)
+    start, end = min(rise, split), max(1 - fall, split)
+    along = np.clip((end - s) / max(end - start, 1e-300), 0, 1)
+    np.testing.assert_allclose(
+        paws[:, 0], landing[0] + along * (leaving[0] - landing[0]), atol=1e-15
+    )
+
+
+def test_trapezoid_lead_lifts_the_paw_before_lift_off_while_it_still_moves_with_the_ground():
+    landing, leaving = np.array([0.03, 0.07, -0.12]), np.array([-0.03, 0.07, -0.12])
+    lift, beta, lead = 0.02, 0.6, 0.25
+    # The last `lead` of a swing's duration before lift-off: phases β − lead (1 − β) ... β.
+    phases = np.linspace(beta - lead * (1 - beta), beta, 50, endpoint=False)
+    paws = paw_position("trapezoid", phases, landing, leaving, lift, beta, (0.4, 0.2, lead))
+    still = paw_position("trapezoid", phases, landing, leaving, lift, beta, (0.4, 0.2, 0.0))
+    assert np.all(paws[1:, 2] > landing[2]) and np.all(np.diff(paws[:, 2]) > 0)
+    np.testing.assert_allclose(paws[:, :2], still[:, :2], atol=1e-15)  # same stance line
+    np.testing.assert_allclose(still[:, 2], landing[2], atol=1e-15)  # without lead: on the floor

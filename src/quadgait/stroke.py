@@ -198,23 +198,30 @@ def _trapezoid(
     power_ratio: ArrayLike,
     profile: tuple[ArrayLike, ...],
 ) -> tuple[np.ndarray, np.ndarray]:
-    # A swing designed for speed. A fast gait's paw lags its target (servo lag, and the rate
-    # limit on the targets), so a swing that rises slowly leaves the paw on the floor for its
-    # first part and scuffs. The trapezoid rises to full lift within `rise` of the swing, keeps
-    # it, and comes down in the last `fall`, in straight lines; and it may start rising `lead`
-    # (a fraction of the swing's duration) before lift-off, while the paw still moves with the
-    # ground, so that the lagging paw really leaves the floor when its swing begins. With
-    # t = (phase − β) / (1 − β), the swing fraction extended back into the stance
-    # (t = s + (u − 1) β / (1 − β)):
-    #     v = lift · max(0, min((t + lead) / rise, 1, (1 − t) / fall)).
-    # Along the chord it moves at constant speed, c = 1 − s (as the Hermite does), which keeps
-    # the peak horizontal paw speed, and so the joints' speed, as low as a swing allows. The
-    # fractions come from the gait (`swing_rise`, `swing_fall`, `swing_lead`); the engine's rate
-    # limit rounds the corners (`quadgait.walk.commanded_paths` gives the path it commands).
+    # A swing designed for speed. A fast gait's paw lags its target (servo lag, the body's roll
+    # over the supporting diagonal, and the rate limit on the targets), so a swing that rises
+    # slowly leaves the paw on the floor for its first part: it scuffs, and a paw swept forward
+    # while it still touches the floor brakes the body. The trapezoid goes up first, then
+    # across, then down, as the paper's rectangle does, but on a schedule of its own: it
+    # reaches full lift within `rise` of the swing, comes down in the last `fall`, and may start
+    # rising `lead` (a fraction of the swing's duration) before lift-off, while the paw still
+    # moves with the ground. With t = (phase − β) / (1 − β), the swing fraction extended back
+    # into the stance (t = s + (u − 1) β / (1 − β)):
+    #     v = lift · max(0, min((t + lead) / rise, 1, (1 − t) / fall)),
+    #     c = min(u, clip((b − s) / (b − a), 0, 1)),  a = rise, b = 1 − fall,
+    # across at constant speed between the end of the rise and the start of the fall (where
+    # these overlap, a and b meet at the point that splits the swing as rise : fall). In stance
+    # s = 0 and the clip is 1 ≥ u, so c = u. The fractions are the gait's `swing_rise`,
+    # `swing_fall` and `swing_lead`; the engine's rate limit rounds the corners
+    # (`quadgait.plots.commanded_stroke` gives the path it really commands).
     rise, fall, lead = profile
     t = s + (u - _ONE) * power_ratio / _maximum(_ONE - power_ratio, _TINY)
     height = _minimum(_minimum((t + lead) / rise, _ONE), (_ONE - t) / fall)
-    return u - s, lift * _maximum(height, _ZERO)
+    split = rise / (rise + fall)
+    start = _minimum(rise, split)
+    end = _maximum(_ONE - fall, split)
+    along = _minimum(_maximum((end - s) / _maximum(end - start, _TINY), _ZERO), u)
+    return along, lift * _maximum(height, _ZERO)
 
 
 _Swing = Callable[

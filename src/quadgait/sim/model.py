@@ -56,7 +56,10 @@ class Variation:
 
     ``strength`` scales each servo's torque limit (12 values, or one for all); ``com_offset``
     moves the torso's centre of mass (m, body frame); ``extra_mass`` adds to the torso (kg);
-    ``floor_friction`` replaces the robot file's paw friction.
+    ``floor_friction`` replaces the robot file's paw friction; ``timestep`` is the physics step
+    (s); ``no_load_speed_scale`` scales every servo's no-load speed; ``floor_softness`` is the
+    contact's time constant (s, MuJoCo's solref; its default 0.02 where None): larger is softer,
+    and paws sink deeper.
     """
 
     strength: float | tuple[float, ...] = 1.0
@@ -65,6 +68,7 @@ class Variation:
     floor_friction: float | None = None
     timestep: float = DEFAULT_TIMESTEP
     no_load_speed_scale: float = 1.0
+    floor_softness: float | None = None
     extra: dict = field(default_factory=dict, compare=False)
 
     @classmethod
@@ -138,6 +142,13 @@ def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
         rgba=[0.8, 0.8, 0.75, 1],
     )
     floor.condim = 3
+    if variation.floor_softness is not None:
+        if not variation.floor_softness > 2 * variation.timestep:
+            raise ValueError(
+                f"floor_softness must exceed two time steps ({2 * variation.timestep:g} s), "
+                f"got {variation.floor_softness!r}"
+            )
+        floor.solref = [variation.floor_softness, 1.0]
 
     body = robot.body
     torso = world.add_body(name="torso", pos=[0, 0, 0.3])

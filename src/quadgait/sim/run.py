@@ -10,7 +10,8 @@ command:
 * distance (m), heading drift (rad, measured yaw change less the commanded one);
 * roll and pitch (rad, RMS and largest magnitude), whether it fell;
 * foot slip: mean horizontal speed of paws bearing load — their touch sensors reading over 5% of
-  the robot's weight (m/s);
+  the robot's weight (m/s); sinking: how deep loaded paws press into the floor (m, the soft
+  contact's penetration, which speed figures depend on);
 * swing contact: the share of swing time (the engine's phase says the leg swings) during which
   the paw touches the floor — its touch sensor reads over 1% of the robot's weight;
 * joint speeds (99th percentile of |q̇|, rad/s) and the torque at the joints (99th percentile of
@@ -26,6 +27,7 @@ A robot has fallen when its torso drops below 40% of the gait's body height or t
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
@@ -61,6 +63,7 @@ class WalkResult:
     fell: bool
     fell_at: float | None
     slip: float
+    sinking: float
     joint_speed_p99: list[float]
     joint_speed_limit: list[float]
     joint_speed_over_limit: float
@@ -208,7 +211,7 @@ def walk_batch(
             steps.speeds(row),
             steps.torques(row),
             steps.swing_contact(row, contact),
-            paws[:, row],
+            paws[:, row] - np.array([0.0, 0.0, robot.paw_radius]),
             loads[:, row] > load_threshold(robot),
             frame,
             settle_frames,
@@ -389,6 +392,9 @@ def _measure(
     paw_moves = np.linalg.norm(np.diff(paws[window, :, :2], axis=0), axis=-1) / frame
     touching = loaded[settle_frames:-1] & loaded[settle_frames + 1 :]
     slip = float(paw_moves[touching].mean()) if touching.any() else 0.0
+    # Sinking: how deep loaded paws press into the floor (the soft contact's penetration).
+    below = -paws[settle_frames + 1 :, :, 2][loaded[settle_frames + 1 :]]
+    sinking = float(np.mean(below)) if below.size else 0.0
     joint_speed, torque = np.abs(joint_speed), np.abs(torque)  # after settling, every step
     speeds = np.percentile(joint_speed, 99, axis=0)
     torques = np.percentile(torque, 99, axis=0)
@@ -405,6 +411,7 @@ def _measure(
         fell=bool(fallen.any()),
         fell_at=fell_at,
         slip=slip,
+        sinking=round(sinking, 6),
         joint_speed_p99=speeds.round(4).tolist(),
         joint_speed_limit=speed_limits.tolist(),
         joint_speed_over_limit=float(np.max(speeds / speed_limits)),
@@ -442,14 +449,7 @@ def walk_robust(
     """The same walk at every `ROBUST_CONDITIONS` pair, in one batch; (worst, all four)."""
     base = variation or Variation()
     variations = [
-        Variation(
-            strength=base.strength,
-            com_offset=base.com_offset,
-            extra_mass=base.extra_mass,
-            floor_friction=friction,
-            timestep=timestep,
-            no_load_speed_scale=base.no_load_speed_scale,
-        )
+        dataclasses.replace(base, floor_friction=friction, timestep=timestep)
         for timestep, friction in ROBUST_CONDITIONS
     ]
     count = len(variations)
@@ -478,6 +478,7 @@ def worst(results: Sequence[WalkResult], command: Sequence[float]) -> WalkResult
         "pitch_rms",
         "pitch_max",
         "slip",
+        "sinking",
         "joint_speed_over_limit",
         "swing_contact",
         "over_no_load_speed",

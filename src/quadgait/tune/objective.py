@@ -21,6 +21,7 @@ that did not, however fast its body went.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
@@ -28,7 +29,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from quadgait import walk
-from quadgait.gait import Gait
+from quadgait.gait import Gait, GaitError, check
 from quadgait.robots import Robot
 from quadgait.sim.model import Variation
 from quadgait.sim.run import ROBUST_CONDITIONS, WalkResult, walk_batch
@@ -73,18 +74,15 @@ class Conditions:
         `robots − 1` varied ones drawn from `seed` (`Variation.sample`)."""
         base = base or Variation()
         rng = np.random.default_rng(seed)
-        drawn = [base] + [
-            Variation.sample(rng, robot.total_mass, no_load_speed_scale=base.no_load_speed_scale)
-            for _ in range(robots - 1)
-        ]
+        drawn = [Variation()] + [Variation.sample(rng, robot.total_mass) for _ in range(robots - 1)]
         variations = tuple(
-            Variation(
-                strength=np.asarray(one.strength) * np.asarray(base.strength),
+            dataclasses.replace(
+                base,
+                strength=tuple((one.strengths() * base.strengths()).tolist()),
                 com_offset=one.com_offset,
-                extra_mass=one.extra_mass,
+                extra_mass=base.extra_mass + one.extra_mass,
                 floor_friction=friction,
                 timestep=timestep,
-                no_load_speed_scale=base.no_load_speed_scale,
             )
             for one in drawn
             for timestep, friction in physics
@@ -144,18 +142,25 @@ def evaluate(
     scores: list[Score | None] = [None] * len(gaits)
     runs: list[tuple[int, str, np.ndarray]] = []
     for index, gait in enumerate(gaits):
+        reason = reasons[index] if index < len(reasons) else "refused"
+        if gait is not None:
+            try:
+                check(gait, robot)
+                arrays = walk.GaitArrays.of(robot, [gait])
+                if not walk.can_step_in_place(robot, arrays).all():
+                    reason, gait = "a leg cannot step in place (`quadgait gait show`)", None
+            except GaitError as error:
+                reason, gait = str(error).splitlines()[-1].strip(), None
         if gait is None:
-            reason = reasons[index] if index < len(reasons) else "refused"
             scores[index] = Score(INFEASIBLE, [], feasible=False, reason=reason)
             continue
-        arrays = walk.GaitArrays.of(robot, [gait])
         limits = walk.step_limits(robot, arrays)
         for direction in directions:
             runs.append((index, direction, walk.largest_command(arrays, limits, direction)[0]))
     batch_gaits, batch_commands, batch_variations = [], [], []
     for index, _, command in runs:
         for variation in conditions.variations:
-            batch_gaits.append(gaits[index])
+            batch_gaits.append(gaits[index])  # feasible: only those have runs
             batch_commands.append(command)
             batch_variations.append(variation)
     results: list[WalkResult] = []

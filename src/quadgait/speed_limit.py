@@ -1,0 +1,124 @@
+"""How fast could this robot walk at all? The physical limit of its speed, from its servos.
+
+A walking body moves as fast as its stance paws move backward beneath it; the swing paws must
+come forward again in the rest of the period. Both paw speeds need joint speeds, through each
+leg's Jacobian, and the servos bound those:
+
+* a stance leg carries load. In a trot two paws carry the robot (β ≥ 0.5), each about half
+  its weight, so each joint holds a static torque τ = Jᵀ F and can turn at most at
+  ω0 (1 − |τ| / τs) on its torque–speed curve (ω0 the no-load speed, τs the stall torque);
+* a swing leg carries none, so its joints may reach ω0, and at β ≥ 0.5 its paw comes back at
+  least as fast as the stance paw went (β / (1 − β) times: 1 at β = 0.5).
+
+For a posture (body heights, foot positions) the limit is the least over the legs and the
+stroke of what both phases allow: stance at the loaded curve, swing unloaded at the speed
+β / (1 − β) · v, taken at β = 0.5, where that ratio is smallest. The stroke is taken at its
+centre: a longer stroke only adds points where the limit can be lower, so the centre gives the
+largest, a sound upper bound. `physical_limit` searches postures over a grid within the robot's
+gait limits and keeps the best; no gait, tuned or not, can walk faster than that on these
+servos. Lift, accelerations, dynamics and the engine's rate limit on the targets (the
+recommended joint speeds, below ω0) only lower what is reachable.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadgait import kinematics
+from quadgait.posture import Posture
+from quadgait.robots import Robot
+
+GRAVITY = 9.81
+DIRECTIONS = {
+    "forward": (1.0, 0.0, 0.0),
+    "backward": (-1.0, 0.0, 0.0),
+    "sideways": (0.0, -1.0, 0.0),
+    "turn": (0.0, 0.0, -1.0),
+}
+"""Unit commands (vx, vy, wz) of the named directions (sideways: right; turn: clockwise)."""
+
+
+@dataclass(frozen=True)
+class Limit:
+    """The physical limit along a direction: `speed` (m/s, or rad/s for turning) and the best
+    posture found for it (front and back heights, front and back foot positions)."""
+
+    direction: str
+    speed: float
+    front_height: float
+    back_height: float
+    front_foot: tuple[float, float]
+    back_foot: tuple[float, float]
+    recommended_speed: float
+    """The same bound with the recommended joint speeds (what the engine's targets respect)
+    instead of the loaded torque–speed curve."""
+
+
+def posture_limits(
+    robot: Robot, posture: Posture, direction: Sequence[float], use_recommended: bool = False
+) -> np.ndarray:
+    """The speed limit (N,) at each of N postures along a unit command; 0 where unreachable."""
+    unit = np.asarray(direction, dtype=float)
+    legs = kinematics.LegSet.of(list(robot.legs.values()))
+    centres = posture.neutral  # (N, 4, 3), level frame, on the floor
+    angles, reachable = kinematics.solve(legs, posture.leg_frame(centres))
+    inside = kinematics.within_limits(legs, angles) & reachable  # (N, 4)
+    jacobian = kinematics.jacobian(legs, angles)  # (N, 4, 3, 3) leg frame per joint
+    # The paw's velocity relative to the body for a unit command: −(v + ω × r), horizontal.
+    velocity = np.zeros(centres.shape)
+    velocity[..., 0] = -(unit[0] - unit[2] * centres[..., 1])
+    velocity[..., 1] = -(unit[1] + unit[2] * centres[..., 0])
+    in_leg = (posture.to_leg @ velocity[..., None])[..., 0]
+    rates = np.abs(np.linalg.solve(jacobian, in_leg[..., None])[..., 0])  # rad/s per unit
+    if use_recommended:
+        stance_speed = swing_speed = np.broadcast_to(legs.max_speed, rates.shape)
+    else:
+        no_load = np.array([[j.no_load_speed for j in leg.joints] for leg in robot.legs.values()])
+        stall = np.array([[j.max_torque for j in leg.joints] for leg in robot.legs.values()])
+        # Half the weight on each stance paw, pushing up: the joints hold τ = Jᵀ F.
+        force = np.zeros(centres.shape)
+        force[..., 2] = 0.5 * robot.total_mass * GRAVITY
+        force_leg = (posture.to_leg @ force[..., None])[..., 0]
+        torque = np.abs((np.swapaxes(jacobian, -1, -2) @ force_leg[..., None])[..., 0])
+        stance_speed = no_load * np.clip(1.0 - torque / stall, 0.0, 1.0)
+        swing_speed = np.broadcast_to(no_load, rates.shape)
+    safe = np.maximum(rates, 1e-12)
+    stance = (stance_speed / safe).min(axis=-1)  # (N, 4)
+    swing = (swing_speed / safe).min(axis=-1)  # at β = 0.5 the swing paw is as fast
+    limit = np.minimum(stance, swing).min(axis=-1)
+    return np.where(inside.all(axis=-1), limit, 0.0)
+
+
+def physical_limit(robot: Robot, direction: str = "forward", samples: int = 7) -> Limit:
+    """The best limit over a grid of postures within the robot's gait limits."""
+    unit = DIRECTIONS[direction]
+    low, high = robot.gait_limits.height
+    reach = float(np.mean([leg.l2 + leg.l3 for leg in robot.legs.values()]))
+    heights = np.linspace(low, high, samples)
+    xs = np.linspace(-0.4 * reach, 0.4 * reach, samples)
+    ys = np.linspace(-0.05 * reach, 0.4 * reach, max(3, samples // 2))
+    grid = np.array(np.meshgrid(heights, heights, xs, ys, xs, ys, indexing="ij")).reshape(6, -1)
+    # Each foot y the same for front and back keeps the grid small; x differ.
+    front_height, back_height, front_x, front_y, back_x, back_y = grid
+    posture = Posture.of(
+        robot,
+        front_height,
+        back_height,
+        np.stack((front_x, front_y), -1),
+        np.stack((back_x, back_y), -1),
+    )
+    limits = posture_limits(robot, posture, unit)
+    best = int(np.argmax(limits))
+    recommended = posture_limits(robot, posture, unit, use_recommended=True)
+    return Limit(
+        direction=direction,
+        speed=float(limits[best]),
+        front_height=float(front_height[best]),
+        back_height=float(back_height[best]),
+        front_foot=(float(front_x[best]), float(front_y[best])),
+        back_foot=(float(back_x[best]), float(back_y[best])),
+        recommended_speed=float(recommended.max()),
+    )
