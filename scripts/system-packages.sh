@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Debian packages the tests need: offscreen OpenGL for MuJoCo's renderer (MUJOCO_GL=egl) and
+# Debian packages the tests need: offscreen OpenGL for MuJoCo's renderer (MUJOCO_GL=egl),
 # Chromium for the studio's browser tests (Playwright drives /usr/bin/chromium; it never
-# downloads a browser of its own). Installs what is missing when it can (root with apt-get);
-# otherwise it says what is missing: the rendering tests then fail, the browser tests skip.
+# downloads a browser of its own) and PostgreSQL for the tuner's distributed-study test (it
+# starts a throwaway server of its own from /usr/lib/postgresql/*/bin; the Debian service that
+# the package sets up is not used). Installs what is missing when it can (root with apt-get);
+# otherwise it says what is missing: the rendering tests then fail, the browser and PostgreSQL
+# tests skip.
 set -euo pipefail
-PACKAGES="libegl1 libgl1-mesa-dri chromium"
+PACKAGES="libegl1 libgl1-mesa-dri chromium postgresql"
 if dpkg -s $PACKAGES >/dev/null 2>&1; then
   exit 0
 fi

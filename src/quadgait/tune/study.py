@@ -13,9 +13,11 @@ again. The best gait so far is written (atomically) whenever it improves.
 
 from __future__ import annotations
 
+import bisect
 import contextlib
 import math
 import os
+import random
 import socket
 import time
 from collections.abc import Callable
@@ -24,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import optuna
+import sqlalchemy.exc
 
 from quadgait import gait as gait_module
 from quadgait.engine import BatchEngine
@@ -89,9 +92,7 @@ class Progress:
 def open_study(settings: Settings) -> optuna.Study:
     """Create the study, or load it to continue; fail the trials dead workers left running."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    storage = optuna.storages.RDBStorage(
-        settings.storage_url, heartbeat_interval=60, grace_period=300
-    )
+    storage = _storage(settings.storage_url)
     study = optuna.create_study(
         storage=storage,
         study_name=settings.study_name,
@@ -112,6 +113,25 @@ def open_study(settings: Settings) -> optuna.Study:
     return study
 
 
+def _storage(url: str, attempts: int = 5) -> optuna.storages.RDBStorage:
+    """The study's storage. Workers that start together on a fresh database race to create
+    Optuna's tables (PostgreSQL: "duplicate key value violates unique constraint
+    pg_type_typname_nsp_index"; SQLite: "table ... already exists", "database is locked");
+    the loser's transaction is rolled back, and it tries again and finds them made."""
+    for attempt in range(attempts):
+        try:
+            return optuna.storages.RDBStorage(url, heartbeat_interval=60, grace_period=300)
+        except (
+            sqlalchemy.exc.IntegrityError,
+            sqlalchemy.exc.ProgrammingError,
+            sqlalchemy.exc.OperationalError,
+        ):
+            if attempt == attempts - 1:
+                raise
+            time.sleep(0.2 + 0.3 * random.random())
+    raise AssertionError("not reached")
+
+
 def _sampler(settings: Settings) -> optuna.samplers.BaseSampler:
     if settings.sampler == "cmaes":
         x0 = {
@@ -127,15 +147,17 @@ def _sampler(settings: Settings) -> optuna.samplers.BaseSampler:
 
 
 def fail_orphans(study: optuna.Study) -> int:
-    """Mark failed the running trials whose worker is gone: a process of this machine that no
-    longer lives, or (any machine) one whose heartbeat stopped. Returns how many."""
+    """Mark failed the running (or queued) trials whose worker is gone: a process of this
+    machine that no longer lives, or (any machine) one whose heartbeat stopped. Returns how
+    many."""
     failed = 0
     with contextlib.suppress(Exception):
         failed += len(optuna.storages.fail_stale_trials(study) or [])
-    for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+    states = (optuna.trial.TrialState.RUNNING, optuna.trial.TrialState.WAITING)
+    for trial in study.get_trials(deepcopy=False, states=states):
         host, _, pid = str(trial.user_attrs.get("worker", "")).rpartition(":")
         if host == _HOST and pid.isdigit() and not _alive(int(pid)):
-            study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+            _fail(study, trial)
             failed += 1
     return failed
 
@@ -170,30 +192,47 @@ def work(
         policy.resume(settings.space, completed(study), settings.space.point(settings.start))
     checker = BatchEngine(settings.robot, [settings.start])
     best = _best_value(study)
-    while not should_stop():
-        taken = len(
-            study.get_trials(
-                deepcopy=False,
-                states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING),
+    worker = f"{_HOST}:{os.getpid()}"
+    try:
+        while not should_stop():
+            taken = len(
+                study.get_trials(
+                    deepcopy=False,
+                    states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING),
+                )
             )
-        )
-        count = min(settings.batch, settings.trials - taken)
-        if count <= 0:
-            break
-        if settings.sampler == "policy-gradient":
-            for point in policy.ask(count):
-                study.enqueue_trial(_params(settings.space, point), skip_if_exists=False)
-        trials = [study.ask(distributions) for _ in range(count)]
-        for trial in trials:
-            trial.set_user_attr("worker", f"{_HOST}:{os.getpid()}")
-            with contextlib.suppress(Exception):
-                study._storage.record_heartbeat(trial._trial_id)
-        gaits, reasons = [], []
-        for trial in trials:
-            gait, reason = _candidate(settings, checker, trial)
-            gaits.append(gait)
-            reasons.append(reason)
-        try:
+            count = min(settings.batch, settings.trials - taken)
+            if count <= 0:
+                break
+            # Each trial is queued with its worker's name before it is asked, so that it names
+            # its worker from the moment it exists: a worker killed at any moment (even while
+            # the sampler works) leaves only trials that `fail_orphans` recognises.
+            # Trials queued already (the start gait, say) are asked first.
+            waiting = len(
+                study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.WAITING,))
+            )
+            if settings.sampler == "policy-gradient":
+                for point in policy.ask(max(0, count - waiting)):
+                    _enqueue(study, _params(settings.space, point), worker, policy=True)
+            trials = []
+            for _ in range(count):
+                if settings.sampler != "policy-gradient" and not study.get_trials(
+                    deepcopy=False, states=(optuna.trial.TrialState.WAITING,)
+                ):
+                    _enqueue(study, {}, worker)  # no fixed values: the sampler chooses them
+                trials.append(study.ask(distributions))
+            for trial in trials:
+                trial.set_user_attr("worker", worker)  # it may be another worker's queued one
+                with contextlib.suppress(Exception):
+                    study._storage.record_heartbeat(trial._trial_id)
+            trials = _within_quota(study, trials, settings.trials)
+            if not trials:
+                continue
+            gaits, reasons = [], []
+            for trial in trials:
+                gait, reason = _candidate(settings, checker, trial)
+                gaits.append(gait)
+                reasons.append(reason)
             scores = evaluate(
                 settings.robot,
                 gaits,
@@ -204,23 +243,69 @@ def work(
                 settings.threads,
                 reasons,
             )
-        except BaseException:
-            for trial in trials:
-                study.tell(trial, state=optuna.trial.TrialState.FAIL)
-            raise
-        for trial, gait, score in zip(trials, gaits, scores, strict=True):
-            _remember(trial, gait, score)
-            study.tell(trial, score.value)
-        if settings.sampler == "policy-gradient":
-            policy.tell(
-                [settings.space.point(g) if g else None for g in gaits],
-                [s.value for s in scores],
-            )
-        round_best = max(score.value for score in scores)
-        if best is None or round_best > best:
-            best = round_best
-        if report is not None:
-            report(_progress(settings, study))
+            for trial, gait, score in zip(trials, gaits, scores, strict=True):
+                _remember(trial, gait, score)
+                study.tell(trial, score.value)
+            if settings.sampler == "policy-gradient":  # the policy's own points, in order
+                own = [i for i, t in enumerate(trials) if t.user_attrs.get("policy")]
+                policy.tell(
+                    [settings.space.point(gaits[i]) if gaits[i] else None for i in own],
+                    [scores[i].value for i in own],
+                )
+            round_best = max(score.value for score in scores)
+            if best is None or round_best > best:
+                best = round_best
+            if report is not None:
+                report(_progress(settings, study))
+    except BaseException:  # Ctrl-C (or an error) at any point: this worker's trials failed
+        _fail_own(study, worker)
+        raise
+
+
+def _enqueue(
+    study: optuna.Study, params: dict[str, float], worker: str, policy: bool = False
+) -> None:
+    attrs = {"worker": worker, "policy": True} if policy else {"worker": worker}
+    study.enqueue_trial(params, user_attrs=attrs, skip_if_exists=False)
+
+
+def _fail_own(study: optuna.Study, worker: str) -> None:
+    """Fail the unfinished trials of this worker (it is stopping): running or still queued."""
+    states = (optuna.trial.TrialState.RUNNING, optuna.trial.TrialState.WAITING)
+    for trial in study.get_trials(deepcopy=False, states=states):
+        if trial.user_attrs.get("worker") == worker:
+            with contextlib.suppress(Exception):
+                _fail(study, trial)
+
+
+def _fail(study: optuna.Study, trial: optuna.trial.FrozenTrial) -> None:
+    if trial.state == optuna.trial.TrialState.RUNNING:
+        study.tell(trial.number, state=optuna.trial.TrialState.FAIL, skip_if_finished=True)
+    else:  # queued, never asked: `tell` takes running trials only
+        study._storage.set_trial_state_values(trial._trial_id, optuna.trial.TrialState.FAIL)
+
+
+def _within_quota(study: optuna.Study, trials: list[optuna.Trial], quota: int) -> list:
+    """The trials asked that fit in the study's `quota`; the others are failed at once.
+
+    Workers that count the trials taken at the same moment would together ask for more than
+    the study wants. The storage numbers trials one at a time (under a lock on the study), so
+    a trial is within the quota when fewer than `quota` earlier-numbered trials are finished
+    or running: then every worker agrees, and the study ends with exactly `quota` trials.
+    """
+    earlier = study.get_trials(
+        deepcopy=False,
+        states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING),
+    )
+    numbers = sorted(trial.number for trial in earlier)
+    kept = []
+    for trial in trials:
+        if bisect.bisect_left(numbers, trial.number) < quota:
+            kept.append(trial)
+        else:
+            trial.set_user_attr("reason", "over the study's trial count (another worker)")
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+    return kept
 
 
 def _distributions(space: SearchSpace) -> dict[str, optuna.distributions.FloatDistribution]:

@@ -1,0 +1,435 @@
+"""`quadgait tune`: search spaces, the study it fills, and how it stops and resumes.
+
+Every search here is tiny (one robot, 1.5 simulated seconds, two trials a batch, no
+verification): these tests say what the tuner promises, not how good its gaits are.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import glob
+import json
+import os
+import pwd
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import optuna
+import pytest
+import yaml
+
+from quadgait import gait, robots
+from quadgait.cli import main
+from quadgait.tune import space
+from quadgait.tune import study as study_module
+from quadgait.tune.policy_gradient import PolicyGradient
+
+FAST = ["--batch", "2", "--robots", "1", "--seconds", "1.5", "--no-verify"]
+"""Options that make a search small enough for a test."""
+STUDY = "ers210-forward-cmaes"
+"""The default study name: ROBOT-OBJECTIVE-SAMPLER."""
+COMPLETE = optuna.trial.TrialState.COMPLETE
+RUNNING = optuna.trial.TrialState.RUNNING
+FAIL = optuna.trial.TrialState.FAIL
+WAITING = optuna.trial.TrialState.WAITING
+
+
+@pytest.fixture(scope="module")
+def ers210():
+    return robots.load("ers210")
+
+
+def tune_command(*arguments: str) -> list[str]:
+    return [sys.executable, "-m", "quadgait", "tune", "--quiet", *arguments]
+
+
+def sqlite(output: Path) -> str:
+    return f"sqlite:///{output.with_suffix('.study.db').resolve()}"
+
+
+def trials(storage: str, study: str = STUDY, states=None) -> list[optuna.trial.FrozenTrial]:
+    return optuna.load_study(study_name=study, storage=storage).get_trials(states=states)
+
+
+def polled(output: Path, states) -> int:
+    """How many trials of the study beside `output` are in `states` now, read while a worker
+    writes it: 0 until the worker has made the file and the study (the reader makes nothing)."""
+    if not output.with_suffix(".study.db").exists():
+        return 0
+    storage = None
+    try:
+        storage = optuna.storages.RDBStorage(
+            sqlite(output), skip_table_creation=True, skip_compatibility_check=True
+        )
+        return len(optuna.load_study(study_name=STUDY, storage=storage).get_trials(states=states))
+    except Exception:  # not made yet, or busy ("database is locked")
+        return 0
+    finally:
+        if storage is not None:
+            storage.engine.dispose()
+
+
+def wait_for(process: subprocess.Popen, ready, timeout: float = 60.0) -> None:
+    """Poll until `ready()` holds; fail (and stop the process) if it exits or times out first."""
+    deadline = time.monotonic() + timeout
+    while not ready():
+        if process.poll() is not None:
+            _, err = process.communicate()
+            pytest.fail(f"tune exited ({process.returncode}) too early:\n{err}")
+        if time.monotonic() > deadline:
+            process.kill()
+            pytest.fail("tune made no progress in time")
+        time.sleep(0.05)
+
+
+optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+
+# --- search spaces -------------------------------------------------------------------------
+
+
+def test_the_shipped_ers210_space_loads_and_stays_inside_the_robots_ranges(ers210):
+    shipped = space.shipped(ers210)
+    assert shipped.robot == "ers210"
+    assert {"front_height", "back_height", "power_ratio", "period", "front_foot.x"} <= set(
+        shipped.names
+    )
+    low, high = ers210.gait_limits.height
+    for parameter in shipped.parameters:
+        assert parameter.low < parameter.high
+        if parameter.name in {"front_height", "back_height"}:
+            assert low <= parameter.low and parameter.high <= high
+    assert shipped.fixed["stroke"] == "trapezoid"
+    assert 0 < shipped.swing_contact < 0.10
+
+
+BROKEN = [
+    pytest.param({"front_height": [0.040, 0.150]}, "front_height", "allowed range", id="FH<50mm"),
+    pytest.param({"FH": [0.080, 0.200]}, "front_height", "allowed range", id="symbol FH>150mm"),
+    pytest.param({"knee_angle": [0.0, 1.0]}, "knee_angle", "not a searchable", id="unknown"),
+    pytest.param({"power_ratio": [0.6, 0.4]}, "power_ratio", "must be below", id="low>high"),
+    pytest.param({"power_ratio": [0.5, 0.5]}, "power_ratio", "must be below", id="low=high"),
+    pytest.param({"period": ["fast", 0.5]}, "period", "numbers", id="not a number"),
+    pytest.param({"period": {"low": 0.2}}, "period", "numbers", id="no high"),
+    pytest.param({"front_foot": [0.0, 0.1]}, "front_foot", "by coordinate", id="whole foot"),
+]
+
+
+@pytest.mark.parametrize(("parameters", "field", "message"), BROKEN)
+def test_a_broken_space_file_is_a_space_error_naming_the_field(
+    tmp_path, ers210, parameters, field, message
+):
+    path = tmp_path / "broken.yaml"
+    path.write_text(yaml.safe_dump({"robot": "ers210", "parameters": parameters}))
+    with pytest.raises(space.SpaceError) as raised:
+        space.load(path, ers210)
+    assert raised.value.field == field
+    assert str(path) in str(raised.value) and message in str(raised.value)
+
+
+def test_a_space_with_an_unknown_entry_or_for_another_robot_is_refused(ers210):
+    with pytest.raises(space.SpaceError) as raised:
+        space.parse({"parameters": {"period": [0.2, 0.5]}, "budget": 10}, ers210)
+    assert raised.value.field == "budget"
+    with pytest.raises(space.SpaceError) as raised:
+        space.parse({"robot": "go1", "parameters": {"period": [0.2, 0.5]}}, ers210)
+    assert raised.value.field == "robot"
+
+
+def test_the_cli_reports_a_broken_space_as_one_clear_error(tmp_path, capsys):
+    path = tmp_path / "broken.yaml"
+    path.write_text(yaml.safe_dump({"parameters": {"back_height": [0.10, 0.30]}}))
+    status = main(["tune", "--space", str(path), "-o", str(tmp_path / "best.yaml")])
+    assert status == 2
+    assert "back_height" in capsys.readouterr().err
+    assert not (tmp_path / "best.study.db").exists()
+
+
+def test_a_gait_and_its_point_in_the_unit_cube_round_trip(ers210):
+    shipped = space.shipped(ers210)
+    start = gait.resolve("ers210-trot", ers210)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        point = rng.uniform(0.0, 1.0, len(shipped.parameters))
+        candidate = shipped.gait(start, point, "candidate")
+        np.testing.assert_allclose(shipped.point(candidate), point, atol=1e-3)
+        assert candidate.name == "candidate"
+        assert candidate.stroke == "trapezoid" and candidate.left_right_phase == 0.5
+        assert candidate.description == start.description  # not searched: the start's
+    # the cube's corners are the bounds, and a gait outside them lies on the cube's surface
+    corner = shipped.gait(start, np.ones(len(shipped.parameters)), "corner")
+    by_name = {p.name: p for p in shipped.parameters}
+    assert corner.front_height == pytest.approx(by_name["front_height"].high)
+    assert corner.front_foot[0] == pytest.approx(by_name["front_foot.x"].high)
+    assert corner.period == pytest.approx(by_name["period"].high)
+    assert np.all((shipped.point(start) >= 0) & (shipped.point(start) <= 1))
+
+
+# --- the command, its files and its study ---------------------------------------------------
+
+
+def test_tune_writes_the_best_gait_a_report_and_a_study_that_the_same_command_continues(
+    tmp_path, capsys
+):
+    output = tmp_path / "out" / "best.yaml"
+    command = ["tune", "--quiet", *FAST, "-o", str(output)]
+    assert main([*command, "--trials", "4"]) == 0
+    best = gait.load(output, robots.load("ers210"))
+    assert best.name == "best"
+    for suffix in ("report.md", "report.png", "report.json"):
+        assert (output.parent / f"best.{suffix}").stat().st_size > 0
+    report = json.loads((output.parent / "best.report.json").read_text())
+    assert report["trials"] == 4 and report["verification"] is None
+    assert report["gait"]["name"] == "best"
+    assert "Not verified" in (output.parent / "best.report.md").read_text()
+    assert (output.parent / "best.study.db").exists()
+    assert len(trials(sqlite(output), states=(COMPLETE,))) == 4
+    capsys.readouterr()
+
+    assert main([*command, "--trials", "6"]) == 0
+    assert "4 of 6 trials done" in capsys.readouterr().err
+    finished = trials(sqlite(output))
+    assert [t.number for t in finished] == list(range(6))
+    assert all(t.state == COMPLETE for t in finished)
+    assert json.loads((output.parent / "best.report.json").read_text())["trials"] == 6
+
+
+def test_a_study_killed_by_sigkill_resumes_without_losing_a_finished_trial(tmp_path):
+    output = tmp_path / "best.yaml"
+    storage = sqlite(output)
+    worker = subprocess.Popen(
+        tune_command(*FAST, "--trials", "40", "-o", str(output)),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        # kill it in the middle of a batch: some trials finished, some running
+        wait_for(
+            worker,
+            lambda: polled(output, (COMPLETE,)) >= 2 and polled(output, (RUNNING,)) >= 1,
+        )
+        os.kill(worker.pid, signal.SIGKILL)
+        worker.wait(timeout=30)
+    finally:
+        if worker.poll() is None:
+            worker.kill()
+        worker.communicate()
+    assert worker.returncode == -signal.SIGKILL
+    finished = {t.number: t.value for t in trials(storage, states=(COMPLETE,))}
+    orphans = {t.number for t in trials(storage, states=(RUNNING, WAITING))}
+    assert len(finished) >= 2 and orphans, "the kill landed between batches"
+    # every trial names its worker from the moment it exists (queued with it, then asked)
+    assert all(t.user_attrs["worker"].endswith(f":{worker.pid}") for t in trials(storage))
+
+    wanted = len(finished) + 2
+    again = subprocess.run(
+        tune_command(*FAST, "--trials", str(wanted), "-o", str(output)),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert again.returncode == 0, again.stderr
+    after = trials(storage)
+    values = {t.number: t.value for t in after if t.state == COMPLETE}
+    assert {n: values.get(n) for n in finished} == finished  # every finished trial kept
+    assert {t.number for t in after if t.state == FAIL} == orphans  # the dead worker's: failed
+    assert len(values) == wanted
+    assert not any(t.state in (RUNNING, WAITING) for t in after)
+    assert gait.load(output).name == "best"
+
+
+def test_ctrl_c_stops_with_status_130_and_keeps_the_best_gait_so_far(tmp_path):
+    output = tmp_path / "best.yaml"
+    storage = sqlite(output)
+    worker = subprocess.Popen(
+        tune_command(*FAST, "--trials", "40", "-o", str(output)),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        wait_for(worker, lambda: polled(output, (COMPLETE,)) >= 1)
+        worker.send_signal(signal.SIGINT)
+        _, err = worker.communicate(timeout=60)
+    finally:
+        if worker.poll() is None:
+            worker.kill()
+            worker.communicate()
+    assert worker.returncode == 130, err
+    assert "stopped" in err
+    assert gait.load(output).name == "best"
+    report = json.loads(output.with_suffix(".report.json").read_text())
+    assert report["interrupted"] is True
+    assert 1 <= report["trials"] < 40
+    assert "Stopped early" in output.with_suffix(".report.md").read_text()
+    assert not trials(storage, states=(RUNNING, WAITING))  # the interrupted batch: failed
+
+
+# --- samplers -------------------------------------------------------------------------------
+
+
+def test_the_policy_gradient_climbs_a_concave_function_in_the_unit_cube():
+    optimum = np.array([0.7, 0.7, 0.7, 0.7])
+
+    def score(point):
+        return -float(np.sum((point - optimum) ** 2))
+
+    policy = PolicyGradient(len(optimum), seed=3)
+    start = np.linalg.norm(policy.policy - optimum)
+    for _ in range(40):  # batches that do not divide the population (15): 4 at a time
+        points = policy.ask(4)
+        policy.tell(points, [score(p) for p in points])
+    assert np.linalg.norm(policy.policy - optimum) < 0.3 * start
+    assert np.all((policy.policy >= 0) & (policy.policy <= 1))
+
+
+def test_the_policy_gradient_stays_put_when_every_perturbation_scores_the_same():
+    policy = PolicyGradient(3, seed=0)
+    points = policy.ask(15)
+    assert all(np.max(np.abs(p - 0.5)) <= 0.05 + 1e-12 for p in points)  # π ± ε
+    policy.tell(points, [1.0] * 15)
+    np.testing.assert_array_equal(policy.policy, [0.5, 0.5, 0.5])
+
+
+@pytest.mark.parametrize("sampler", ["random", "policy-gradient"])
+def test_each_sampler_runs_trials_through_the_cli(tmp_path, capsys, sampler):
+    output = tmp_path / "best.yaml"
+    arguments = ["--sampler", sampler, "--start", "ers210-trot", "--trials", "2"]
+    assert main(["tune", "--quiet", *FAST, *arguments, "-o", str(output)]) == 0
+    assert gait.load(output).name == "best"
+    done = trials(sqlite(output), f"ers210-forward-{sampler}")
+    assert [t.state for t in done] == [COMPLETE, COMPLETE]
+    if sampler == "policy-gradient":  # its first policies: the start gait moved by ±ε
+        ers210 = robots.load("ers210")
+        shipped = space.shipped(ers210)
+        centre = shipped.point(gait.resolve("ers210-trot", ers210))
+        for trial in done:
+            point = np.array([p.unit(trial.params[p.name]) for p in shipped.parameters])
+            assert np.max(np.abs(point - centre)) <= 0.05 + 1e-6
+
+
+def test_a_trial_asked_when_other_workers_already_filled_the_study_is_dropped(tmp_path):
+    # Two workers can both see 5 of 6 trials taken and both ask for one: the storage numbers
+    # trials one at a time, so the later-numbered one is over the count and is failed at once.
+    shared = optuna.create_study(storage=sqlite(tmp_path / "race.yaml"), study_name="race")
+    for value in range(5):
+        shared.tell(shared.ask(), float(value))
+    first, second = shared.ask(), shared.ask()
+    assert study_module._within_quota(shared, [first, second], 6) == [first]
+    assert shared.trials[second.number].state == FAIL
+    assert "over the study's trial count" in shared.trials[second.number].user_attrs["reason"]
+    assert shared.trials[first.number].state == RUNNING
+
+
+# --- PostgreSQL: several workers, one study -------------------------------------------------
+
+
+def _postgres_binaries() -> Path | None:
+    found = sorted(
+        glob.glob("/usr/lib/postgresql/*/bin/initdb"),
+        key=lambda path: int(Path(path).parts[-3]) if Path(path).parts[-3].isdigit() else 0,
+    )
+    return Path(found[-1]).parent if found else None
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+@pytest.fixture
+def postgres_url():
+    """A throwaway PostgreSQL server (its own cluster in a temporary folder), and a database
+    URL on it; the server is stopped and the folder removed afterwards. PostgreSQL refuses to
+    run as root: as root, it runs as the system user `quadgait-pg` (created if missing)."""
+    pytest.importorskip("psycopg", reason="psycopg is in the dev extra")
+    binaries = _postgres_binaries()
+    if binaries is None:
+        pytest.skip(
+            "PostgreSQL is not installed (/usr/lib/postgresql/*/bin/initdb): "
+            "apt-get install postgresql, as scripts/system-packages.sh does"
+        )
+    prefix: list[str] = []
+    user = pwd.getpwuid(os.getuid()).pw_name
+    if os.getuid() == 0:
+        user = "quadgait-pg"
+        try:
+            pwd.getpwnam(user)
+        except KeyError:
+            if shutil.which("useradd") is None:
+                pytest.skip("running as root without useradd: no user to run PostgreSQL as")
+            subprocess.run(
+                ["useradd", "--system", "--no-create-home", "--shell", "/usr/sbin/nologin", user],
+                check=True,
+            )
+        prefix = ["runuser", "-u", user, "--"]
+    folder = Path(tempfile.mkdtemp(prefix="quadgait-pg-"))
+    os.chmod(folder, 0o700)
+    entry = pwd.getpwnam(user)
+    os.chown(folder, entry.pw_uid, entry.pw_gid)
+    data, log, port = folder / "data", folder / "server.log", _free_port()
+
+    def as_user(*command: str | Path) -> None:
+        result = subprocess.run(
+            [*prefix, *map(str, command)], cwd=folder, capture_output=True, text=True, timeout=60
+        )
+        if result.returncode != 0:
+            server_log = log.read_text() if log.exists() else ""
+            pytest.fail(f"{command[0]} failed:\n{result.stdout}{result.stderr}{server_log}")
+
+    options = f"-k {folder} -p {port} -c listen_addresses=127.0.0.1 -c fsync=off"
+    try:
+        as_user(binaries / "initdb", "-D", data, "-U", user, "-A", "trust", "-E", "UTF8",
+                "--no-locale", "--no-sync")  # fmt: skip
+        as_user(binaries / "pg_ctl", "-D", data, "-l", log, "-w", "-t", "30", "-o", options,
+                "start")  # fmt: skip
+        as_user(binaries / "createdb", "-h", "127.0.0.1", "-p", str(port), "-U", user, "quadgait")
+        yield f"postgresql+psycopg://{user}@127.0.0.1:{port}/quadgait"
+    finally:
+        if (data / "postmaster.pid").exists():
+            with contextlib.suppress(Exception):
+                as_user(binaries / "pg_ctl", "-D", data, "-m", "immediate", "-w", "stop")
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def test_two_workers_fill_one_postgresql_study_with_exactly_the_trials_asked(
+    tmp_path, postgres_url
+):
+    shared = [*FAST, "--batch", "1", "--storage", postgres_url, "--study", "shared"]
+    workers = [
+        subprocess.Popen(
+            tune_command(*shared, "--trials", "6", "-o", str(tmp_path / f"{name}.yaml")),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for name in ("first", "second")
+    ]
+    try:
+        results = [worker.communicate(timeout=120) for worker in workers]
+    finally:
+        for worker in workers:
+            if worker.poll() is None:
+                worker.kill()
+                worker.communicate()
+    for worker, (_, err) in zip(workers, results, strict=True):
+        assert worker.returncode == 0, err
+    study = optuna.load_study(study_name="shared", storage=postgres_url)
+    finished = study.get_trials(deepcopy=False, states=(COMPLETE,))
+    assert len(finished) == 6
+    assert not study.get_trials(deepcopy=False, states=(RUNNING,))
+    assert {t.user_attrs["worker"].rpartition(":")[2] for t in finished} == {
+        str(worker.pid) for worker in workers
+    }
+    assert study.user_attrs == {"robot": "ers210", "objective": "forward"}
+    for name in ("first", "second"):  # each worker writes the study's best gait when it ends
+        assert gait.load(tmp_path / f"{name}.yaml").name == name
