@@ -144,15 +144,10 @@ def run(arguments: argparse.Namespace) -> int:
 
 
 def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -> int:
-    description = (
-        f"Found by quadgait tune ({settings.objective}, {settings.sampler}, seed "
-        f"{settings.seed}) for {settings.robot.name}; see {settings.output.stem}.report.md."
-    )
-    best = study.best_gait(the_study, settings.output.stem, description)
+    best = study.save_best(settings, the_study)
     if best is None:
         print("no trial finished: nothing to write", file=sys.stderr)
         return 1
-    gait_module.save(best, settings.output)
     print(f"wrote {settings.output}", file=sys.stderr)
     verification = None
     if not arguments.no_verify:
@@ -167,9 +162,7 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
     numbers, best_values = study.history(the_study)
     speeds = _honest_speeds(settings, the_study)
     summary = {
-        "command": "quadgait " + " ".join(shlex.quote(a) for a in sys.argv[2:])
-        if sys.argv[1:2] == ["tune"]
-        else "quadgait tune",
+        "command": "quadgait tune " + " ".join(shlex.quote(a) for a in _tune_arguments()),
         "date": study.timestamp(),
         "robot": settings.robot.name,
         "objective": settings.objective,
@@ -207,6 +200,12 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
         if not verification.honest:
             print("the best gait did not hold up as honest on fresh robots", file=sys.stderr)
     return 130 if interrupted else 0
+
+
+def _tune_arguments() -> list[str]:
+    """This process's `quadgait tune` options, for the report (empty when not run so)."""
+    arguments = sys.argv[1:]
+    return arguments[arguments.index("tune") + 1 :] if "tune" in arguments else []
 
 
 def _honest_speeds(settings: study.Settings, the_study) -> np.ndarray:

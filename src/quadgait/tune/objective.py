@@ -12,10 +12,11 @@ all those runs:
 * swing contact: the share of swing time a paw touched the floor (every physics step);
 * joints past their no-load speed, torques past the stall torque: shares of physics steps.
 
-The score is each direction's worst speed as a share of the paper's figure for it (224 mm/s
-forward and backward, 200 mm/s sideways, 2.2 rad/s turning), less penalties for swing contact
-above the space's limit and for any joint past what its motor can do; `omni` takes the least
-over the four directions. A gait that dragged its paws or overdrove a joint scores below one
+The score is each direction's worst speed as a share of a reference figure (for the ERS-210
+the paper's: 224 mm/s forward and backward, 200 mm/s sideways, 2.2 rad/s turning; for other
+robots 1 m/s and 1 rad/s, so that there the score is the speed itself), less penalties for
+swing contact above the space's limit and for any joint past what its motor can do; `omni`
+takes the least over the four directions. A gait that dragged its paws or overdrove a joint scores below one
 that did not, however fast its body went.
 """
 
@@ -36,6 +37,15 @@ from quadgait.sim.run import ROBUST_CONDITIONS, WalkResult, walk_batch
 
 PAPER_FIGURES = {"forward": 0.224, "backward": 0.224, "sideways": 0.200, "turn": 2.2}
 """The paper's hand-designed trot on the real ERS-210: m/s, m/s, m/s (to the right), rad/s."""
+UNIT_FIGURES = dict.fromkeys(PAPER_FIGURES, 1.0)
+"""For other robots a score is the speed itself, in m/s (rad/s turning)."""
+
+
+def reference(robot: Robot) -> dict[str, float]:
+    """What a score divides each direction's speed by: the paper's figures for the ERS-210."""
+    return PAPER_FIGURES if robot.name == "ers210" else UNIT_FIGURES
+
+
 OBJECTIVES: dict[str, tuple[str, ...]] = {
     "forward": ("forward",),
     "backward": ("backward",),
@@ -97,7 +107,7 @@ class DirectionScore:
     direction: str
     command: float
     speed: float
-    share_of_paper: float
+    share_of_reference: float
     upright: bool
     swing_contact: float
     over_no_load_speed: float
@@ -179,7 +189,7 @@ def evaluate(
     for number, (index, direction, command) in enumerate(runs):
         chunk = results[number * count : (number + 1) * count]
         per_gait.setdefault(index, []).append(
-            _direction_score(direction, command, chunk, tilt_limit)
+            _direction_score(direction, command, chunk, tilt_limit, reference(robot)[direction])
         )
     for index, found in per_gait.items():
         scores[index] = Score(_value(found, swing_contact_limit), found)
@@ -187,7 +197,11 @@ def evaluate(
 
 
 def _direction_score(
-    direction: str, command: np.ndarray, results: Sequence[WalkResult], tilt_limit: float
+    direction: str,
+    command: np.ndarray,
+    results: Sequence[WalkResult],
+    tilt_limit: float,
+    figure: float,
 ) -> DirectionScore:
     axis, sign = _ALONG[direction]
     speeds = []
@@ -202,7 +216,7 @@ def _direction_score(
         direction=direction,
         command=float(sign * command[axis]),
         speed=round(speed, 5),
-        share_of_paper=round(speed / PAPER_FIGURES[direction], 4),
+        share_of_reference=round(speed / figure, 4),
         upright=upright,
         swing_contact=max(r.swing_contact for r in results),
         over_no_load_speed=max(r.over_no_load_speed for r in results),
@@ -222,7 +236,7 @@ def _value(directions: Sequence[DirectionScore], swing_contact_limit: float) -> 
             + one.over_no_load_speed
             + one.over_stall_torque
         )
-        values.append(one.share_of_paper - PENALTY * penalty)
+        values.append(one.share_of_reference - PENALTY * penalty)
     return round(float(min(values)), 5)
 
 

@@ -30,11 +30,11 @@ from quadgait.gait import Gait
 from quadgait.robots import Robot
 from quadgait.tune.objective import (
     OBJECTIVES,
-    PAPER_FIGURES,
     Conditions,
     Score,
     evaluate,
     honest,
+    reference,
 )
 
 VERIFY_PHYSICS: tuple[tuple[float, float], ...] = (
@@ -171,7 +171,7 @@ def _markdown(
             f"{verification.swing_contact_limit:.0%}, no joint past its motor's limits): "
             f"**{'yes' if verification.honest else 'no'}**.",
             "",
-            "| direction | command | measured (worst) | paper | share | swing contact "
+            "| direction | command | measured (worst) | reference | share | swing contact "
             "| roll / pitch max | past no-load speed | past stall torque |",
             "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: |",
         ]
@@ -179,7 +179,7 @@ def _markdown(
             unit = "rad/s" if one.direction == "turn" else "m/s"
             lines.append(
                 f"| {one.direction} | {one.command:.3f} {unit} | **{one.speed:.3f} {unit}** "
-                f"| {PAPER_FIGURES[one.direction]:g} | {one.share_of_paper:.2f} "
+                f"| {reference(robot)[one.direction]:g} | {one.share_of_reference:.2f} "
                 f"| {one.swing_contact:.1%} | {math.degrees(one.roll_max):.1f}° / "
                 f"{math.degrees(one.pitch_max):.1f}° | {one.over_no_load_speed:.2%} "
                 f"| {one.over_stall_torque:.2%} |"

@@ -110,6 +110,9 @@ def open_study(settings: Settings) -> optuna.Study:
                 f"{key} {stored!r}, not {value!r}: choose another --study"
             )
     fail_orphans(study)
+    if not study.get_trials(deepcopy=False):
+        # The first trial is the start gait itself: the search then knows where it began.
+        study.enqueue_trial(_params(settings.space, settings.space.point(settings.start)))
     return study
 
 
@@ -255,6 +258,7 @@ def work(
             round_best = max(score.value for score in scores)
             if best is None or round_best > best:
                 best = round_best
+                save_best(settings, study)  # a search stopped even by SIGKILL keeps its best
             if report is not None:
                 report(_progress(settings, study))
     except BaseException:  # Ctrl-C (or an error) at any point: this worker's trials failed
@@ -360,6 +364,21 @@ def best_trial(study: optuna.Study) -> optuna.trial.FrozenTrial | None:
     """The best finished trial with a gait (the highest score)."""
     candidates = [t for t in completed(study) if t.value is not None and "gait" in t.user_attrs]
     return max(candidates, key=lambda t: (t.value, -t.number)) if candidates else None
+
+
+def description(settings: Settings) -> str:
+    return (
+        f"Found by quadgait tune ({settings.objective}, {settings.sampler}, seed "
+        f"{settings.seed}) for {settings.robot.name}; see {settings.output.stem}.report.md."
+    )
+
+
+def save_best(settings: Settings, study: optuna.Study) -> Gait | None:
+    """Write the study's best gait to the output file (atomically); return it."""
+    gait = best_gait(study, settings.output.stem, description(settings))
+    if gait is not None:
+        gait_module.save(gait, settings.output)
+    return gait
 
 
 def best_gait(study: optuna.Study, name: str, description: str) -> Gait | None:
