@@ -16,8 +16,8 @@ The score is each direction's worst speed as a share of a reference figure (for 
 the paper's: 224 mm/s forward and backward, 200 mm/s sideways, 2.2 rad/s turning; for other
 robots 1 m/s and 1 rad/s, so that there the score is the speed itself), less penalties for
 swing contact above the space's limit and for any joint past what its motor can do; `omni`
-takes the least over the four directions. A gait that dragged its paws or overdrove a joint scores below one
-that did not, however fast its body went.
+takes the least over the four directions. A gait that dragged its paws or overdrove a joint
+scores below one that did not, however fast its body went.
 """
 
 from __future__ import annotations
