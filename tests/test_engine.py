@@ -178,3 +178,38 @@ def test_any_valid_gait_and_command_gives_finite_limited_targets(
         assert np.all(np.abs(targets - previous) <= limit + 1e-12)
         assert np.all((targets >= lower) & (targets <= upper))
         previous = targets.copy()
+
+
+def test_a_lead_commands_each_paw_where_its_stroke_will_be_that_much_later():
+    """front_lead / back_lead make up for servo lag: the targets run ahead of the clock, the
+    stance and swing flags do not."""
+    frames_ahead = 3
+    lead = frames_ahead * ERS210.motion_frame
+    led = Engine(ERS210, TROT.replace(front_lead=lead, back_lead=0.0))
+    plain = Engine(ERS210, TROT)
+    command = Command(0.05)
+    led_targets = run(led, command, 300)
+    plain_targets = run(plain, command, 300 + frames_ahead)
+    # Front legs (targets 0-5) are the plain engine's three frames later; rear ones are not led.
+    np.testing.assert_allclose(led_targets[-1, :6], plain_targets[-1, :6], atol=1e-9)
+    np.testing.assert_allclose(led_targets[-1, 6:], plain_targets[-1 - frames_ahead, 6:], atol=1e-9)
+    # The gait clock, and so the stance flags, are the same with and without the lead.
+    check = Engine(ERS210, TROT)
+    run(check, command, 300)
+    np.testing.assert_array_equal(led.stance, check.stance)
+    assert led.clock == pytest.approx(check.clock)
+
+
+def test_reach_limited_gaits_step_further_and_step_fraction_scales_the_limit():
+    from quadgait import walk
+
+    trot = gait.preset("ers210-trot")
+    variants = [
+        trot,
+        trot.replace(step_limit="reach"),
+        trot.replace(step_limit="reach", step_fraction=0.5),
+    ]
+    arrays = walk.GaitArrays.of(ERS210, variants)
+    limits = walk.step_limits(ERS210, arrays).length  # (3, 4, K)
+    assert np.all(limits[1] >= limits[0] - 1e-9) and limits[1].mean() > 1.5 * limits[0].mean()
+    np.testing.assert_allclose(limits[2], 0.5 * limits[1], rtol=1e-12)

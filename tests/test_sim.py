@@ -269,3 +269,42 @@ def test_a_model_exported_with_a_time_step_and_friction_replays_a_run_made_with_
         mujoco.mj_step(model, data, nstep=substeps)
         np.testing.assert_allclose(data.qpos[:3], recorded["torso"][frame, :3], atol=1e-6)
     assert recorded["torso"][-1, 0] > recorded["torso"][0, 0] + 0.02  # it walked forward
+
+
+def test_varied_robots_stay_within_the_spreads_they_were_drawn_from():
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        variation = sim_model.Variation.sample(rng, ERS210.total_mass)
+        strengths = variation.strengths()
+        assert np.all((strengths >= 0.85 - 1e-9) & (strengths <= 1.15 + 1e-9))
+        assert np.linalg.norm(variation.com_offset) <= 0.010 + 1e-9
+        assert 0 <= variation.extra_mass <= 0.10 * ERS210.total_mass + 1e-9
+    a = sim_model.Variation.sample(np.random.default_rng(7), ERS210.total_mass)
+    b = sim_model.Variation.sample(np.random.default_rng(7), ERS210.total_mass)
+    assert a == b  # a seed names one robot
+
+
+def test_a_softer_floor_lets_loaded_paws_sink_deeper():
+    runs, _ = run.walk_batch(
+        ERS210,
+        [TROT, TROT],
+        [(0.05, 0.0, 0.0)] * 2,
+        seconds=1.5,
+        settle=0.5,
+        variations=[
+            sim_model.Variation(floor_softness=0.01),
+            sim_model.Variation(floor_softness=0.06),
+        ],
+    )
+    stiff, soft = runs
+    assert 0 < stiff.sinking < soft.sinking
+    with pytest.raises(ValueError, match="floor_softness"):
+        sim_model.compile_model(ERS210, sim_model.Variation(floor_softness=0.001))
+
+
+def test_swing_contact_is_measured_every_physics_step_and_grows_when_paws_barely_lift():
+    low = TROT.replace(front_lift=0.0, back_lift=0.0)
+    runs, _ = run.walk_batch(ERS210, [TROT, low], [(0.05, 0.0, 0.0)] * 2, seconds=1.5, settle=0.5)
+    lifted, dragged = runs
+    assert 0 <= lifted.swing_contact < dragged.swing_contact <= 1
+    assert dragged.swing_contact > 0.9  # no lift at all: the swing paws never leave the floor

@@ -11,6 +11,9 @@ One motion frame (8 ms on the ERS-210), following the paper from the walk comman
     servo limits each target moves at most max_speed × frame from the last one and stays in
                  its joint range; a non-finite result keeps the last target
 
+A gait's `front_lead` and `back_lead` (s) make the targets lead the clock: each stroke is
+evaluated that much later in its period, to make up for the servos' lag behind their targets.
+
 `BatchEngine` runs N robots at once with arrays (for the simulator and the tuner); `Engine` is
 the same code for one robot. Gait and command changes take effect at the next frame; the rate
 limit makes them smooth (no target jumps), and the clock stays continuous.
@@ -143,6 +146,12 @@ class BatchEngine:
         self._beta = np.ascontiguousarray(np.broadcast_to(arrays.power_ratio[:, None], shape))
         self._timing = stroke.Timing(self._beta)
         self._lift = np.ascontiguousarray(arrays.lift)
+        # Targets lead the gait clock by `front_lead` / `back_lead` seconds (servo-lag
+        # compensation): the paw is commanded where its stroke will be then, so that the
+        # lagging paw is there on time. Stance and swing (the `stance` flags, telemetry) follow
+        # the clock itself.
+        lead = arrays.lead / arrays.period[:, None]
+        self._lead = np.ascontiguousarray(lead) if lead.any() else None
         self._profile = tuple(np.ascontiguousarray(part) for part in arrays.profile)
         self._groups = arrays.shape_groups
         self._apply_command(self.requested)
@@ -212,10 +221,13 @@ class BatchEngine:
 
     def _frame_targets(self) -> np.ndarray:
         """Joint angles (N, 12) for the present leg phases, before the servo limits."""
+        phase = self._phase
+        if self._lead is not None:
+            phase = np.remainder(phase + self._lead, _ONE)
         if len(self._groups) == 1:
             along, height = stroke.progress(
                 self._groups[0][0],
-                self._phase,
+                phase,
                 self._step_length,
                 self._lift,
                 self._timing,
@@ -226,7 +238,7 @@ class BatchEngine:
             for shape, rows in self._groups:
                 along[rows], height[rows] = stroke.progress(
                     shape,
-                    self._phase[rows],
+                    phase[rows],
                     self._step_length[rows],
                     self._lift[rows],
                     self._beta[rows],

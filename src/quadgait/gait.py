@@ -20,6 +20,9 @@ field                  paper   meaning
 ``swing_fall``         —       trapezoid swing: fraction of the swing spent coming down
 ``swing_lead``         —       trapezoid swing: how early it starts rising, before lift-off,
                                as a fraction of the swing's duration
+``front_lead``         —       how far ahead of the gait clock the engine commands the front
+``back_lead``          —       and rear paws, s: makes up for the servos' lag behind their
+                               targets (stance and swing still follow the clock)
 ``step_fraction``      —       the share of its step limit the gait uses at most (1: all)
 ``step_limit``         —       what bounds a step: ``joint_speed`` (the designed path must
                                need no joint faster than its recommended speed) or ``reach``
@@ -73,6 +76,8 @@ BOUNDS: dict[str, tuple[str, float, float, str]] = {
     "swing_rise": ("swing_rise", 0.02, 1.0, ""),
     "swing_fall": ("swing_fall", 0.02, 1.0, ""),
     "swing_lead": ("swing_lead", 0.0, 1.0, ""),
+    "front_lead": ("front_lead", 0.0, 0.2, "s"),
+    "back_lead": ("back_lead", 0.0, 0.2, "s"),
 }
 FOOT_BOUND = 0.5
 """Largest |x| or |y| of a foot position relative to its shoulder, m, for any robot."""
@@ -125,6 +130,8 @@ class Gait(BaseModel):
     swing_rise: float = Field(0.25, description="trapezoid: share of the swing spent rising")
     swing_fall: float = Field(0.25, description="trapezoid: share of the swing coming down")
     swing_lead: float = Field(0.0, description="trapezoid: rise starts this early (of swing)")
+    front_lead: float = Field(0.0, description="front targets lead the gait clock by this, s")
+    back_lead: float = Field(0.0, description="rear targets lead the gait clock by this, s")
     step_limit: StepLimit = Field(StepLimit.JOINT_SPEED, description="what bounds a step")
     step_fraction: float = Field(1.0, description="share of the step limit the gait uses")
 

@@ -12,12 +12,12 @@ leg's Jacobian, and the servos bound those:
 
 For a posture (body heights, foot positions) the limit is the least over the legs and the
 stroke of what both phases allow: stance at the loaded curve, swing unloaded at the speed
-β / (1 − β) · v, taken at β = 0.5, where that ratio is smallest. The stroke is taken at its
-centre: a longer stroke only adds points where the limit can be lower, so the centre gives the
-largest, a sound upper bound. `physical_limit` searches postures over a grid within the robot's
-gait limits and keeps the best; no gait, tuned or not, can walk faster than that on these
-servos. Lift, accelerations, dynamics and the engine's rate limit on the targets (the
-recommended joint speeds, below ω0) only lower what is reachable.
+β / (1 − β) · v, taken at β = 0.5, where that ratio is smallest. A stroke's limit is the least
+over its points, and its stance passes through its centre, so the limit at the centre bounds
+the whole stroke. `physical_limit` searches postures within the robot's gait limits (a grid,
+then narrowing random search) for the largest such bound: a trot faster than it would need a
+posture better than any the search found. Lift, accelerations, dynamics and the engine's rate
+limit on the targets (the recommended joint speeds) only lower what is reachable.
 """
 
 from __future__ import annotations
@@ -67,6 +67,10 @@ def posture_limits(
     angles, reachable = kinematics.solve(legs, posture.leg_frame(centres))
     inside = kinematics.within_limits(legs, angles) & reachable  # (N, 4)
     jacobian = kinematics.jacobian(legs, angles)  # (N, 4, 3, 3) leg frame per joint
+    # A singular leg (stretched straight) cannot move its paw along some direction at all.
+    singular = np.abs(np.linalg.det(jacobian)) < 1e-12
+    inside &= ~singular
+    jacobian = np.where(singular[..., None, None], np.eye(3), jacobian)
     # The paw's velocity relative to the body for a unit command: −(v + ω × r), horizontal.
     velocity = np.zeros(centres.shape)
     velocity[..., 0] = -(unit[0] - unit[2] * centres[..., 1])
@@ -92,33 +96,40 @@ def posture_limits(
     return np.where(inside.all(axis=-1), limit, 0.0)
 
 
-def physical_limit(robot: Robot, direction: str = "forward", samples: int = 7) -> Limit:
-    """The best limit over a grid of postures within the robot's gait limits."""
+def physical_limit(
+    robot: Robot, direction: str = "forward", samples: int = 7, seed: int = 0
+) -> Limit:
+    """The best limit over postures within the robot's gait limits: a grid of `samples` values
+    per coordinate, then rounds of random search around the best found, each narrower."""
     unit = DIRECTIONS[direction]
     low, high = robot.gait_limits.height
     reach = float(np.mean([leg.l2 + leg.l3 for leg in robot.legs.values()]))
-    heights = np.linspace(low, high, samples)
-    xs = np.linspace(-0.4 * reach, 0.4 * reach, samples)
-    ys = np.linspace(-0.05 * reach, 0.4 * reach, max(3, samples // 2))
-    grid = np.array(np.meshgrid(heights, heights, xs, ys, xs, ys, indexing="ij")).reshape(6, -1)
-    # Each foot y the same for front and back keeps the grid small; x differ.
-    front_height, back_height, front_x, front_y, back_x, back_y = grid
-    posture = Posture.of(
-        robot,
-        front_height,
-        back_height,
-        np.stack((front_x, front_y), -1),
-        np.stack((back_x, back_y), -1),
-    )
-    limits = posture_limits(robot, posture, unit)
-    best = int(np.argmax(limits))
-    recommended = posture_limits(robot, posture, unit, use_recommended=True)
+    lower = np.array([low, low, -0.4 * reach, -0.05 * reach, -0.4 * reach, -0.05 * reach])
+    upper = np.array([high, high, 0.4 * reach, 0.4 * reach, 0.4 * reach, 0.4 * reach])
+    axes = [np.linspace(a, b, samples) for a, b in zip(lower, upper, strict=True)]
+    grid = np.array(np.meshgrid(*axes, indexing="ij")).reshape(6, -1).T  # (M, 6)
+
+    def limits(points: np.ndarray, recommended: bool = False) -> np.ndarray:
+        posture = Posture.of(robot, points[:, 0], points[:, 1], points[:, 2:4], points[:, 4:6])
+        return posture_limits(robot, posture, unit, use_recommended=recommended)
+
+    best = grid[int(np.argmax(limits(grid)))]
+    best_speed = float(limits(best[None])[0])
+    rng = np.random.default_rng(seed)
+    scale = (upper - lower) / samples
+    for _ in range(8):
+        points = np.clip(best + rng.normal(size=(2000, 6)) * scale, lower, upper)
+        found = limits(points)
+        if found.max() > best_speed:
+            best, best_speed = points[int(np.argmax(found))], float(found.max())
+        scale = scale * 0.6
+    recommended = max(float(limits(grid, recommended=True).max()), 0.0)
     return Limit(
         direction=direction,
-        speed=float(limits[best]),
-        front_height=float(front_height[best]),
-        back_height=float(back_height[best]),
-        front_foot=(float(front_x[best]), float(front_y[best])),
-        back_foot=(float(back_x[best]), float(back_y[best])),
-        recommended_speed=float(recommended.max()),
+        speed=best_speed,
+        front_height=float(best[0]),
+        back_height=float(best[1]),
+        front_foot=(float(best[2]), float(best[3])),
+        back_foot=(float(best[4]), float(best[5])),
+        recommended_speed=recommended,
     )

@@ -208,6 +208,7 @@ class GaitArrays:
     posture: Posture
     profile: tuple[np.ndarray, ...]  # the trapezoid's (rise, fall, lead), (N, 4) each
     reach_only: np.ndarray  # (N,) True where the step limit is `StepLimit.REACH`
+    lead: np.ndarray  # (N, 4) s, how far each leg's targets lead the gait clock
 
     @classmethod
     def of(cls, robot: Robot, gaits: Sequence[Gait]) -> GaitArrays:
@@ -237,6 +238,7 @@ class GaitArrays:
                 for field in ("swing_rise", "swing_fall", "swing_lead")
             ),
             reach_only=np.array([gait.step_limit == StepLimit.REACH for gait in gaits]),
+            lead=np.stack([column("front_lead")] * 2 + [column("back_lead")] * 2, axis=-1),
         )
 
     @property

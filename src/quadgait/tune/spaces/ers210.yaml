@@ -18,11 +18,13 @@ parameters:
   back_foot.y: [-0.010, 0.040]
   power_ratio: [0.30, 0.70]        # β
   period: {low: 0.16, high: 0.60, log: true}   # s
-  front_lift: [0.003, 0.030]       # FrontZ, m
-  back_lift: [0.003, 0.030]        # BackZ, m
+  front_lift: [0.003, 0.035]       # FrontZ, m
+  back_lift: [0.003, 0.035]        # BackZ, m
   swing_rise: [0.05, 0.50]
   swing_fall: [0.05, 0.50]
   swing_lead: [0.0, 0.50]
+  front_lead: [0.0, 0.06]          # s: targets ahead of the clock, for the servos' lag
+  back_lead: [0.0, 0.06]
   step_fraction: [0.10, 0.90]      # share of the reach-limited step the gait uses
 constraints:
   swing_contact: 0.08      # the search keeps a margin under the 10% a result may have

@@ -22,6 +22,8 @@ parameters:
   swing_rise: [0.05, 0.50]
   swing_fall: [0.05, 0.50]
   swing_lead: [0.0, 0.30]
+  front_lead: [0.0, 0.05]
+  back_lead: [0.0, 0.05]
   step_fraction: [0.10, 1.0]
 constraints:
   swing_contact: 0.08
