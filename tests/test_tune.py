@@ -201,15 +201,20 @@ def test_tune_writes_the_best_gait_a_report_and_a_study_that_the_same_command_co
     assert json.loads((output.parent / "best.report.json").read_text())["trials"] == 6
 
 
-def test_a_study_killed_by_sigkill_resumes_without_losing_a_finished_trial(tmp_path):
-    output = tmp_path / "best.yaml"
-    storage = sqlite(output)
-    worker = subprocess.Popen(
+def start_tune(output: Path) -> subprocess.Popen:
+    """A 40-trial search in its own process, to be stopped on the way."""
+    return subprocess.Popen(
         tune_command(*FAST, "--trials", "40", "-o", str(output)),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
+
+
+def test_a_study_killed_by_sigkill_resumes_without_losing_a_finished_trial(tmp_path):
+    output = tmp_path / "best.yaml"
+    storage = sqlite(output)
+    worker = start_tune(output)
     try:
         # kill it in the middle of a batch: some trials finished, some running
         wait_for(
@@ -249,12 +254,7 @@ def test_a_study_killed_by_sigkill_resumes_without_losing_a_finished_trial(tmp_p
 def test_ctrl_c_stops_with_status_130_and_keeps_the_best_gait_so_far(tmp_path):
     output = tmp_path / "best.yaml"
     storage = sqlite(output)
-    worker = subprocess.Popen(
-        tune_command(*FAST, "--trials", "40", "-o", str(output)),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    worker = start_tune(output)
     try:
         wait_for(worker, lambda: polled(output, (COMPLETE,)) >= 1)
         worker.send_signal(signal.SIGINT)

@@ -94,6 +94,12 @@ class StepLimit(enum.StrEnum):
     shapes the path; `quadgait.walk.commanded_paths` shows the path it really commands."""
 
 
+_CHOICES: dict[str, tuple[type[enum.StrEnum], str]] = {
+    "stroke": (Shape, "stroke shape"),
+    "step_limit": (StepLimit, "step limit"),
+}
+
+
 class GaitError(ValueError):
     """A gait parameter is missing, of the wrong type, or outside its allowed range.
 
@@ -151,20 +157,13 @@ class Gait(BaseModel):
             raise ValueError(f"each coordinate must be within ±{FOOT_BOUND:g} m")
         return value
 
-    @field_validator("stroke", mode="before")
+    @field_validator("stroke", "step_limit", mode="before")
     @classmethod
-    def _known_shape(cls, value: object) -> object:
-        if isinstance(value, str) and value not in {shape.value for shape in Shape}:
-            allowed = ", ".join(shape.value for shape in Shape)
-            raise ValueError(f"unknown stroke shape {value!r}; allowed: {allowed}")
-        return value
-
-    @field_validator("step_limit", mode="before")
-    @classmethod
-    def _known_step_limit(cls, value: object) -> object:
-        if isinstance(value, str) and value not in {limit.value for limit in StepLimit}:
-            allowed = ", ".join(limit.value for limit in StepLimit)
-            raise ValueError(f"unknown step limit {value!r}; allowed: {allowed}")
+    def _known_choice(cls, value: object, info: pydantic.ValidationInfo) -> object:
+        choices, label = _CHOICES[info.field_name]
+        if isinstance(value, str) and value not in {choice.value for choice in choices}:
+            allowed = ", ".join(choice.value for choice in choices)
+            raise ValueError(f"unknown {label} {value!r}; allowed: {allowed}")
         return value
 
     def replace(self, **changes: Any) -> Gait:
