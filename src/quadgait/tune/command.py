@@ -74,6 +74,13 @@ def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]
     )
     tune.add_argument("--seconds", type=float, default=4.0, help="simulated seconds a run (4)")
     tune.add_argument("--batch", type=int, default=8, help="trials simulated together (8)")
+    tune.add_argument(
+        "--sigma",
+        type=float,
+        default=0.1,
+        help="CMA-ES first step, as a share of each parameter's range (0.1): small to refine "
+        "the start gait, larger to roam",
+    )
     tune.add_argument("--no-verify", action="store_true", help="skip the verification runs")
     tune.add_argument("--quiet", action="store_true", help="no progress bar")
     tune.add_argument("-o", "--output", required=True, help="the best gait's file (.yaml)")
@@ -103,6 +110,7 @@ def settings_from(arguments: argparse.Namespace) -> study.Settings:
         robots=arguments.robots,
         seconds=arguments.seconds,
         batch=arguments.batch,
+        sigma=arguments.sigma,
         threads=max(1, (os.cpu_count() or 1) // arguments.jobs),
     )
 

@@ -58,7 +58,7 @@ class Settings:
     seconds: float = 4.0
     batch: int = 8
     threads: int = 0
-    sigma: float = 0.2
+    sigma: float = 0.1
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -67,6 +67,8 @@ class Settings:
             raise ValueError(f"sampler must be one of {', '.join(SAMPLERS)}")
         if self.trials < 1 or self.batch < 1 or self.robots < 1:
             raise ValueError("trials, batch and robots must be at least 1")
+        if not 0 < self.sigma <= 1:
+            raise ValueError(f"sigma must lie in (0, 1], got {self.sigma!r}")
 
     @property
     def storage_url(self) -> str:
