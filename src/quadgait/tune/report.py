@@ -81,16 +81,31 @@ def verify(
     return Verification(score, robots, seconds, seed + VERIFY_SEED_OFFSET, swing_contact_limit)
 
 
-def plot(numbers: np.ndarray, best: np.ndarray, speeds: np.ndarray, title: str, unit: str):
+MARKS = {
+    ("ers210", "forward"): {"paper, 2003": 224.0, "best real ERS-210 walk known": 296.5},
+}
+"""Figures drawn across the report's plot, by (robot, objective), in the plot's unit."""
+
+
+def plot(
+    numbers: np.ndarray,
+    best: np.ndarray,
+    speeds: np.ndarray,
+    title: str,
+    unit: str,
+    marks: dict[str, float] | None = None,
+):
     """Best score so far, and best honest speed so far, against trial number."""
     figure, axes = plt.subplots(figsize=(7, 4), layout="constrained")
-    axes.step(numbers, best, where="post", label="best score (share of the paper's figure)")
+    axes.step(numbers, best, where="post", linewidth=3, alpha=0.5, label="best score")
     axes.set_xlabel("trial")
-    axes.set_ylabel("score")
+    axes.set_ylabel("score (share of the reference figure, less penalties)")
     axes.grid(alpha=0.3)
     if len(speeds):
         twin = axes.twinx()
         twin.step(numbers, speeds, where="post", color="tab:orange", label=f"best honest {unit}")
+        for style, (label, value) in zip((":", "--"), (marks or {}).items(), strict=False):
+            twin.axhline(value, color="grey", linestyle=style, label=f"{label}: {value:g}")
         twin.set_ylabel(unit)
         lines = axes.get_lines() + twin.get_lines()
         axes.legend(lines, [line.get_label() for line in lines], loc="lower right")
@@ -113,7 +128,14 @@ def write(
     stem = output.with_suffix("")
     unit = "rad/s" if objective == "turn" else "mm/s"
     scale = 1.0 if objective == "turn" else 1000.0
-    figure = plot(numbers, best, speeds * scale, f"{gait.name}: quadgait tune {objective}", unit)
+    figure = plot(
+        numbers,
+        best,
+        speeds * scale,
+        f"{gait.name}: quadgait tune {objective}",
+        unit,
+        MARKS.get((robot.name, objective)),
+    )
     picture = Path(f"{stem}.report.png")
     partial = picture.with_name(picture.name + ".partial.png")
     figure.savefig(partial, dpi=110)
