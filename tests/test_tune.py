@@ -433,3 +433,19 @@ def test_two_workers_fill_one_postgresql_study_with_exactly_the_trials_asked(
     assert study.user_attrs == {"robot": "ers210", "objective": "forward"}
     for name in ("first", "second"):  # each worker writes the study's best gait when it ends
         assert gait.load(tmp_path / f"{name}.yaml").name == name
+
+
+def test_the_result_is_the_finalist_best_on_fresh_robots_and_the_report_says_so(tmp_path):
+    output = tmp_path / "best.yaml"
+    command = ["tune", "--quiet", *FAST, "--trials", "6", "--finalists", "3", "-o", str(output)]
+    assert main(command) == 0
+    report = json.loads((tmp_path / "best.report.json").read_text())
+    finalists = report["finalists"]
+    assert len(finalists) == 3
+    chosen = max(finalists, key=lambda row: (row["fresh"], -row["trial"]))
+    assert report["best_trial"] == chosen["trial"]
+    # The search's own order: best search score first.
+    assert [row["search"] for row in finalists] == sorted(
+        (row["search"] for row in finalists), reverse=True
+    )
+    assert "walked again on 6 robots drawn afresh" in (tmp_path / "best.report.md").read_text()

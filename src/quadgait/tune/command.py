@@ -81,6 +81,13 @@ def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]
         help="CMA-ES first step, as a share of each parameter's range (0.1): small to refine "
         "the start gait, larger to roam",
     )
+    tune.add_argument(
+        "--finalists",
+        type=int,
+        default=8,
+        help="the search's best trials, walked again on 6 fresh robots 1.5 times longer to "
+        "choose the result (8; 1: take the search's best as it is)",
+    )
     tune.add_argument("--no-verify", action="store_true", help="skip the verification runs")
     tune.add_argument("--quiet", action="store_true", help="no progress bar")
     tune.add_argument("-o", "--output", required=True, help="the best gait's file (.yaml)")
@@ -152,10 +159,11 @@ def run(arguments: argparse.Namespace) -> int:
 
 
 def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -> int:
-    best = study.save_best(settings, the_study)
+    best, trial, finalists = _choose(settings, the_study, arguments.finalists)
     if best is None:
         print("no trial finished: nothing to write", file=sys.stderr)
         return 1
+    gait_module.save(best, settings.output)
     print(f"wrote {settings.output}", file=sys.stderr)
     verification = None
     if not arguments.no_verify:
@@ -166,7 +174,6 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
             )
         except KeyboardInterrupt:
             print("verification stopped", file=sys.stderr)
-    trial = study.best_trial(the_study)
     numbers, best_values = study.history(the_study)
     speeds = _honest_speeds(settings, the_study)
     summary = {
@@ -181,6 +188,8 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
         "session_seconds": elapsed,
         "best_trial": trial.number,
         "best_value": trial.value,
+        "finalists": finalists,
+        "finalist_robots": FINALIST_ROBOTS,
         "interrupted": interrupted,
         "storage": settings.storage_url,
         "study": settings.study_name,
@@ -208,6 +217,43 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
         if not verification.honest:
             print("the best gait did not hold up as honest on fresh robots", file=sys.stderr)
     return 130 if interrupted else 0
+
+
+FINALIST_ROBOTS = 6
+
+
+def _choose(settings: study.Settings, the_study, count: int):
+    """The result: of the search's `count` best trials, the best on fresh robots.
+
+    Returns (gait, its trial, the finalists' rows for the report)."""
+    trials = study.top_trials(the_study, max(1, count))
+    if not trials:
+        return None, None, []
+    name, text = settings.output.stem, study.description(settings)
+    gaits = [study.gait_of(trial, name, text) for trial in trials]
+    if len(trials) == 1:
+        return gaits[0], trials[0], []
+    print(
+        f"walking the {len(trials)} best trials again on {FINALIST_ROBOTS} fresh robots ...",
+        file=sys.stderr,
+    )
+    scores = report.rerank(
+        settings.robot,
+        gaits,
+        settings.objective,
+        settings.seed,
+        robots=FINALIST_ROBOTS,
+        seconds=1.5 * settings.seconds,
+        swing_contact_limit=settings.space.swing_contact,
+        tilt_limit=settings.space.tilt,
+        threads=settings.threads,
+    )
+    best = max(range(len(trials)), key=lambda i: (scores[i].value, -trials[i].number))
+    rows = [
+        {"trial": t.number, "search": t.value, "fresh": score.value}
+        for t, score in zip(trials, scores, strict=True)
+    ]
+    return gaits[best], trials[best], rows
 
 
 def _tune_arguments() -> list[str]:

@@ -1,7 +1,9 @@
 """Does the best gait hold up, and what did the search do? Verification and the report.
 
 A search's own figure flatters its best gait: that gait won among many on the same few
-robots. `verify` walks it again, for longer, on robots and physics conditions the search never
+robots. So the search's best few (its finalists) are first walked again on more robots than
+the search used, drawn afresh (`rerank`), and the best of them there is the result. `verify`
+then walks that one again, for longer, on robots and physics conditions the search never
 saw (fresh `Variation`s from another seed; time steps down to 0.5 ms; other floor
 frictions), and that figure is the one reported. `write` leaves beside the output gait file:
 
@@ -46,6 +48,25 @@ VERIFY_PHYSICS: tuple[tuple[float, float], ...] = (
 """(time step s, floor friction) pairs of the verification; the search sees none of them."""
 VERIFY_SEED_OFFSET = 10_000
 """Verification robots are drawn from seed + this, never from the search's seed."""
+RERANK_SEED_OFFSET = 5_000
+"""The finalists' robots are drawn from seed + this: neither the search's nor verification's."""
+
+
+def rerank(
+    robot: Robot,
+    gaits: list[Gait],
+    objective: str,
+    seed: int,
+    robots: int = 6,
+    seconds: float = 6.0,
+    swing_contact_limit: float = 0.08,
+    tilt_limit: float = math.radians(15.0),
+    threads: int = 0,
+) -> list[Score]:
+    """Score the finalists on `robots` robots drawn afresh (the nominal one among them) ×
+    the search's physics conditions, longer runs; their scores, in order."""
+    conditions = Conditions.robust(robot, robots, seed + RERANK_SEED_OFFSET, seconds=seconds)
+    return evaluate(robot, gaits, objective, conditions, swing_contact_limit, tilt_limit, threads)
 
 
 @dataclass
@@ -175,10 +196,11 @@ def _markdown(
         "",
         f"Made by `{summary['command']}` on {summary['date']}.",
         f"Trials: {summary['trials']} finished ({summary['sampler']}, seed {summary['seed']}), "
-        f"{summary['wall_seconds']:.0f} s of search; best trial {summary['best_trial']}, "
+        f"{summary['wall_seconds']:.0f} s of search; chosen trial {summary['best_trial']}, "
         f"search score {summary['best_value']:.3f}."
         + (" Stopped early (Ctrl-C)." if summary.get("interrupted") else ""),
         "",
+        *_finalists(summary),
         "## Verification",
         "",
     ]
@@ -221,6 +243,23 @@ def _markdown(
         "",
     ]
     return "\n".join(lines)
+
+
+def _finalists(summary: dict) -> list[str]:
+    rows = summary.get("finalists") or []
+    if not rows:
+        return []
+    lines = [
+        f"The search's {len(rows)} best trials, walked again on {summary['finalist_robots']} "
+        "robots drawn afresh × the search's physics conditions; the best there was chosen:",
+        "",
+        "| trial | search score | score on fresh robots |",
+        "| ---: | ---: | ---: |",
+    ]
+    for row in rows:
+        mark = " (chosen)" if row["trial"] == summary["best_trial"] else ""
+        lines.append(f"| {row['trial']}{mark} | {row['search']:.3f} | {row['fresh']:.3f} |")
+    return [*lines, ""]
 
 
 def _joint_table(robot: Robot, score: Score) -> list[str]:

@@ -385,11 +385,31 @@ def save_best(settings: Settings, study: optuna.Study) -> Gait | None:
 
 def best_gait(study: optuna.Study, name: str, description: str) -> Gait | None:
     trial = best_trial(study)
-    if trial is None:
-        return None
+    return None if trial is None else gait_of(trial, name, description)
+
+
+def gait_of(trial: optuna.trial.FrozenTrial, name: str, description: str) -> Gait:
+    """The gait a finished trial walked, named for the output."""
     data = dict(trial.user_attrs["gait"])
     data.update(name=name, description=description)
     return gait_module.parse(data)
+
+
+def top_trials(study: optuna.Study, count: int) -> list[optuna.trial.FrozenTrial]:
+    """The `count` best finished trials with a gait, best first, each gait once."""
+    trials = sorted(
+        (t for t in completed(study) if t.value is not None and "gait" in t.user_attrs),
+        key=lambda t: (-t.value, t.number),
+    )
+    chosen, seen = [], set()
+    for trial in trials:
+        key = str(sorted(trial.user_attrs["gait"].items()))
+        if key not in seen:
+            seen.add(key)
+            chosen.append(trial)
+        if len(chosen) == count:
+            break
+    return chosen
 
 
 def _progress(settings: Settings, study: optuna.Study) -> Progress:

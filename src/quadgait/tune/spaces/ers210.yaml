@@ -28,4 +28,6 @@ parameters:
   step_fraction: [0.10, 0.90]      # share of the reach-limited step the gait uses
 constraints:
   swing_contact: 0.08      # the search keeps a margin under the 10% a result may have
-  tilt: 15                 # degrees of roll or pitch
+  tilt: 12                 # degrees of roll or pitch: a margin under the 15° a result may
+                           # have; the fastest trots pitch ~9° and nose-dive when the centre
+                           # of mass sits 3-4 mm further forward
