@@ -203,7 +203,7 @@ def test_a_lead_commands_each_paw_where_its_stroke_will_be_that_much_later():
 def test_reach_limited_gaits_step_further_and_step_fraction_scales_the_limit():
     from quadgait import walk
 
-    trot = gait.preset("ers210-trot")
+    trot = TROT  # step_limit: joint_speed, the default
     variants = [
         trot,
         trot.replace(step_limit="reach"),

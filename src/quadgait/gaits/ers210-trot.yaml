@@ -1,32 +1,31 @@
 # quadgait gait: ers210-trot
-# Found by bench/search_trot.py (numpy CMA-ES after a random screen of 3000 gaits by their step
-# limits; ~1100 candidates simulated, ~40 min on 1 core): each candidate walked at its `--max`
-# command forward, backward, sideways (right) and turning (clockwise), each at the 4
-# ROBUST_CONDITIONS (physics step 2 / 1 ms x floor friction 0.8 / 1.0), scored by the worst
-# measured speed / the paper's figure over the four directions; falls or |roll|, |pitch| > 15°
-# scored 0. Robot file and simulator unchanged.
-# Measured (quadgait walk --max DIR --robust --seconds 5, worst of the 4 conditions):
-#   forward   169 mm/s  (commanded 229; paper 224)   roll/pitch max 1.4°/2.4°
-#   backward  167 mm/s  (commanded 229; paper 224)   roll/pitch max 1.2°/3.1°
-#   sideways  160 mm/s  (commanded 186; paper 200)   roll/pitch max 1.3°/2.8°
-#   turn     1.62 rad/s (commanded 1.95; paper 2.2)  roll/pitch max 1.0°/2.3°
-# No falls. What limits it: the servos lag their rate-limited targets (0.5 N·m saturated on the
-# rotators and knees, and the torque–speed curve leaves ~0.15 N·m at 2.8 rad/s), so joints swing
-# ~80-88% of the target amplitude and the body makes ~75% (forward/backward) to ~85%
-# (sideways/turn) of the command; sideways and turning are also capped by the step limits
-# (joint speed limits), below the paper's figures. The low lifts (4-5 mm) are what the
-# joint speed limits leave for the swing at this period.
+# An honest all-direction trot for the simulated ERS-210, tuned by `quadgait tune --objective
+# omni --trials 400` (CMA-ES; every trial walks forward, backward, sideways and turning at its
+# largest command on 3 robots x 4 physics conditions; scored by the least share of the paper's
+# figure; the result chosen among the 8 best on 6 fresh robots). Its report is
+# docs/tuning/ers210-trot.report.md. Verified on 4 fresh robots x 4 unseen physics conditions
+# (worst run): forward 88 mm/s, backward 109 mm/s, sideways 119 mm/s, turning 1.05 rad/s,
+# swing contact 0.5-7.2%, roll/pitch within 1.2°/6.3°. The trot this replaces (issue 3, 169
+# mm/s forward) dragged its swing paws on the floor 40-45% of swing time. Short of the paper's
+# 224/224/200 mm/s and 2.2 rad/s: see docs/performance.md for what limits it.
 name: ers210-trot
-description: Semi-dynamic trot tuned in simulation for the ERS-210 (robust to time step and friction).
+description: Honest trot in all four directions, tuned in simulation (quadgait tune omni); see docs/tuning/ers210-trot.report.md.
 expected_feasible: {ers210: true}
-front_foot: [0.0003, 0.019]
-back_foot: [0.0166, 0.0352]
-front_height: 0.1177
-back_height: 0.1195
-power_ratio: 0.468
+front_foot: [0.01346, 0.02465]
+back_foot: [0.00415, 0.03291]
+front_height: 0.13403
+back_height: 0.1444
+power_ratio: 0.6604
 diagonal_phase: 0.0
 left_right_phase: 0.5
-period: 0.47
-stroke: hermite
-front_lift: 0.0036
-back_lift: 0.0054
+period: 0.20357
+stroke: trapezoid
+front_lift: 0.01572
+back_lift: 0.02152
+swing_rise: 0.28415
+swing_fall: 0.32068
+swing_lead: 0.47711
+front_lead: 0.03091
+back_lead: 0.03805
+step_limit: reach
+step_fraction: 0.28466
