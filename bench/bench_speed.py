@@ -81,7 +81,8 @@ def table(robot, gait_name, seconds, limits):
 def sensitivity(robot, gait_name, seconds, limit):
     gait = gait_module.resolve(gait_name, robot)
     print(f"\n#### {gait.name}: forward speed against the servo and contact estimates\n")
-    print(HEADER + " paw sinking |")
+    title, rule = HEADER.splitlines()
+    print(f"{title} paw sinking |\n{rule} ---: |")
     base = Variation()
     for label, variation in (
         ("as estimated (4 rad/s, 0.5 N·m)", base),

@@ -20,6 +20,7 @@ import os
 import random
 import socket
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +38,14 @@ from quadgait.tune.policy_gradient import PolicyGradient
 from quadgait.tune.space import SearchSpace
 
 SAMPLERS = ("cmaes", "random", "policy-gradient")
+
+# Optuna flags the heartbeat and stale-trial API as experimental, warns that heartbeats are
+# meant for Study.optimize (this study asks and tells, and records its own heartbeats), and
+# that CMA-ES's x0 / sigma0 are deprecated (still supported in Optuna 5): none of it is the
+# user's business.
+warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+warnings.filterwarnings("ignore", message=".*Heartbeat of storage.*", category=UserWarning)
+warnings.filterwarnings("ignore", message=r".*`(x0|sigma0)` has been deprecated.*")
 _HOST = socket.gethostname()
 
 
