@@ -4,9 +4,10 @@ Run:  .venv/bin/python bench/compare_tuners.py [--trials 300] [--seed 0] [--out 
 
 Each method fills its own study (`quadgait tune --sampler X`, the same search space, start
 gait, robots and seed) up to each checkpoint; at every checkpoint the method's best gait so far
-is verified on fresh robots and conditions (`quadgait.tune.report.verify`, shorter runs than
-the final verification), so the table and the plot compare verified speed, not the search's
-own figure. Prints markdown for docs/performance.md and writes DIR/compare_tuners.png.
+is walked again on fresh robots and conditions (`quadgait.tune.report.verify`, shorter runs
+than the final verification). The table and the plot give both: the best honest speed each
+method found on the search's robots, and what its best gait does on fresh ones. Prints
+markdown for docs/performance.md and writes DIR/compare_tuners.png.
 """
 
 from __future__ import annotations
@@ -33,6 +34,20 @@ from quadgait.tune import report, space, study
 from quadgait.tune.objective import PAPER_FIGURES
 
 METHODS = ("cmaes", "random", "policy-gradient")
+
+
+def honest_best(the_study, direction: str, swing_contact: float) -> float:
+    """The best speed among the study's trials that were honest on the search's robots."""
+    best = 0.0
+    for trial in study.completed(the_study):
+        attrs = trial.user_attrs
+        if (
+            attrs.get(f"{direction}_upright")
+            and attrs.get(f"{direction}_swing_contact", 1.0) <= swing_contact
+            and attrs.get(f"{direction}_over_no_load_speed", 1.0) == 0
+        ):
+            best = max(best, float(attrs.get(f"{direction}_speed", 0.0)))
+    return best
 
 
 def main() -> None:
@@ -83,32 +98,42 @@ def main() -> None:
                 robot, best, arguments.objective, arguments.seed, robots=2, seconds=4.0
             )
             speed = min(one.speed for one in verified.score.directions)
-            if not verified.honest:
-                speed = 0.0  # dragging paws or a fall on fresh robots: not a result
-            search_speed = study.best_trial(the_study).user_attrs.get(f"{direction}_speed", 0.0)
-            curves[method].append((checkpoint, speed, search_speed))
+            contact = max(one.swing_contact for one in verified.score.directions)
+            search_speed = honest_best(the_study, direction, search.swing_contact)
+            curves[method].append((checkpoint, speed, search_speed, verified.honest, contact))
             print(
-                f"<!-- {method} {checkpoint} trials: search {search_speed:.3f}, verified "
-                f"{speed:.3f}, {time.perf_counter() - began:.0f} s -->",
+                f"<!-- {method} {checkpoint} trials: best honest in the search {search_speed:.3f}"
+                f", its best verified {speed:.3f} (honest: {verified.honest}, swing contact "
+                f"{contact:.1%}), {time.perf_counter() - began:.0f} s -->",
                 flush=True,
             )
     print(
-        f"\n| method | trials | best verified {direction} speed | search's own figure "
-        f"| share of the paper's {PAPER_FIGURES[direction]:g} |"
+        f"\n| method | trials | best honest {direction} speed in the search "
+        "| its best gait on fresh robots | honest there | swing contact there |"
     )
-    print("| --- | ---: | ---: | ---: | ---: |")
+    print("| --- | ---: | ---: | ---: | --- | ---: |")
     for method, points in curves.items():
-        trials, verified, searched = points[-1]
+        trials, verified, searched, is_honest, contact = points[-1]
         print(
-            f"| {method} | {trials} | {verified:.3f} | {searched:.3f} "
-            f"| {verified / PAPER_FIGURES[direction]:.2f} |"
+            f"| {method} | {trials} | {searched:.3f} m/s | {verified:.3f} m/s "
+            f"| {'yes' if is_honest else 'no'} | {contact:.1%} |"
         )
     figure, axes = plt.subplots(figsize=(7, 4), layout="constrained")
     for method, points in curves.items():
-        axes.plot([p[0] for p in points], [p[1] for p in points], marker="o", label=method)
+        (line,) = axes.plot(
+            [p[0] for p in points], [p[2] for p in points], marker="o", label=f"{method}: search"
+        )
+        axes.scatter(
+            [p[0] for p in points],
+            [p[1] for p in points],
+            marker="s",
+            facecolors=[line.get_color() if p[3] else "none" for p in points],
+            edgecolors=line.get_color(),
+            label=f"{method}: fresh robots (filled: honest)",
+        )
     axes.axhline(PAPER_FIGURES[direction], color="grey", linestyle=":", label="paper (2003)")
     axes.set_xlabel("trials")
-    axes.set_ylabel(f"best verified {direction} speed, m/s")
+    axes.set_ylabel(f"{direction} speed, m/s")
     axes.set_title(f"{robot.name}: same budget, seed {arguments.seed}")
     axes.grid(alpha=0.3)
     axes.legend()
