@@ -177,8 +177,17 @@ def test_the_swing_profile_and_step_fraction_sliders_send_what_the_robot_takes(e
     _move(page, "swing fall (share of swing)", 0.2)
     _move(page, "swing lead (share of swing)", 0.1)
     _move(page, "step fraction (share of step limit)", 0.8)
+    _move(page, "front target lead ms", 12.0)
+    _move(page, "rear target lead ms", 8.0)
     changes, _, _ = page._outbox.take(timeout=0.1)
-    wanted = {"swing_rise": 0.3, "swing_fall": 0.2, "swing_lead": 0.1, "step_fraction": 0.8}
+    wanted = {
+        "swing_rise": 0.3,
+        "swing_fall": 0.2,
+        "swing_lead": 0.1,
+        "step_fraction": 0.8,
+        "front_lead": 0.012,
+        "back_lead": 0.008,
+    }
     assert changes == pytest.approx(wanted)
     # The robot applies a change as `replace` on its gait, checked against its own ranges.
     changed = gait_module.parse(trot.replace(**changes), ers210)

@@ -106,6 +106,10 @@ class SimulatedBackend(Backend):
 
     def read(self) -> BodyState:
         data = self.data
+        # After mj_step the actuator forces are still those of the step's start: recompute
+        # them (and the sensors) for the state the step ended in, so that each joint's speed
+        # and torque belong to one instant.
+        self._mujoco.mj_forward(self.model, data)
         torso = data.qpos[:7].copy()
         fallen = bool(self._has_fallen(torso, self._height))
         contacts = data.sensordata[:4] > self._load  # the paws' touch sensors

@@ -20,7 +20,8 @@ command:
   torque.
 
 Joint speeds, torques and swing contacts are sampled at every physics step, not once a frame:
-a search would otherwise find what happens between samples.
+a search would otherwise find what happens between samples. (Each sample holds the speed at
+the step's end and the torque applied through the step.)
 
 A robot has fallen when its torso drops below 40% of the gait's body height or tilts past 60°.
 """

@@ -129,6 +129,20 @@ def parameters(robot: Robot) -> list[Parameter]:
         listed.append(
             Parameter(field, label, *BOUNDS[field][1:3], 0.01, hint=f"{hint}; {trapezoid_only}")
         )
+    for field, name in (("front_lead", "front"), ("back_lead", "rear")):
+        low, high = BOUNDS[field][1:3]
+        listed.append(
+            Parameter(
+                field,
+                f"{name} target lead ms",
+                low * 1000.0,
+                high * 1000.0,
+                1.0,
+                1000.0,
+                hint=f"the engine commands the {name} paws where their stroke will be this much "
+                "later, making up for the servos' lag (stance and swing keep the clock)",
+            )
+        )
     listed.append(
         Parameter(
             "step_fraction",
