@@ -449,3 +449,15 @@ def test_the_result_is_the_finalist_best_on_fresh_robots_and_the_report_says_so(
         (row["search"] for row in finalists), reverse=True
     )
     assert "walked again on 6 robots drawn afresh" in (tmp_path / "best.report.md").read_text()
+
+
+def test_jobs_runs_worker_processes_that_fill_one_study_exactly(tmp_path):
+    output = tmp_path / "best.yaml"
+    command = [*FAST, "--batch", "1", "--finalists", "1", "--jobs", "2", "--trials", "16"]
+    finished = subprocess.run(
+        tune_command(*command, "-o", str(output)), capture_output=True, text=True, timeout=300
+    )
+    assert finished.returncode == 0, finished.stderr
+    done = trials(sqlite(output), states=(COMPLETE,))
+    assert len(done) == 16
+    assert len({t.user_attrs["worker"] for t in done}) == 2  # both processes took trials
