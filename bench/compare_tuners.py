@@ -38,16 +38,10 @@ METHODS = ("cmaes", "random", "policy-gradient")
 
 def honest_best(the_study, direction: str, swing_contact: float) -> float:
     """The best speed among the study's trials that were honest on the search's robots."""
-    best = 0.0
-    for trial in study.completed(the_study):
-        attrs = trial.user_attrs
-        if (
-            attrs.get(f"{direction}_upright")
-            and attrs.get(f"{direction}_swing_contact", 1.0) <= swing_contact
-            and attrs.get(f"{direction}_over_no_load_speed", 1.0) == 0
-        ):
-            best = max(best, float(attrs.get(f"{direction}_speed", 0.0)))
-    return best
+    speeds = [
+        study.honest_speed(t, (direction,), swing_contact) for t in study.completed(the_study)
+    ]
+    return max((speed for speed in speeds if speed is not None), default=0.0)
 
 
 def main() -> None:

@@ -265,18 +265,11 @@ def _tune_arguments() -> list[str]:
 def _honest_speeds(settings: study.Settings, the_study) -> np.ndarray:
     """Best speed so far along the objective's first direction among honest trials."""
     trials = sorted(study.completed(the_study), key=lambda t: t.number)
-    direction = OBJECTIVES[settings.objective][0]
+    directions = OBJECTIVES[settings.objective]
     best, values = 0.0, []
     for trial in trials:
-        attrs = trial.user_attrs
-        ok = all(
-            attrs.get(f"{d}_upright")
-            and attrs.get(f"{d}_swing_contact", 1.0) <= settings.space.swing_contact
-            and attrs.get(f"{d}_over_no_load_speed", 1.0) == 0
-            for d in OBJECTIVES[settings.objective]
-        )
-        if ok:
-            best = max(best, float(attrs.get(f"{direction}_speed", 0.0)))
+        speed = study.honest_speed(trial, directions, settings.space.swing_contact)
+        best = max(best, speed) if speed is not None else best
         values.append(best)
     return np.array(values)
 

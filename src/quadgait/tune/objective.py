@@ -204,14 +204,15 @@ def _direction_score(
     figure: float,
 ) -> DirectionScore:
     axis, sign = _ALONG[direction]
-    speeds = []
-    for result in results:
-        upright = not result.fell and max(result.roll_max, result.pitch_max) <= tilt_limit
-        speeds.append(
-            speed_along(result, direction) if upright else min(0.0, speed_along(result, direction))
+    standing = [not r.fell and max(r.roll_max, r.pitch_max) <= tilt_limit for r in results]
+    # A run that fell or tilted too far made no progress, whatever its body did.
+    speed = float(
+        min(
+            speed_along(r, direction) if up else min(0.0, speed_along(r, direction))
+            for r, up in zip(results, standing, strict=True)
         )
-    upright = all(not r.fell and max(r.roll_max, r.pitch_max) <= tilt_limit for r in results)
-    speed = float(min(speeds))
+    )
+    upright = all(standing)
     return DirectionScore(
         direction=direction,
         command=float(sign * command[axis]),

@@ -371,6 +371,23 @@ def _best_value(study: optuna.Study) -> float | None:
     return max(values) if values else None
 
 
+def honest_speed(
+    trial: optuna.trial.FrozenTrial, directions: tuple[str, ...], swing_contact: float
+) -> float | None:
+    """The trial's speed along its first direction if every direction walked honestly on the
+    search's robots (upright, swing contact within the limit, no joint past its no-load
+    speed); None otherwise."""
+    attrs = trial.user_attrs
+    for direction in directions:
+        if not (
+            attrs.get(f"{direction}_upright")
+            and attrs.get(f"{direction}_swing_contact", 1.0) <= swing_contact
+            and attrs.get(f"{direction}_over_no_load_speed", 1.0) == 0
+        ):
+            return None
+    return float(attrs.get(f"{directions[0]}_speed", 0.0))
+
+
 def best_trial(study: optuna.Study) -> optuna.trial.FrozenTrial | None:
     """The best finished trial with a gait (the highest score)."""
     candidates = [t for t in completed(study) if t.value is not None and "gait" in t.user_attrs]
