@@ -179,3 +179,12 @@ def test_dead_reckoning_follows_a_constant_turn():
         pose = walk.dead_reckoning(pose, (0.1, 0.0, 0.5), 0.008)
     yaw = 0.5 * 2.0
     assert pose == pytest.approx((0.2 * np.sin(yaw), 0.2 * (1 - np.cos(yaw)), yaw), abs=2e-7)
+
+
+def test_quaternion_inverts_yaw_roll_pitch():
+    from quadgait.posture import quaternion, yaw_roll_pitch
+
+    rng = np.random.default_rng(3)
+    yaw, pitch, roll = rng.uniform(-3, 3, 50), rng.uniform(-1.5, 1.5, 50), rng.uniform(-3, 3, 50)
+    found = yaw_roll_pitch(quaternion(yaw, pitch, roll))
+    np.testing.assert_allclose(np.stack(found), np.stack((yaw, roll, pitch)), atol=1e-12)

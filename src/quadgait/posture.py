@@ -58,6 +58,30 @@ def rotation_y(angle: np.ndarray) -> np.ndarray:
     )
 
 
+def yaw_roll_pitch(quaternions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Z-Y-X Euler angles (yaw, pitch, roll order as REP-103) of quaternions (..., 4) w x y z."""
+    w, x, y, z = (quaternions[..., i] for i in range(4))
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return yaw, roll, pitch
+
+
+def quaternion(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray = 0.0) -> np.ndarray:
+    """Quaternions (..., 4) w x y z of Z-Y-X Euler angles: the inverse of `yaw_roll_pitch`."""
+    half = [np.asarray(angle, dtype=float) / 2 for angle in (yaw, pitch, roll)]
+    (cy, sy), (cp, sp), (cr, sr) = ((np.cos(a), np.sin(a)) for a in half)
+    return np.stack(
+        (
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ),
+        -1,
+    )
+
+
 @dataclass(frozen=True)
 class Posture:
     """The body's stance for a batch of gaits: shapes (N,) or (N, 4, ...), legs fl, fr, rl, rr.

@@ -23,6 +23,7 @@ import numpy as np
 
 from quadgait.engine import Engine
 from quadgait.gait import Gait
+from quadgait.posture import quaternion
 from quadgait.robots import Robot
 from quadgait.sim.run import Recording
 from quadgait.walk import dead_reckoning
@@ -52,7 +53,7 @@ class KinematicWalk:
         x, y, yaw = self.odometry
         torso = np.empty(7)
         torso[:3] = [x, y, self.engine.body_height]
-        torso[3:] = _quaternion(yaw, self.engine.body_pitch)
+        torso[3:] = quaternion(yaw, self.engine.body_pitch)
         return torso, self.engine.targets.copy()
 
 
@@ -106,13 +107,6 @@ def render(
             images += 1
     writer.close()
     return images
-
-
-def _quaternion(yaw: float, pitch: float) -> np.ndarray:
-    """w x y z for a rotation by yaw about z, then pitch about the new y."""
-    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
-    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
-    return np.array([cy * cp, -sy * sp, cy * sp, sy * cp])
 
 
 class _Frames:

@@ -39,6 +39,7 @@ import numpy as np
 
 from quadgait.engine import BatchEngine
 from quadgait.gait import Gait
+from quadgait.posture import yaw_roll_pitch
 from quadgait.robots import Robot
 from quadgait.sim.model import SERVO_COUNT, Variation, compile_model
 
@@ -346,15 +347,6 @@ def contact_threshold(robot: Robot) -> float:
 def load_threshold(robot: Robot) -> float:
     """A paw bears load when its touch sensor reads more than 5% of the robot's weight, N."""
     return 0.05 * robot.total_mass * 9.81
-
-
-def yaw_roll_pitch(quaternions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Z-Y-X Euler angles (yaw, pitch, roll order as REP-103) of quaternions (..., 4) w x y z."""
-    w, x, y, z = (quaternions[..., i] for i in range(4))
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return yaw, roll, pitch
 
 
 def _measure(

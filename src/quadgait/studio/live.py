@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadgait.robots import Robot
-from quadgait.sim.run import yaw_roll_pitch
+from quadgait.posture import yaw_roll_pitch
 
 HISTORY_SECONDS = 10.0
 PLOTS: tuple[tuple[str, float, tuple[tuple[str, str, str, bool], ...], dict | None], ...] = (

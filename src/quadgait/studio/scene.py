@@ -19,7 +19,7 @@ import viser
 
 from quadgait.robots import LEG_NAMES, Robot
 from quadgait.sim.model import compile_model
-from quadgait.sim.run import yaw_roll_pitch
+from quadgait.posture import yaw_roll_pitch
 
 TORSO_COLOUR = (200, 70, 0)
 """The torso's colour in the view (a test finds the robot on the page by it)."""
