@@ -92,26 +92,6 @@ def stroke_vectors(command: np.ndarray, centres: np.ndarray, stance_time: np.nda
     return np.stack((x, y), axis=-1)
 
 
-def dead_reckoning(
-    pose: Sequence[float], command: Sequence[float], seconds: float
-) -> tuple[float, float, float]:
-    """Where a walk command (vx, vy, wz) held for `seconds` takes a body at pose (x, y, yaw).
-
-    Integrated at the midpoint heading (second order: a 2 s arc in 8 ms steps ends within
-    0.2 µm of the exact circle). Used for the robot's odometry (paper §8) and the kinematic
-    preview.
-    """
-    vx, vy, wz = command
-    x, y, yaw = pose
-    middle = yaw + 0.5 * wz * seconds
-    cos, sin = math.cos(middle), math.sin(middle)
-    return (
-        x + seconds * (cos * vx - sin * vy),
-        y + seconds * (sin * vx + cos * vy),
-        yaw + seconds * wz,
-    )
-
-
 def body_velocity(vectors: np.ndarray, centres: np.ndarray, stance_time: np.ndarray) -> np.ndarray:
     """The command (..., 3) whose stroke vectors best match `vectors` (least squares).
 

@@ -33,8 +33,9 @@ from quadgait.engine import Engine
 from quadgait.gait import Gait, GaitError
 from quadgait.link import protocol
 from quadgait.link.backend import Backend, BodyState, SimulatedBackend
+from quadgait.odometry import dead_reckoning
 from quadgait.robots import Robot
-from quadgait.walk import Command, StepLimits, dead_reckoning, step_limits
+from quadgait.walk import Command, StepLimits, step_limits
 
 log = logging.getLogger("quadgait.robot")
 

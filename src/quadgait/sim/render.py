@@ -21,40 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
-from quadgait.engine import Engine
 from quadgait.gait import Gait
-from quadgait.posture import quaternion
+from quadgait.preview import KinematicWalk
 from quadgait.robots import Robot
 from quadgait.sim.run import Recording
-from quadgait.walk import dead_reckoning
 
 FRAME_RATE = 25
 """Video frames per second."""
-
-
-class KinematicWalk:
-    """The kinematic preview, one motion frame at a time: no physics, never falls.
-
-    The joints are at the engine's targets; the torso rides at the gait's body height and pitch
-    along the path the applied walk command integrates to (dead reckoning).
-    """
-
-    def __init__(self, robot: Robot, gait: Gait) -> None:
-        self.engine = Engine(robot, gait)
-        self.odometry = (0.0, 0.0, 0.0)  # x, y, yaw
-
-    def step(self, command: np.ndarray | tuple) -> None:
-        engine = self.engine
-        engine.step(np.asarray(command, dtype=float))
-        self.odometry = dead_reckoning(self.odometry, engine.command, engine.frame)
-
-    def pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """Torso (x y z, w x y z) and the twelve joint angles."""
-        x, y, yaw = self.odometry
-        torso = np.empty(7)
-        torso[:3] = [x, y, self.engine.body_height]
-        torso[3:] = quaternion(yaw, self.engine.body_pitch)
-        return torso, self.engine.targets.copy()
 
 
 def preview(

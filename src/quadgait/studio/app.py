@@ -30,7 +30,7 @@ from quadgait import gait as gait_module
 from quadgait import plots, robots, walk
 from quadgait.gait import Gait, GaitError, StepLimit
 from quadgait.link import RobotClient, RobotError
-from quadgait.sim.render import KinematicWalk
+from quadgait.preview import KinematicWalk
 from quadgait.stroke import Shape
 from quadgait.studio import figures
 from quadgait.studio.controls import COMMAND_RANGES, KEY_STEPS, Parameter, parameters
