@@ -53,17 +53,18 @@ def main() -> None:
         robot = SimulatedRobot(port=0, gaits_dir=gaits)
         studio = Studio("127.0.0.1", robot.port, port=0)
         handling: list[float] = []
-        original = studio._on_telemetry
+        session = studio.session
+        original = session._on_telemetry
 
         def timed(message):
             started = time.perf_counter()
             original(message)
             handling.append(time.perf_counter() - started)
 
-        studio._on_telemetry = timed
+        session._on_telemetry = timed
         # Where a change's time goes: the page's callback (browser + viser), the reply.
         marks: dict[str, list[float]] = {"callback": [], "reply": []}
-        put, send = studio._outbox.put, studio.client.set_gait
+        put, send = session.outbox.put, session.client.set_gait
 
         def marked_put(gait=None, command=None, action=None):
             if gait:
@@ -75,7 +76,7 @@ def main() -> None:
             marks["reply"].append(time.perf_counter())
             return result
 
-        studio._outbox.put, studio.client.set_gait = marked_put, marked_send
+        session.outbox.put, session.client.set_gait = marked_put, marked_send
         client = RobotClient("127.0.0.1", robot.port, name="bench")
         client.set_command(vx=0.1)
         try:

@@ -23,10 +23,11 @@ from quadgait import plots, robots
 from quadgait.cli import main
 from quadgait.gait import BOUNDS
 from quadgait.studio import scene
-from quadgait.studio.app import Studio, _Outbox
 from quadgait.studio.controls import COMMAND_RANGES, KEY_STEPS, Parameter, parameters
 from quadgait.studio.launch import LISTENING, parse_address
 from quadgait.studio.live import SPEED_WINDOW, LiveData
+from quadgait.studio.panel import ControlPanel
+from quadgait.studio.session import Outbox, Session
 
 FRAME = 1.0 / 30.0  # the studio's telemetry rate
 
@@ -129,7 +130,7 @@ def test_the_go1_trot_fits_on_the_sliders(go1) -> None:
         assert parameter.low <= parameter.shown(trot) <= parameter.high, parameter.label
 
 
-# --- app: slider and key wiring, without a page ---------------------------------------------------
+# --- panel: slider and key wiring, without a page -------------------------------------------------
 
 
 class _Event:
@@ -140,7 +141,7 @@ class _Event:
 
 
 def _page(robot: robots.Robot, gait: gait_module.Gait) -> SimpleNamespace:
-    """Just enough of a `Studio` for its slider code: fake sliders, a real outbox."""
+    """Just enough of a `ControlPanel` for its slider code: fake sliders, a real outbox."""
     page = SimpleNamespace(
         sliders={p: SimpleNamespace(value=0.0) for p in parameters(robot)},
         stroke_shape=SimpleNamespace(value=""),
@@ -148,24 +149,24 @@ def _page(robot: robots.Robot, gait: gait_module.Gait) -> SimpleNamespace:
         preset=SimpleNamespace(options=list(gait_module.PRESET_NAMES), value=""),
         gait_name=SimpleNamespace(value=""),
         _shown_name="",
-        _outbox=_Outbox(),
+        outbox=Outbox(),
         gait=gait,
     )
-    Studio._sync_controls(page, gait)  # the robot's gait onto the sliders, as the page does
+    ControlPanel.show(page, gait)  # the robot's gait onto the sliders, as the page does
     return page
 
 
 def _move(page: SimpleNamespace, label: str, value: float, by_a_person: bool = True) -> None:
     parameter = next(p for p in page.sliders if p.label == label)
     page.sliders[parameter].value = value
-    Studio._slider_callback(page, parameter)(_Event(by_a_person))
+    ControlPanel._slider_callback(page, parameter)(_Event(by_a_person))
 
 
 def test_a_slider_sends_its_value_in_si_units(ers210) -> None:
     page = _page(ers210, gait_module.preset("trot"))
     _move(page, "FH front height mm", 120.0)
     _move(page, "β power ratio", 0.55)
-    changes, command, actions = page._outbox.take(timeout=0.1)
+    changes, command, actions = page.outbox.take(timeout=0.1)
     assert changes == {"front_height": pytest.approx(0.120), "power_ratio": pytest.approx(0.55)}
     assert command is None and actions == []
 
@@ -179,7 +180,7 @@ def test_the_swing_profile_and_step_fraction_sliders_send_what_the_robot_takes(e
     _move(page, "step fraction (share of step limit)", 0.8)
     _move(page, "front target lead ms", 12.0)
     _move(page, "rear target lead ms", 8.0)
-    changes, _, _ = page._outbox.take(timeout=0.1)
+    changes, _, _ = page.outbox.take(timeout=0.1)
     wanted = {
         "swing_rise": 0.3,
         "swing_fall": 0.2,
@@ -211,10 +212,10 @@ def test_a_dropdown_sends_its_choice(ers210, dropdown, field, choice) -> None:
     page = _page(ers210, gait_module.preset("trot"))
     dropdown = getattr(page, dropdown)
     dropdown.value = choice
-    Studio._choice_callback(page, field, dropdown)(_Event(by_a_person=False))
-    assert page._outbox.take(timeout=0.01) is None  # the studio showing the robot's value
-    Studio._choice_callback(page, field, dropdown)(_Event())
-    changes, _, _ = page._outbox.take(timeout=0.1)
+    ControlPanel._choice_callback(page, field, dropdown)(_Event(by_a_person=False))
+    assert page.outbox.take(timeout=0.01) is None  # the studio showing the robot's value
+    ControlPanel._choice_callback(page, field, dropdown)(_Event())
+    changes, _, _ = page.outbox.take(timeout=0.1)
     assert changes == {field: choice}
     assert getattr(gait_module.parse(page.gait.replace(**changes), ers210), field) == choice
 
@@ -223,27 +224,27 @@ def test_the_step_limit_dropdown_shows_the_robots_gait(ers210) -> None:
     reach = gait_module.preset("trot").replace(step_limit="reach")
     page = _page(ers210, reach)
     assert page.step_limit.value == "reach"
-    Studio._sync_controls(page, gait_module.preset("trot"))
+    ControlPanel.show(page, gait_module.preset("trot"))
     assert page.step_limit.value == "joint_speed"
 
 
 def test_a_foot_slider_sends_both_coordinates_keeping_the_other(ers210) -> None:
     page = _page(ers210, gait_module.preset("trot"))
     _move(page, "front foot x mm", 10.0)
-    changes, _, _ = page._outbox.take(timeout=0.1)
+    changes, _, _ = page.outbox.take(timeout=0.1)
     assert changes == {"front_foot": [pytest.approx(0.010), pytest.approx(0.012)]}
 
 
 def test_values_the_studio_sets_itself_are_not_sent_back(ers210) -> None:
     page = _page(ers210, gait_module.preset("trot"))
     _move(page, "β power ratio", 0.6, by_a_person=False)
-    assert page._outbox.take(timeout=0.01) is None
+    assert page.outbox.take(timeout=0.01) is None
 
 
 def test_moving_a_go1_foot_x_slider_keeps_the_feet_80_mm_outward(go1) -> None:
     page = _page(go1, gait_module.resolve("go1-trot", go1))
     _move(page, "front foot x mm", 5.0)
-    changes, _, _ = page._outbox.take(timeout=0.1)
+    changes, _, _ = page.outbox.take(timeout=0.1)
     assert changes["front_foot"] == [pytest.approx(0.005), pytest.approx(0.080)]
 
 
@@ -251,12 +252,12 @@ def test_keys_step_the_command_and_stop_at_the_slider_ends() -> None:
     sent = []
     page = SimpleNamespace(
         drive={"vx": SimpleNamespace(value=0.38), "vy": SimpleNamespace(value=0.0)},
-        _drive_to=lambda *values: sent.append(values),
+        drive_to=lambda *values: sent.append(values),
     )
     page.drive["wz"] = SimpleNamespace(value=COMMAND_RANGES["wz"][0])
-    Studio._nudge(page, "vx", 1)  # 0.38 + 0.05 -> the slider's end, 0.4
-    Studio._nudge(page, "vy", -1)
-    Studio._nudge(page, "wz", -1)  # already at -3.0
+    ControlPanel._nudge(page, "vx", 1)  # 0.38 + 0.05 -> the slider's end, 0.4
+    ControlPanel._nudge(page, "vy", -1)
+    ControlPanel._nudge(page, "wz", -1)  # already at -3.0
     assert sent[0] == pytest.approx((COMMAND_RANGES["vx"][1], 0.0, -3.0))
     assert sent[1] == pytest.approx((0.38, -KEY_STEPS["vy"], -3.0))
     assert sent[2] == pytest.approx((0.38, 0.0, COMMAND_RANGES["wz"][0]))
@@ -510,11 +511,11 @@ def test_the_robots_announcement_gives_its_port() -> None:
     assert found is not None and int(found.group(2)) == 40123
 
 
-# --- app: the outbox between the page's callbacks and the sender ----------------------------------
+# --- session: the outbox between the page's callbacks and the sender ------------------------------
 
 
 def test_outbox_keeps_the_newest_value_of_each_gait_field() -> None:
-    outbox = _Outbox()
+    outbox = Outbox()
     outbox.put(gait={"power_ratio": 0.3})
     outbox.put(gait={"period": 0.4})
     outbox.put(gait={"power_ratio": 0.5})
@@ -523,7 +524,7 @@ def test_outbox_keeps_the_newest_value_of_each_gait_field() -> None:
 
 
 def test_outbox_keeps_only_the_newest_command_even_a_stop() -> None:
-    outbox = _Outbox()
+    outbox = Outbox()
     outbox.put(command=(0.2, 0.0, 0.0))
     outbox.put(command=(0.3, 0.1, 0.0))
     outbox.put(command=(0.0, 0.0, 0.0))  # a stop is a command too, not "nothing"
@@ -532,7 +533,7 @@ def test_outbox_keeps_only_the_newest_command_even_a_stop() -> None:
 
 
 def test_outbox_keeps_every_action_in_order() -> None:
-    outbox = _Outbox()
+    outbox = Outbox()
     outbox.put(action=("load", "pace"))
     outbox.put(gait={"period": 0.5}, action=("save", "mine"))
     outbox.put(action=("reset", None))
@@ -543,7 +544,7 @@ def test_outbox_keeps_every_action_in_order() -> None:
 
 
 def test_outbox_take_waits_then_gives_none_when_empty() -> None:
-    outbox = _Outbox()
+    outbox = Outbox()
     outbox.put(gait={})  # an empty change is no change
     start = time.monotonic()
     assert outbox.take(timeout=0.1) is None
@@ -551,7 +552,7 @@ def test_outbox_take_waits_then_gives_none_when_empty() -> None:
 
 
 def test_outbox_take_wakes_as_soon_as_something_is_put() -> None:
-    outbox = _Outbox()
+    outbox = Outbox()
     timer = threading.Timer(0.05, outbox.put, kwargs={"command": (0.1, 0.0, 0.0)})
     start = time.monotonic()
     timer.start()
@@ -562,7 +563,7 @@ def test_outbox_take_wakes_as_soon_as_something_is_put() -> None:
 
 
 def test_outbox_take_hands_over_its_dicts_and_starts_afresh() -> None:
-    outbox = _Outbox()
+    outbox = Outbox()
     outbox.put(gait={"period": 0.5})
     changes, _, _ = outbox.take(timeout=0.1)
     outbox.put(gait={"power_ratio": 0.4})
@@ -699,16 +700,16 @@ def test_the_sender_survives_a_value_json_cannot_carry() -> None:
         def set_command(self, *command):
             sent.append(command)
 
-    page = SimpleNamespace(_outbox=_Outbox(), client=Client(), _closing=threading.Event())
+    page = SimpleNamespace(outbox=Outbox(), client=Client(), _closing=threading.Event())
     page._send_gait = lambda changes: page.client.set_gait(**changes)
     page._act = lambda kind, argument: None
     page._lost = lambda reason: notes.append(reason)
-    page._notify = lambda title, body, *_: notes.append(title)
-    thread = threading.Thread(target=Studio._send_loop, args=(page,), daemon=True)
+    page.on_notice = lambda title, body, *_: notes.append(title)
+    thread = threading.Thread(target=Session._send_loop, args=(page,), daemon=True)
     thread.start()
-    page._outbox.put(gait={"power_ratio": float("nan")})
+    page.outbox.put(gait={"power_ratio": float("nan")})
     time.sleep(0.2)
-    page._outbox.put(command=(0.1, 0.0, 0.0))
+    page.outbox.put(command=(0.1, 0.0, 0.0))
     time.sleep(0.2)
     page._closing.set()
     thread.join(2)

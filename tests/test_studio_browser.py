@@ -186,7 +186,8 @@ def test_keys_drive_the_robot(page, running):
         lambda: running.client.get_state()["command"] == pytest.approx([0.1, 0.05, 0.25]),
         what="W W Q Shift+← = vx 0.1 m/s, vy 0.05 m/s, wz 0.25 rad/s on the robot",
         show=lambda: (
-            f"robot {running.client.get_state()['command']}, studio {running.studio.command}"
+            f"robot {running.client.get_state()['command']}, "
+            f"studio {running.studio.session.command}"
         ),
     )
     page.keyboard.press(" ")
@@ -208,7 +209,7 @@ def test_the_page_says_when_the_robot_goes_away_and_when_it_is_back(browser, tmp
         # A robot on the same port again: the studio finds it by itself.
         again = SimulatedRobot(port=setup.robot.port, gaits_dir=str(tmp_path))
         page.get_by_text("Robot connected").first.wait_for(timeout=30_000)
-        assert setup.studio.connected
+        assert setup.studio.session.connected
         page.close()
     finally:
         setup.client.close()
@@ -221,14 +222,14 @@ def test_a_fall_is_shown_and_reset_stands_the_robot_up(page, running):
     running.client.set_command(vx=0.1)
     eventually(lambda: running.client.get_state()["odometry"][0] > 0.02, what="walked 2 cm")
     # A real fall is hard to cause on purpose; the page is told of one as telemetry says it.
-    state = {**running.studio.state, "fallen": True}
-    running.studio._on_telemetry(state)
+    state = {**running.studio.session.state, "fallen": True}
+    running.studio.session._on_telemetry(state)
     page.get_by_text("The robot fell").first.wait_for(timeout=15_000)
     page.get_by_role("tab", name="Drive").click()
     page.get_by_role("button", name="Reset after a fall").click()
     # The robot itself was reset: back at the origin of its odometry.
     eventually(lambda: abs(running.client.get_state()["odometry"][0]) < 0.02, what="odometry reset")
-    eventually(lambda: running.studio.fallen is False, what="the studio knows")
+    eventually(lambda: running.studio.session.fallen is False, what="the studio knows")
     screenshot(page, "reset")
 
 
@@ -239,14 +240,14 @@ def test_the_kinematic_preview_draws_the_engine_without_physics(page, running):
     switch.click()
     page.get_by_text("Sony AIBO ERS-210 at").get_by_text("kinematic preview").wait_for()
     studio = running.studio
-    eventually(lambda: studio._preview is not None, what="preview running")
-    torso = studio.view._frames[0][1]
+    eventually(lambda: studio.preview.walk is not None, what="preview running")
+    torso = studio.scene.view._frames[0][1]
     # No physics: the torso rides exactly at the gait's body height (a simulated one bobs).
-    height = studio._preview.engine.body_height
+    height = studio.preview.walk.engine.body_height
     eventually(lambda: abs(torso.position[2] - height) < 1e-9, what="torso at the body height")
     screenshot(page, "preview")
     switch.click()
-    eventually(lambda: studio._preview is None, what="preview off")
+    eventually(lambda: studio.preview.walk is None, what="preview off")
 
 
 def test_a_gait_saved_from_the_page_is_kept_on_the_robot(page, running):

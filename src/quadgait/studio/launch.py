@@ -15,6 +15,8 @@ import threading
 import time
 from pathlib import Path
 
+from quadgait.link.protocol import DEFAULT_PORT
+
 LISTENING = re.compile(r"listening on (\S+):(\d+)")
 START_TIMEOUT = 60.0
 """Seconds to wait for the simulated robot to listen (MuJoCo compiles the model first)."""
@@ -26,7 +28,9 @@ def parse_address(text: str) -> tuple[str, int]:
     try:
         number = int(port)
     except ValueError:
-        raise ValueError(f"--robot must be HOST:PORT, e.g. 127.0.0.1:7710; got {text!r}") from None
+        raise ValueError(
+            f"--robot must be HOST:PORT, e.g. 127.0.0.1:{DEFAULT_PORT}; got {text!r}"
+        ) from None
     if not 0 < number < 65536:
         raise ValueError(f"--robot port must be 1 to 65535; got {number}")
     return host.strip("[]") or "127.0.0.1", number
@@ -51,7 +55,7 @@ class SimulatedRobot:
         self,
         model: str = "ers210",
         gait: str = "trot",
-        port: int = 7710,
+        port: int = DEFAULT_PORT,
         gaits_dir: str = "robot-gaits",
     ) -> None:
         self.output: list[str] = []
@@ -117,7 +121,7 @@ def run(
     host: str = "127.0.0.1",
     model: str | None = None,
     gait: str = "trot",
-    robot_port: int = 7710,
+    robot_port: int = DEFAULT_PORT,
     gaits_dir: str = "robot-gaits",
     token: str | None = None,
 ) -> None:

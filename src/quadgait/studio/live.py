@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadgait.robots import Robot
 from quadgait.posture import yaw_roll_pitch
+from quadgait.robots import Robot
 
 HISTORY_SECONDS = 10.0
 PLOTS: tuple[tuple[str, float, tuple[tuple[str, str, str, bool], ...], dict | None], ...] = (

@@ -17,9 +17,9 @@ import numpy as np
 import trimesh
 import viser
 
+from quadgait.posture import yaw_roll_pitch
 from quadgait.robots import LEG_NAMES, Robot
 from quadgait.sim.model import compile_model
-from quadgait.posture import yaw_roll_pitch
 
 TORSO_COLOUR = (200, 70, 0)
 """The torso's colour in the view (a test finds the robot on the page by it)."""
@@ -198,6 +198,48 @@ class FollowCamera:
                 if np.hypot(shift[0], shift[1]) > 1e-3:
                     # Moving a viser camera moves its look-at point with it: same angle.
                     camera.position = eye + shift
+
+
+class Scene:
+    """The whole 3D view: the floor, the robot, its paw traces, step regions and the camera."""
+
+    TRACE_PERIOD = 0.1
+    """Seconds between redraws of the paw traces (each redraw sends every segment again)."""
+
+    def __init__(self, server: viser.ViserServer, robot: Robot, rate: float) -> None:
+        self.server, self.robot = server, robot
+        add_floor(server)
+        self.view = RobotView(server, robot)
+        self.traces = PawTraces(server, rate)
+        self.regions = StepRegions(server)
+        self.camera = FollowCamera(server)
+        self.show_traces = True
+        self._traced = 0.0
+        self.aim_initial_camera(None)
+
+    def show(self, torso: np.ndarray, joints: np.ndarray) -> None:
+        """The robot in this pose (torso x y z, w x y z; twelve joint angles), followed."""
+        paws = self.view.show(torso, joints)
+        if self.show_traces:
+            self.traces.add(paws)
+            now = time.monotonic()
+            if now - self._traced >= self.TRACE_PERIOD:
+                self._traced = now
+                self.traces.draw()
+        self.regions.follow(torso)
+        self.camera.follow(torso[:3])
+
+    def set_traces(self, on: bool) -> None:
+        self.show_traces = on
+        self.traces.clear()
+
+    def aim_initial_camera(self, torso) -> None:
+        """Where a new page (and viser's Reset View) looks from: behind the robot's left."""
+        x, y = (torso or (0.0, 0.0))[:2]
+        camera = self.server.initial_camera
+        z = 0.5 * self.robot.gait_limits.height[1]
+        camera.position = np.array([x, y, z]) + FollowCamera.OFFSET
+        camera.look_at = (x, y, z)
 
 
 def add_floor(server: viser.ViserServer) -> None:

@@ -1,0 +1,271 @@
+"""Which controls does the studio offer, and what does each send? The Gait, Drive and View tabs.
+
+`ControlPanel` builds the tabs from `controls` (which parameters, in which units and ranges)
+and `show`s a gait on them: always the robot's, never merely what was asked. A control moved
+by a person puts its change into the session's outbox (`Outbox`); a value the studio sets
+itself, to show the robot's, is not sent back (viser gives such an event no client).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import viser
+import yaml
+
+from quadgait import gait as gait_module
+from quadgait.gait import Gait, GaitError, StepLimit
+from quadgait.robots import Robot
+from quadgait.stroke import Shape
+from quadgait.studio.controls import COMMAND_RANGES, KEY_STEPS, Parameter, parameters
+from quadgait.studio.scene import Scene
+from quadgait.studio.session import Outbox
+
+KEYS = {
+    ("W", None): ("vx", 1),
+    ("arrowup", "shift"): ("vx", 1),
+    ("S", None): ("vx", -1),
+    ("arrowdown", "shift"): ("vx", -1),
+    ("A", None): ("vy", 1),
+    ("arrowleft", "shift"): ("vy", 1),
+    ("D", None): ("vy", -1),
+    ("arrowright", "shift"): ("vy", -1),
+    ("Q", None): ("wz", 1),
+    ("E", None): ("wz", -1),
+}
+"""(key, modifier) -> (axis, sign) of the drive hotkeys. Plain arrows belong to a focused slider
+(they step it); driving takes Shift+arrows."""
+
+
+class ControlPanel:
+    """The Gait, Drive and View tabs of `gui`, for `robot`, first showing `gait`.
+
+    `gait_names` are the robot's gaits (`Session.gait_names`) for the gait dropdown.
+
+    `drive(vx, vy, wz)` is called with each new walk command, `preview(on)` when the kinematic
+    preview is switched, `notify(title, body, colour, seconds)` to tell the person something.
+    """
+
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        robot: Robot,
+        gait: Gait,
+        gait_names: dict[str, list[str]] | None,
+        outbox: Outbox,
+        scene: Scene,
+        drive: Callable[[float, float, float], None],
+        preview: Callable[[bool], None],
+        notify: Callable[..., None],
+    ) -> None:
+        self.robot, self.gait, self.outbox, self.scene = robot, gait, outbox, scene
+        self._drive, self._preview, self._notify = drive, preview, notify
+        self._shown_name = gait.name
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Gait", viser.Icon.WALK):
+            self._build_gait_controls(gui, gait_names)
+            self._build_files(gui)
+        with tabs.add_tab("Drive", viser.Icon.STEERING_WHEEL):
+            self._build_drive_controls(gui)
+        with tabs.add_tab("View", viser.Icon.EYE):
+            self._build_view_controls(gui)
+        self.show(gait)
+
+    def show(self, gait: Gait) -> None:
+        """Show the robot's gait on every control (without sending anything back)."""
+        self.gait = gait
+        for parameter, slider in self.sliders.items():
+            slider.value = min(max(parameter.shown(gait), parameter.low), parameter.high)
+        self.stroke_shape.value = gait.stroke.value
+        self.step_limit.value = gait.step_limit.value
+        if gait.name in self.preset.options:
+            self.preset.value = gait.name
+        if self.gait_name.value.strip() in ("", self._shown_name):  # the user typed none
+            self.gait_name.value = self._shown_name = gait.name
+
+    def set_gait_names(self, names: dict[str, list[str]] | None) -> None:
+        """The gait dropdown's choices: the presets, then the robot's shipped and saved gaits."""
+        if names is not None:
+            options = [*gait_module.PRESET_NAMES, *names["shipped"], *names["saved"]]
+            self.preset.options = list(dict.fromkeys(options))
+
+    def drive_to(self, vx: float, vy: float, wz: float) -> None:
+        """Show this walk command on the Drive sliders and send it."""
+        for axis, value in zip(COMMAND_RANGES, (vx, vy, wz), strict=True):
+            self.drive[axis].value = value
+        self._drive(float(vx), float(vy), float(wz))
+
+    # -- the Gait tab ----------------------------------------------------------------------------
+
+    def _build_gait_controls(self, gui: viser.GuiApi, gait_names) -> None:
+        self.sliders: dict[Parameter, viser.GuiInputHandle] = {}
+        names = [*gait_module.PRESET_NAMES]
+        self.preset = gui.add_dropdown(
+            "gait",
+            options=names,
+            initial_value=names[0],
+            hint="presets and gaits saved on the robot",
+        )
+        self.set_gait_names(gait_names)
+
+        @self.preset.on_update
+        def _(event) -> None:
+            if event.client is not None:
+                self.outbox.put(action=("load", self.preset.value))
+
+        self.stroke_shape = gui.add_dropdown(
+            "stroke shape",
+            options=[shape.value for shape in Shape],
+            initial_value=self.gait.stroke.value,
+            hint="the swing's path (Fig. 2); the swing rise, fall and lead shape the trapezoid",
+        )
+        self.stroke_shape.on_update(self._choice_callback("stroke", self.stroke_shape))
+        for parameter in parameters(self.robot):
+            slider = gui.add_slider(
+                parameter.label,
+                min=parameter.low,
+                max=parameter.high,
+                step=parameter.step,
+                initial_value=min(max(parameter.shown(self.gait), parameter.low), parameter.high),
+                hint=parameter.hint,
+            )
+            self.sliders[parameter] = slider
+            slider.on_update(self._slider_callback(parameter))
+        self.step_limit = gui.add_dropdown(
+            "step limit",
+            options=[limit.value for limit in StepLimit],
+            initial_value=self.gait.step_limit.value,
+            hint="what bounds a step: joint_speed (no joint faster than its recommended speed "
+            "on the designed path) or reach (reach and joint ranges alone, the paper's maximum "
+            "step)",
+        )
+        self.step_limit.on_update(self._choice_callback("step_limit", self.step_limit))
+
+    def _build_files(self, gui: viser.GuiApi) -> None:
+        with gui.add_folder("Files"):
+            self.gait_name = gui.add_text("name", initial_value=self.gait.name)
+            save = gui.add_button("Save on the robot", icon=viser.Icon.DEVICE_FLOPPY)
+            download = gui.add_button("Download gait file", icon=viser.Icon.DOWNLOAD)
+            upload = gui.add_upload_button(
+                "Load gait file", icon=viser.Icon.UPLOAD, mime_type=".yaml,.yml"
+            )
+
+        @save.on_click
+        def _(event) -> None:
+            self.outbox.put(action=("save", self.gait_name.value.strip()))
+
+        @download.on_click
+        def _(event) -> None:
+            name = self.gait_name.value.strip() or self.gait.name
+            gait = self.gait.replace(name=name)
+            event.client.send_file_download(
+                f"{name}.yaml", gait.to_yaml().encode(), save_immediately=True
+            )
+
+        @upload.on_upload
+        def _(event) -> None:
+            file = upload.value
+            try:
+                data = yaml.safe_load(file.content.decode("utf-8"))
+                loaded = gait_module.parse(data, self.robot)
+            except (yaml.YAMLError, UnicodeDecodeError, GaitError) as error:
+                self._notify(f"{file.name} is not a gait file", str(error), "red", 10.0)
+                return
+            self.outbox.put(gait=loaded.model_dump(mode="json", exclude={"expected_feasible"}))
+
+    def _choice_callback(self, field: str, dropdown: viser.GuiDropdownHandle):
+        def callback(event) -> None:
+            if event.client is not None:  # None: set by the studio, to show the robot's value
+                self.outbox.put(gait={field: dropdown.value})
+
+        return callback
+
+    def _slider_callback(self, parameter: Parameter):
+        def callback(event) -> None:
+            if event.client is None:  # set by the studio itself, to show the robot's value
+                return
+            value = self.sliders[parameter].value / parameter.scale
+            if parameter.coordinate is None:
+                self.outbox.put(gait={parameter.field: value})
+                return
+            # The other coordinate as the robot has it (a slider may show it clipped).
+            foot = list(self.outbox.pending(parameter.field, getattr(self.gait, parameter.field)))
+            foot[parameter.coordinate] = value
+            self.outbox.put(gait={parameter.field: foot})
+
+        return callback
+
+    # -- the Drive tab ---------------------------------------------------------------------------
+
+    def _build_drive_controls(self, gui: viser.GuiApi) -> None:
+        self.drive: dict[str, viser.GuiInputHandle] = {}
+        labels = {"vx": "vx forward m/s", "vy": "vy left m/s", "wz": "wz turn left rad/s"}
+        for axis, (low, high, step) in COMMAND_RANGES.items():
+            slider = gui.add_slider(labels[axis], min=low, max=high, step=step, initial_value=0.0)
+            slider.on_update(self._drive_callback)
+            self.drive[axis] = slider
+        stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, color="red", hint="space")
+        reset = gui.add_button("Reset after a fall", icon=viser.Icon.REFRESH, hint="R")
+        gui.add_markdown(
+            "**Keys**: W/S or Shift+↑/↓ forward/back, A/D or Shift+←/→ sideways, Q/E turn, "
+            "space stop, "
+            "R reset. The robot scales a command into its step limits; the Live tab shows what "
+            "it applied and what it really walks."
+        )
+        stop.on_click(lambda _: self.drive_to(0.0, 0.0, 0.0))
+        reset.on_click(lambda _: self.outbox.put(action=("reset", None)))
+        for (key, modifier), (axis, sign) in KEYS.items():
+            name = f"{modifier}+{key}" if modifier else key
+            command = gui.add_command(
+                f"drive: {'+' if sign > 0 else '−'}{axis}",
+                hotkey=key,
+                modifier=modifier,
+                description=f"key {name}",
+            )
+            command.on_trigger(lambda _, axis=axis, sign=sign: self._nudge(axis, sign))
+        gui.add_command("drive: stop", hotkey="space").on_trigger(
+            lambda _: self.drive_to(0.0, 0.0, 0.0)
+        )
+        gui.add_command("reset after a fall", hotkey="R").on_trigger(
+            lambda _: self.outbox.put(action=("reset", None))
+        )
+
+    def _drive_callback(self, event) -> None:
+        if event.client is not None:
+            self.drive_to(*(self.drive[axis].value for axis in COMMAND_RANGES))
+
+    def _nudge(self, axis: str, sign: int) -> None:
+        values = {name: self.drive[name].value for name in COMMAND_RANGES}
+        low, high, _ = COMMAND_RANGES[axis]
+        values[axis] = float(np.clip(round(values[axis] + sign * KEY_STEPS[axis], 4), low, high))
+        self.drive_to(*values.values())
+
+    # -- the View tab ----------------------------------------------------------------------------
+
+    def _build_view_controls(self, gui: viser.GuiApi) -> None:
+        scene = self.scene
+        follow = gui.add_checkbox("camera follows the body", initial_value=True)
+        traces = gui.add_checkbox("paw traces", initial_value=True)
+        regions = gui.add_checkbox("step-limit regions", initial_value=True)
+        preview = gui.add_checkbox(
+            "kinematic preview (no physics)",
+            initial_value=False,
+            hint="show the motion engine's targets on the commanded path, without the simulation",
+        )
+
+        @follow.on_update
+        def _(_) -> None:
+            scene.camera.enabled = follow.value
+
+        @traces.on_update
+        def _(_) -> None:
+            scene.set_traces(traces.value)
+
+        @regions.on_update
+        def _(_) -> None:
+            scene.regions.visible = regions.value
+
+        @preview.on_update
+        def _(_) -> None:
+            self._preview(preview.value)

@@ -1,0 +1,277 @@
+"""How does the studio talk to the robot? One session over the TCP protocol, kept alive.
+
+`Session` owns the `RobotClient`, the outbox of changes not yet sent, the sender and listener
+threads, the reconnection and the periodic sync; it never touches the page. It reports what
+the robot really did through callbacks, each called from one of its threads:
+
+* `on_gait(gait, changed)` — the robot's gait (a reply, a load, a reconnection, a sync);
+* `on_rejection(error)` — the robot refused a change and keeps its last valid gait;
+* `on_telemetry(message)` — one telemetry message (about `TELEMETRY_RATE` Hz);
+* `on_connection(connected)` — the connection was lost or is back;
+* `on_done(kind, argument)` — an action ("save", "reset") the robot carried out;
+* `on_notice(title, body, colour, seconds)` — something to tell the person at the page.
+
+Threads: viser calls the control callbacks from its own threads; they only record the newest
+wish (`Outbox`). The sender thread sends those wishes in order, newest value wins, so a slider
+dragged fast costs one request per frame at most. The listener thread reads telemetry and,
+when the connection is gone, reconnects.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from quadgait.gait import Gait
+from quadgait.link.client import RobotClient, RobotError
+
+log = logging.getLogger("quadgait.studio")
+
+TELEMETRY_RATE = 30.0
+"""Hz of telemetry the studio asks for (the 3D view's frame rate)."""
+SYNC_PERIOD = 2.0
+"""Seconds between checks for gait changes made by anyone else."""
+
+
+def _ignore(*_: Any) -> None:
+    pass
+
+
+class Outbox:
+    """The newest gait changes and command not yet sent (callbacks put, the sender takes)."""
+
+    def __init__(self) -> None:
+        self.condition = threading.Condition()
+        self.gait: dict[str, Any] = {}
+        self.command: tuple[float, float, float] | None = None
+        self.actions: list[tuple[str, Any]] = []  # ("load", name), ("save", name), ("reset", None)
+
+    def pending(self, field: str, default: Any) -> Any:
+        """The gait value waiting to be sent for `field`, else `default`."""
+        with self.condition:
+            return self.gait.get(field, default)
+
+    def put(self, gait: dict | None = None, command=None, action=None) -> None:
+        with self.condition:
+            if gait:
+                self.gait.update(gait)
+            if command is not None:
+                self.command = command
+            if action is not None:
+                self.actions.append(action)
+            self.condition.notify()
+
+    def take(self, timeout: float) -> tuple[dict, Any, list] | None:
+        with self.condition:
+            if not (self.gait or self.command is not None or self.actions):
+                self.condition.wait(timeout)
+            if not (self.gait or self.command is not None or self.actions):
+                return None
+            taken = (self.gait, self.command, self.actions)
+            self.gait, self.command, self.actions = {}, None, []
+            return taken
+
+
+class Session:
+    """The studio's connection to the robot at `host:port`; `start` begins its threads."""
+
+    def __init__(self, host: str, port: int, token: str | None = None) -> None:
+        self.address = (host, port)
+        self.token = token
+        self.client: RobotClient | None = self._connect()
+        self.info: dict[str, Any] = self.client.info
+        self.gait = Gait.model_validate(self.info["gait"])
+        self.command = (0.0, 0.0, 0.0)
+        self.state: dict[str, Any] = {}  # the last telemetry message
+        self.connected = True
+        self.fallen = False
+        self.rejection = ""  # the robot's reason for refusing the last change, until one passes
+        self.outbox = Outbox()
+        self.on_gait: Callable[[Gait, bool], None] = _ignore
+        self.on_rejection: Callable[[RobotError], None] = _ignore
+        self.on_telemetry: Callable[[dict[str, Any]], None] = _ignore
+        self.on_connection: Callable[[bool], None] = _ignore
+        self.on_done: Callable[[str, Any], None] = _ignore
+        self.on_notice: Callable[..., None] = _ignore
+        self._closing = threading.Event()
+        self._synced = 0.0
+        self._threads = [
+            threading.Thread(target=self._send_loop, name="studio-sender", daemon=True),
+            threading.Thread(target=self._listen_loop, name="studio-listener", daemon=True),
+        ]
+
+    def start(self) -> None:
+        for thread in self._threads:
+            thread.start()
+
+    def close(self) -> None:
+        self._closing.set()
+        with self.outbox.condition:
+            self.outbox.condition.notify_all()
+        for thread in self._threads:
+            if thread.is_alive():
+                thread.join(timeout=3.0)
+        if self.client is not None:
+            self.client.close()
+
+    def set_command(self, vx: float, vy: float, wz: float) -> None:
+        """Send this walk command (m/s, m/s, rad/s) soon; the newest wins."""
+        self.command = (float(vx), float(vy), float(wz))
+        self.outbox.put(command=self.command)
+
+    def gait_names(self) -> dict[str, list[str]] | None:
+        """The robot's gaits, {"shipped": [...], "saved": [...]}; None if it cannot say now."""
+        if self.client is None:
+            return None
+        with contextlib.suppress(RobotError, ConnectionError, TimeoutError, OSError):
+            return self.client.list_gaits()
+        return None
+
+    # -- the connection --------------------------------------------------------------------------
+
+    def _connect(self) -> RobotClient:
+        host, port = self.address
+        try:
+            client = RobotClient(host, port, token=self.token, name="studio")
+        except OSError as error:
+            raise ConnectionError(
+                f"cannot reach the robot at {host}:{port} ({error}); start one with "
+                f"`quadgait robot`, or leave out --robot to let the studio start a simulated one"
+            ) from None
+        client.subscribe(TELEMETRY_RATE)
+        return client
+
+    def _lost(self, reason: str) -> None:
+        if not self.connected:
+            return
+        self.connected = False
+        log.warning("robot connection lost: %s", reason)
+        self.on_notice(
+            "Robot disconnected",
+            f"The connection to the robot at {self.address[0]}:{self.address[1]} was lost "
+            f"({reason}). The studio keeps trying to reconnect.",
+            "red",
+        )
+        self.on_connection(False)
+
+    def _reconnect(self) -> bool:
+        try:
+            client = self._connect()
+        except (OSError, TimeoutError, RobotError):  # not back yet, or not answering properly
+            return False
+        old, self.client = self.client, client
+        if old is not None:
+            old.close()
+        self.connected = True
+        self._accepted(Gait.model_validate(client.info["gait"]))
+        self.on_notice("Robot connected", "The robot is back; its gait is shown.", "green", 4.0)
+        self.on_connection(True)
+        return True
+
+    # -- sending changes -------------------------------------------------------------------------
+
+    def _send_loop(self) -> None:
+        while not self._closing.is_set():
+            taken = self.outbox.take(timeout=0.5)
+            if taken is None or self.client is None:
+                continue
+            changes, command, actions = taken
+            try:
+                for kind, argument in actions:
+                    self._act(kind, argument)
+                if changes:
+                    self._send_gait(changes)
+                if command is not None:
+                    self.client.set_command(*command)
+            except (ConnectionError, TimeoutError, OSError) as error:
+                self._lost(str(error))
+            except Exception as error:  # e.g. a value JSON cannot carry: say so, keep sending
+                log.exception("could not send %s", taken)
+                self.on_notice("Not sent", f"{type(error).__name__}: {error}", "red", 10.0)
+
+    def _send_gait(self, changes: dict[str, Any]) -> None:
+        try:
+            result = self.client.set_gait(**changes)
+        except RobotError as error:
+            self._rejected(error)
+            return
+        self._accepted(Gait.model_validate(result["gait"]))
+
+    def _act(self, kind: str, argument: Any) -> None:
+        client = self.client
+        try:
+            if kind == "load":
+                self._accepted(Gait.model_validate(client.load_gait(argument)["gait"]))
+            elif kind == "save":
+                client.save_gait(argument)
+                self.on_done(kind, argument)
+                self.on_notice(
+                    "Gait saved", f"The robot keeps this gait as {argument!r}.", "green", 4
+                )
+            elif kind == "reset":
+                client.reset()
+                self.fallen = False
+                self.on_done(kind, argument)
+        except RobotError as error:
+            self._rejected(error)
+
+    def _accepted(self, gait: Gait) -> None:
+        changed = gait != self.gait
+        self.gait = gait
+        self.rejection = ""
+        self.on_gait(gait, changed)
+
+    def _rejected(self, error: RobotError) -> None:
+        field = f" ({error.field})" if error.field else ""
+        self.rejection = f"{error.message}{field}"
+        self.on_notice(f"The robot refused the change{field}", error.message, "red", 10.0)
+        self.on_rejection(error)
+
+    # -- telemetry -------------------------------------------------------------------------------
+
+    def _listen_loop(self) -> None:
+        while not self._closing.is_set():
+            client = self.client
+            if client is None or not client.connected:
+                self._lost("the robot closed the connection")
+                if not self._reconnect():
+                    self._closing.wait(1.0)
+                continue
+            for message in client.telemetry(timeout=1.0):
+                try:
+                    self._on_telemetry(message)
+                except Exception:  # one bad refresh must not end the page's updates
+                    log.exception("could not show telemetry frame %s", message.get("frame"))
+                if self._closing.is_set():
+                    return
+            self._periodic_sync(time.monotonic())
+
+    def _on_telemetry(self, message: dict[str, Any]) -> None:
+        self.state = message
+        if not message.get("fallen"):
+            self.fallen = False  # stood up again (a reset from here or from anyone)
+        elif not self.fallen:
+            self.fallen = True
+            self.on_notice(
+                "The robot fell",
+                "It lies on the floor and stopped stepping. Press Reset to stand it up.",
+                "orange",
+            )
+        self.on_telemetry(message)
+        self._periodic_sync(time.monotonic())
+
+    def _periodic_sync(self, now: float) -> None:
+        """Follow gait changes made by anyone else (another studio, a script)."""
+        if now - self._synced < SYNC_PERIOD:
+            return
+        self._synced = now
+        if self.client is None or not self.connected:
+            return
+        with contextlib.suppress(RobotError, ConnectionError, TimeoutError, OSError):
+            gait = Gait.model_validate(self.client.get_state()["gait_parameters"])
+            if gait != self.gait:
+                self._accepted(gait)
