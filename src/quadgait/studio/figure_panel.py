@@ -17,8 +17,10 @@ import numpy as np
 import plotly.graph_objects as go
 import viser
 
-from quadgait import plots, walk
+from quadgait import plots
+from quadgait.feasibility import StepLimits, step_limits
 from quadgait.gait import Gait
+from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import Robot
 from quadgait.studio import figures
 from quadgait.studio.scene import StepRegions
@@ -44,7 +46,7 @@ class FigurePanel:
     ) -> None:
         self.robot, self.regions, self._now = robot, regions, now
         # The gait the figures were last drawn for, its arrays and step limits.
-        self._drawn: tuple[Gait, walk.GaitArrays, walk.StepLimits] | None = None
+        self._drawn: tuple[Gait, GaitArrays, StepLimits] | None = None
         self._closing = threading.Event()
         self._due = threading.Event()
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="studio-figures")
@@ -77,8 +79,8 @@ class FigurePanel:
             gait, command = self._now()
             command = np.array(command)
             if self._drawn is None or self._drawn[0] != gait:  # a new gait, not just a command
-                arrays = walk.GaitArrays.of(self.robot, [gait])
-                self._drawn = (gait, arrays, walk.step_limits(self.robot, arrays, directions=72))
+                arrays = GaitArrays.of(self.robot, [gait])
+                self._drawn = (gait, arrays, step_limits(self.robot, arrays, directions=72))
                 self._timing_figure = figures.timing(gait)
             _, arrays, limits = self._drawn
             vectors, commanded = None, None

@@ -17,8 +17,10 @@ from typing import Any
 import numpy as np
 import plotly.graph_objects as go
 
-from quadgait import plots, walk
+from quadgait import plots
+from quadgait.feasibility import StepLimits
 from quadgait.gait import Gait
+from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import LEG_NAMES, Robot
 
 TIMING_SAMPLES = 200
@@ -102,7 +104,7 @@ def stroke(
     gait: Gait,
     robot: Robot,
     vectors: np.ndarray | None = None,
-    limits: walk.StepLimits | None = None,
+    limits: StepLimits | None = None,
     commanded: plots.CommandedStroke | None = None,
 ) -> go.Figure:
     """The paper's Fig. 2: each leg's paw path from the side (mm), shoulder at x = 0.
@@ -113,7 +115,7 @@ def stroke(
     dashed, each leg's commanded path that departs from the designed one by more than
     `plots.COMMANDED_SHOWN_FROM`.
     """
-    arrays = walk.GaitArrays.of(robot, [gait])
+    arrays = GaitArrays.of(robot, [gait])
     if vectors is None:
         vectors = plots.shown_vectors(robot, arrays, limits=limits)
     origins = plots.shoulder_origins(robot, arrays)
@@ -181,7 +183,7 @@ def stroke(
 def steps(
     gait: Gait,
     robot: Robot,
-    limits: walk.StepLimits,
+    limits: StepLimits,
     command: np.ndarray | None = None,
     commanded: plots.CommandedStroke | None = None,
 ) -> go.Figure:
@@ -192,7 +194,7 @@ def steps(
     `commanded` (`plots.commanded_stroke` for that command) adds each paw's commanded path,
     dashed.
     """
-    arrays = walk.GaitArrays.of(robot, [gait])
+    arrays = GaitArrays.of(robot, [gait])
     body = plots.body_outline(robot)
     traces = [
         go.Scatter(

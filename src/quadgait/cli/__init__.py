@@ -1,0 +1,69 @@
+"""The `quadgait` command: kinematics, gaits, figures and a demo run from the shell.
+
+    quadgait fk --leg fl 0.1 0.2 1.0            joint angles -> paw position
+    quadgait ik --leg fl 0.02 0.013 -0.09       paw position -> joint angles (both knees)
+    quadgait gait show trot                     a gait's parameters, step limits, top speeds
+    quadgait plot timing --gait trot -o t.png   the paper's Figs. 3, 2, 7 for any gait
+    quadgait studio                             the gait designer in the browser, live
+    quadgait tune -o fast.yaml                  search for the fastest honest gait
+    quadgait demo                               run the motion engine and draw the figures
+
+Every subcommand has --help. Errors (bad values, unreachable points, broken files) print one
+clear message and exit with status 2. Each sub-command is one small builder beside its handler:
+`design` (fk, ik, gait, plot, demo), `simulate` (walk, preview, export), `serve` (robot,
+studio); the tuner's is `quadgait.tune.command`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from quadgait import __version__
+from quadgait.cli import design, serve, simulate
+from quadgait.cli.options import robot_option
+from quadgait.tune import command as tune_command
+
+SUBCOMMANDS = (
+    design.add_fk,
+    design.add_ik,
+    design.add_gait,
+    design.add_plot,
+    simulate.add_walk,
+    simulate.add_preview,
+    serve.add_robot,
+    serve.add_studio,
+    simulate.add_export,
+    lambda commands: tune_command.add_parser(commands, robot_option),
+    design.add_demo,
+)
+"""The sub-commands' builders, in the order `quadgait --help` lists them."""
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = _parser()
+    arguments = parser.parse_args(argv)
+    if not hasattr(arguments, "run"):
+        parser.print_help()
+        return 0
+    try:
+        return arguments.run(arguments) or 0
+    except BrokenPipeError:  # output piped into `head` and the like: not an error
+        sys.stderr.close()
+        return 0
+    except (ValueError, OSError) as error:  # our errors are ValueErrors that say what is wrong
+        print(f"quadgait: error: {error}", file=sys.stderr)
+        return 2
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="quadgait",
+        description="Design, inspect and run dynamic gaits for 12-DOF quadruped robots.",
+    )
+    parser.add_argument("--version", action="version", version=f"quadgait {__version__}")
+    commands = parser.add_subparsers(title="commands", metavar="COMMAND")
+    for add in SUBCOMMANDS:
+        add(commands)
+    return parser

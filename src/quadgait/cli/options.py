@@ -1,0 +1,21 @@
+"""Options several `quadgait` sub-commands share: which robot, which walk command."""
+
+from __future__ import annotations
+
+import argparse
+
+from quadgait import robots
+
+
+def robot_option(sub: argparse.ArgumentParser) -> None:
+    sub.add_argument(
+        "--robot",
+        default="ers210",
+        help=f"robot name ({', '.join(robots.available())}) or robot file (default: ers210)",
+    )
+
+
+def command_options(sub: argparse.ArgumentParser, default_vx: float = 0.0) -> None:
+    sub.add_argument("--vx", type=float, default=default_vx, help="forward speed, m/s")
+    sub.add_argument("--vy", type=float, default=0.0, help="leftward speed, m/s")
+    sub.add_argument("--wz", type=float, default=0.0, help="turn rate, rad/s, counter-clockwise")

@@ -1,0 +1,103 @@
+"""The long-running commands: the robot's control loop and TCP server, and the studio.
+
+    quadgait robot                              the simulated robot on 127.0.0.1:7710
+    quadgait studio                             the gait designer in the browser, live
+
+Both run until Ctrl-C; the studio starts a simulated robot unless --robot names one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from quadgait import gait as gait_module
+from quadgait import robots
+from quadgait.cli.options import robot_option
+from quadgait.link.protocol import DEFAULT_PORT
+
+
+def add_robot(commands: argparse._SubParsersAction) -> None:
+    robot_parser = commands.add_parser(
+        "robot", help="run the (simulated) robot: the control loop and its TCP server"
+    )
+    robot_option(robot_parser)
+    robot_parser.add_argument("--gait", default="trot", help="gait to start with")
+    robot_parser.add_argument("--host", default="127.0.0.1", help="address to bind (127.0.0.1)")
+    robot_parser.add_argument(
+        "--port", type=int, default=DEFAULT_PORT, help=f"TCP port ({DEFAULT_PORT})"
+    )
+    robot_parser.add_argument("--token", help="required of clients; needed to bind beyond loopback")
+    robot_parser.add_argument(
+        "--gaits-dir", default="robot-gaits", help="where save_gait keeps named gaits"
+    )
+    robot_parser.set_defaults(run=_robot)
+
+
+def add_studio(commands: argparse._SubParsersAction) -> None:
+    studio = commands.add_parser(
+        "studio",
+        help="the gait designer in the browser, live on a (simulated) robot",
+        description="Start the simulated robot (unless --robot names a running one) and the "
+        "studio web app; open the printed URL in a browser.",
+    )
+    studio.add_argument(
+        "--robot",
+        metavar="HOST:PORT",
+        help="a running robot to use (default: start a simulated one)",
+    )
+    studio.add_argument("--port", type=int, default=8080, help="web page port (8080)")
+    studio.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="web page address to bind (127.0.0.1: this machine only)",
+    )
+    studio.add_argument(
+        "--model",
+        help="robot file or name: the one to simulate (default ers210), or, with --robot, "
+        "the running robot's file if quadgait does not ship it",
+    )
+    studio.add_argument("--gait", default="trot", help="gait the simulated robot starts with")
+    studio.add_argument(
+        "--robot-port", type=int, default=DEFAULT_PORT, help="simulated robot's TCP port"
+    )
+    studio.add_argument("--gaits-dir", default="robot-gaits", help="where the robot saves gaits")
+    studio.add_argument("--token", help="the robot's token, if it asks for one")
+    studio.set_defaults(run=_studio)
+
+
+def _robot(arguments: argparse.Namespace) -> None:
+    import logging
+
+    from quadgait.link.robot import Controller
+    from quadgait.link.server import serve
+    from quadgait.sim.backend import SimulatedBackend
+
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    robot = robots.load(arguments.robot)
+    gait = gait_module.resolve(arguments.gait, robot)
+    body = SimulatedBackend(robot)  # the one body there is without hardware: docs/hardware.md
+    controller = Controller(robot, gait, body, gait_store=Path(arguments.gaits_dir))
+    serve(controller, arguments.host, arguments.port, arguments.token)
+
+
+def _studio(arguments: argparse.Namespace) -> None:
+    from quadgait.link.server import is_loopback
+    from quadgait.studio.launch import run
+
+    if not is_loopback(arguments.host):
+        print(
+            f"warning: the studio on {arguments.host} lets anyone who reaches it drive the robot",
+            file=sys.stderr,
+        )
+    run(
+        arguments.robot,
+        arguments.port,
+        arguments.host,
+        arguments.model,
+        arguments.gait,
+        arguments.robot_port,
+        arguments.gaits_dir,
+        arguments.token,
+    )
