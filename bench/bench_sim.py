@@ -30,8 +30,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from quadgait import gait, robots
 from quadgait.engine import BatchEngine, Engine
-from quadgait.sim.model import compile_model
-from quadgait.sim.run import place_on_floor
+from quadgait.sim.body import SimulatedBodies
+from quadgait.sim.model import Variation, compile_model
 
 SIMS = 64
 FRAMES = 125  # one simulated second per block
@@ -39,12 +39,10 @@ REPEATS = 5
 
 
 def make_batch(robot, threads: int):
-    model = compile_model(robot)
-    batch = mujoco.batch.Batch(model, SIMS, nthread=threads)
-    qpos = batch.bind("qpos")
-    place_on_floor(robot, model, new_engine(robot), qpos)
-    batch.forward()
-    return batch, batch.state.copy()
+    engine = new_engine(robot)
+    bodies = SimulatedBodies(robot, [Variation()] * SIMS, threads=threads)
+    bodies.stand(engine.targets)
+    return bodies.batch, bodies.batch.state.copy()
 
 
 def new_engine(robot) -> BatchEngine:

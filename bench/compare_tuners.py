@@ -30,7 +30,7 @@ import matplotlib.pyplot as plt
 
 from quadgait import gait as gait_module
 from quadgait import robots
-from quadgait.tune import report, space, study
+from quadgait.tune import report, results, space, study
 from quadgait.tune.objective import PAPER_FIGURES
 
 METHODS = ("cmaes", "random", "policy-gradient")
@@ -39,7 +39,7 @@ METHODS = ("cmaes", "random", "policy-gradient")
 def honest_best(the_study, direction: str, swing_contact: float) -> float:
     """The best speed among the study's trials that were honest on the search's robots."""
     speeds = [
-        study.honest_speed(t, (direction,), swing_contact) for t in study.completed(the_study)
+        results.honest_speed(t, (direction,), swing_contact) for t in results.completed(the_study)
     ]
     return max((speed for speed in speeds if speed is not None), default=0.0)
 
@@ -87,7 +87,7 @@ def main() -> None:
         curves[method] = []
         for checkpoint in steps:
             study.work(dataclasses.replace(settings, trials=checkpoint), the_study)
-            best = study.best_gait(the_study, f"{method}-best", "")
+            best = results.best_gait(the_study, f"{method}-best", "")
             verified = report.verify(
                 robot, best, arguments.objective, arguments.seed, robots=2, seconds=4.0
             )

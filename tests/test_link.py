@@ -15,6 +15,7 @@ from quadgait import gait, robots
 from quadgait.link import RobotClient, RobotError
 from quadgait.link.robot import Controller
 from quadgait.link.server import RobotServer
+from quadgait.sim.backend import SimulatedBackend
 
 ERS210 = robots.load("ers210")
 
@@ -23,7 +24,9 @@ class RunningRobot:
     """A simulated robot with its server, on a background event loop, for one test."""
 
     def __init__(self, tmp_path, token=None, idle_timeout=30.0):
-        self.controller = Controller(ERS210, gait.preset("trot"), gait_store=tmp_path)
+        self.controller = Controller(
+            ERS210, gait.preset("trot"), SimulatedBackend(ERS210), gait_store=tmp_path
+        )
         self.server = RobotServer(self.controller, "127.0.0.1", 0, token, idle_timeout)
         self.loop = asyncio.new_event_loop()
         self.thread = threading.Thread(target=self.loop.run_forever, daemon=True)
@@ -221,14 +224,16 @@ def test_a_token_is_checked_before_anything_else(tmp_path):
 
 
 def test_binding_beyond_loopback_needs_a_token(tmp_path):
-    controller = Controller(ERS210, gait.preset("trot"), gait_store=tmp_path)
+    controller = Controller(
+        ERS210, gait.preset("trot"), SimulatedBackend(ERS210), gait_store=tmp_path
+    )
     with pytest.raises(ValueError, match="token"):
         RobotServer(controller, "0.0.0.0", 0)
 
 
 def test_a_fall_is_reported_and_reset_stands_the_robot_up(robot):
     with RobotClient(port=robot.port) as client:
-        robot.controller.backend.data.qpos[3:7] = [0.7071, 0.7071, 0, 0]  # knocked on its side
+        robot.controller.backend.body.torso[0, 3:7] = [0.7071, 0.7071, 0, 0]  # knocked on its side
         deadline = time.time() + 2
         while not client.get_state()["fallen"] and time.time() < deadline:
             time.sleep(0.02)

@@ -27,8 +27,7 @@ import yaml
 
 from quadgait import gait, robots
 from quadgait.cli import main
-from quadgait.tune import space
-from quadgait.tune import study as study_module
+from quadgait.tune import space, storage
 from quadgait.tune.policy_gradient import PolicyGradient
 
 FAST = ["--batch", "2", "--robots", "1", "--seconds", "1.5", "--no-verify"]
@@ -323,7 +322,7 @@ def test_a_trial_asked_when_other_workers_already_filled_the_study_is_dropped(tm
     for value in range(5):
         shared.tell(shared.ask(), float(value))
     first, second = shared.ask(), shared.ask()
-    assert study_module._within_quota(shared, [first, second], 6) == [first]
+    assert storage.within_quota(shared, [first, second], 6) == [first]
     assert shared.trials[second.number].state == FAIL
     assert "over the study's trial count" in shared.trials[second.number].user_attrs["reason"]
     assert shared.trials[first.number].state == RUNNING

@@ -24,7 +24,7 @@ import threading
 from collections.abc import Iterator
 from typing import Any
 
-from quadgait.link.server import DEFAULT_PORT
+from quadgait.link.protocol import DEFAULT_PORT
 
 
 class RobotError(RuntimeError):

@@ -5,10 +5,14 @@ works for debugging. The full description is docs/protocol.md. This module is th
 the validation of requests; it knows nothing of sockets or of the robot.
 
 A request is ``{"type": "...", "id": ..., ...fields}``; `decode` turns one line into a
-`Request` whose fields are validated (a gait change through `quadgait.gait.parse`, the same
-validation as gait files), or raises `ProtocolError` with a code and a message naming the
-offending field. `reply`, `failure` and `telemetry` build the robot's messages; `encode`
-writes any message as one line and refuses NaN and infinity.
+`Request` whose fields are validated, or raises `ProtocolError` with a code and a message
+naming the offending field. Here a gait change is only checked to be an object of parameters:
+its values are validated by the robot against the gait it walks (`Controller.prepare`: the
+change goes through `Gait.replace`, i.e. `gait.parse`, the same validation as gait files, and
+the engine's checks for this robot), and a refusal there has the code `invalid_gait`.
+
+`reply`, `failure` and `telemetry` build the robot's messages; `encode` writes any message as
+one line and refuses NaN and infinity.
 """
 
 from __future__ import annotations
@@ -17,12 +21,16 @@ import json
 import math
 import re
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from quadgait.gait import GaitError
-from quadgait.walk import COMMAND_BOUNDS
+from quadgait.command import COMMAND_BOUNDS, CommandError, check_field
+
+if TYPE_CHECKING:  # the client must not load the gait model (pydantic, numpy) to talk
+    from quadgait.gait import GaitError
 
 VERSION = 1
+DEFAULT_PORT = 7710
+"""The robot's TCP port unless told otherwise."""
 MAX_LINE = 64 * 1024
 """Longest accepted line in bytes, newline included."""
 MAX_TELEMETRY_RATE = 125.0
@@ -177,7 +185,16 @@ def _set_gait(fields: dict[str, Any]) -> dict[str, Any]:
 
 def _set_command(fields: dict[str, Any]) -> dict[str, Any]:
     _only(fields, tuple(COMMAND_BOUNDS), "set_command")
-    return {key: _number(fields, key, -bound, bound, 0.0) for key, bound in COMMAND_BOUNDS.items()}
+    command = {}
+    for key in COMMAND_BOUNDS:
+        value = fields.get(key, 0.0)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ProtocolError("bad_field", f"{key} must be a number, got {value!r}", key)
+        try:  # the range: the one check of the one table, quadgait.command's
+            command[key] = check_field(key, value)
+        except CommandError as error:
+            raise ProtocolError("out_of_range", str(error), key) from None
+    return command
 
 
 def _subscribe(fields: dict[str, Any]) -> dict[str, Any]:

@@ -29,13 +29,15 @@ from typing import Any
 import numpy as np
 
 from quadgait import gait as gait_module
+from quadgait import measure
+from quadgait.backend import Backend, BodyState
+from quadgait.command import Command
 from quadgait.engine import Engine
+from quadgait.feasibility import StepLimits, step_limits
 from quadgait.gait import Gait, GaitError
 from quadgait.link import protocol
-from quadgait.link.backend import Backend, BodyState, SimulatedBackend
 from quadgait.odometry import dead_reckoning
 from quadgait.robots import Robot
-from quadgait.walk import Command, StepLimits, step_limits
 
 log = logging.getLogger("quadgait.robot")
 
@@ -95,21 +97,22 @@ class Controller:
         self,
         robot: Robot,
         gait: Gait,
-        backend: Backend | None = None,
+        backend: Backend,
         gait_store: Path | None = None,
         realtime: bool = True,
     ) -> None:
         self.robot = robot
         self.engine = Engine(robot, gait)
-        self.backend = backend or SimulatedBackend(
-            robot, self.engine.frame, self.engine.body_height, self.engine.body_pitch
-        )
+        self.backend = backend
         self.gait_store = gait_store
         self.realtime = realtime
         self.command = Command()
         # Dead reckoning from the applied walk command (paper §8): x, y (m), yaw (rad) in the
         # frame the robot started in. Uncalibrated; calibration from trials is a later step.
         self.odometry = np.zeros(3)
+        # The body's own velocity, measured as `quadgait walk` measures it (whole gait periods).
+        self.track = measure.BodyTrack()
+        self.track.fit_to_period(gait.period)
         self.timing = FrameTiming()
         self.fallen = False
         self.state: BodyState | None = None
@@ -208,6 +211,8 @@ class Controller:
             self.backend.write(targets)
             self.backend.advance()
             self.state = self.backend.read()
+            if self.state.torso is not None:
+                self.track.add(self.engine.time, self.state.torso)
             if self.state.fallen:
                 self.fallen = True
                 log.warning("robot fell at frame %d; send reset", self.engine.frame_index)
@@ -259,6 +264,7 @@ class Controller:
         """Apply a prepared gait now; compute its real step limits in the background."""
         self.engine.apply_gait(prepared)
         gait, arrays = prepared.gaits[0], prepared.arrays
+        self.track.fit_to_period(gait.period)
 
         def refine() -> None:
             limits = step_limits(self.robot, arrays)
@@ -289,6 +295,7 @@ class Controller:
             raise protocol.ProtocolError("not_supported", str(error)) from None
         self.fallen = False
         self.odometry[:] = 0.0
+        self.track.clear()
         self.state = self.backend.read()
         return {"fallen": False}
 
@@ -329,6 +336,7 @@ class Controller:
 
     def _snapshot(self) -> dict[str, Any]:
         engine, state = self.engine, self.state
+        measured = self.track.velocity()
         data = {
             "frame": engine.frame_index,
             "time": engine.time,
@@ -348,6 +356,7 @@ class Controller:
             "command": [self.command.vx, self.command.vy, self.command.wz],
             "applied": _finite(engine.command),
             "odometry": _finite(self.odometry),
+            "measured": _finite(measured) if measured is not None else None,
             "clipped": engine.clipped,
             "scale": engine.scale,
             "fallen": self.fallen,

@@ -28,7 +28,6 @@ from quadgait.link.robot import Controller
 
 log = logging.getLogger("quadgait.server")
 
-DEFAULT_PORT = 7710
 TELEMETRY_BACKLOG = 64
 """Telemetry messages kept per client; older ones are dropped for a slow client."""
 REPLY_BACKLOG = 1024
@@ -78,7 +77,7 @@ class RobotServer:
         self,
         controller: Controller,
         host: str = "127.0.0.1",
-        port: int = DEFAULT_PORT,
+        port: int = protocol.DEFAULT_PORT,
         token: str | None = None,
         idle_timeout: float = 300.0,
     ) -> None:
@@ -205,7 +204,7 @@ async def _drain(outbox: _Outbox, sender: asyncio.Task, seconds: float = 0.5) ->
 def serve(
     controller: Controller,
     host: str = "127.0.0.1",
-    port: int = DEFAULT_PORT,
+    port: int = protocol.DEFAULT_PORT,
     token: str | None = None,
     announce=print,
 ) -> None:  # announce(message, flush=...) prints by default

@@ -24,7 +24,7 @@ import numpy as np
 from quadgait.gait import Gait
 from quadgait.preview import KinematicWalk
 from quadgait.robots import Robot
-from quadgait.sim.run import Recording
+from quadgait.sim.recording import Recording
 
 FRAME_RATE = 25
 """Video frames per second."""

@@ -2,9 +2,9 @@
 
 `LiveData` keeps the last seconds of telemetry and derives what the studio's live plots show:
 
-* measured speed — the torso's displacement over a sliding window (whole gait periods, so
-  the stride's sway cancels), turned into the body's heading frame, next to the command the
-  engine applied;
+* measured speed — the torso's velocity in its heading frame over a sliding window (whole
+  gait periods, so the stride's sway cancels), measured by `quadgait.measure.BodyTrack` as
+  `quadgait walk` and the robot measure it, next to the command the engine applied;
 * roll and pitch of the torso, degrees;
 * servo use — the largest joint speed as a fraction of the joints' speed limits, and the
   largest servo torque as a fraction of the stall torque, in percent.
@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quadgait import measure
 from quadgait.posture import yaw_roll_pitch
 from quadgait.robots import Robot
 
@@ -83,16 +84,14 @@ class LiveData:
     def __init__(
         self, robot: Robot, history: float = HISTORY_SECONDS, window: float = SPEED_WINDOW
     ) -> None:
-        self.max_speed = robot.joint_array("max_speed").ravel()
-        self.max_torque = robot.joint_array("max_torque").ravel()
+        self.robot = robot
         self.history = history
-        self.window = window
+        self.track = measure.BodyTrack(window)
         self.samples: deque[Sample] = deque()
-        self._poses: deque[tuple[float, np.ndarray, float]] = deque()  # time, xy, unwrapped yaw
 
     def clear(self) -> None:
         self.samples.clear()
-        self._poses.clear()
+        self.track.clear()
 
     def add(self, telemetry: dict) -> Sample | None:
         """Take one telemetry message; returns its sample (None without a torso pose)."""
@@ -101,28 +100,22 @@ class LiveData:
             return None
         time = float(telemetry["time"])
         torso = np.asarray(torso, dtype=float)
-        yaw, roll, pitch = (float(angle) for angle in yaw_roll_pitch(torso[3:7]))
-        if self._poses and time == self._poses[-1][0]:
+        if self.samples and time < self.samples[-1].time:
+            self.samples.clear()  # the robot was reset or restarted: its clock began again
+        if not self.track.add(time, torso):
             return None  # no frame ran since (a fallen robot stops its clock)
-        if self._poses and time < self._poses[-1][0]:
-            self.clear()  # the robot was reset or restarted: its clock began again
-        if self._poses:
-            previous = self._poses[-1][2]
-            yaw = previous + (yaw - previous + np.pi) % (2 * np.pi) - np.pi
-        self._poses.append((time, torso[:2].copy(), yaw))
-        while self._poses[0][0] < time - self.window:
-            self._poses.popleft()
-        measured = self._measured_speed()
-        speeds = np.abs(_array(telemetry.get("joint_speeds")))
-        torques = np.abs(_array(telemetry.get("torques")))
+        _, roll, pitch = (float(angle) for angle in yaw_roll_pitch(torso[3:7]))
+        speed_use, torque_use = measure.servo_use(
+            _array(telemetry.get("joint_speeds")), _array(telemetry.get("torques")), self.robot
+        )
         sample = Sample(
             time,
             tuple(float(v) for v in telemetry["applied"]),
-            measured,
+            self.track.velocity() or (0.0, 0.0, 0.0),
             float(np.degrees(roll)),
             float(np.degrees(pitch)),
-            float(100 * np.max(speeds / self.max_speed)),
-            float(100 * np.max(torques / self.max_torque)),
+            speed_use,
+            torque_use,
         )
         self.samples.append(sample)
         while self.samples[0].time < time - self.history:
@@ -131,19 +124,7 @@ class LiveData:
 
     def fit_to_period(self, period: float, least: float = 0.8) -> None:
         """Average over whole gait periods (at least `least` s): the stride's sway cancels."""
-        self.window = period * max(1, int(np.ceil(least / period - 1e-9)))
-
-    def _measured_speed(self) -> tuple[float, float, float]:
-        (start, first, yaw0), (end, last, yaw1) = self._poses[0], self._poses[-1]
-        span = end - start
-        if span < 0.5 * self.window:
-            return (0.0, 0.0, 0.0)
-        world = (last - first) / span
-        heading = 0.5 * (yaw0 + yaw1)
-        cos, sin = np.cos(heading), np.sin(heading)
-        forward = cos * world[0] + sin * world[1]
-        left = -sin * world[0] + cos * world[1]
-        return (float(forward), float(left), float((yaw1 - yaw0) / span))
+        self.track.fit_to_period(period, least)
 
     def series(self, *names: str) -> tuple[np.ndarray, ...]:
         """Time (s, relative to the newest sample) and the named columns, for a plot.

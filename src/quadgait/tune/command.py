@@ -23,7 +23,7 @@ import numpy as np
 
 from quadgait import gait as gait_module
 from quadgait import robots
-from quadgait.tune import report, space, study
+from quadgait.tune import report, results, space, study
 from quadgait.tune.objective import OBJECTIVES
 
 
@@ -134,7 +134,7 @@ def run(arguments: argparse.Namespace) -> int:
     settings = settings_from(arguments)
     settings.output.parent.mkdir(parents=True, exist_ok=True)
     the_study = study.open_study(settings)
-    done = len(study.completed(the_study))
+    done = len(results.completed(the_study))
     print(
         f"study {settings.study_name!r} in {settings.storage_url}: {done} of "
         f"{settings.trials} trials done; {len(settings.space.parameters)} parameters "
@@ -174,7 +174,7 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
             )
         except KeyboardInterrupt:
             print("verification stopped", file=sys.stderr)
-    numbers, best_values = study.history(the_study)
+    numbers, best_values = results.history(the_study)
     speeds = _honest_speeds(settings, the_study)
     summary = {
         "command": "quadgait tune " + " ".join(shlex.quote(a) for a in _tune_arguments()),
@@ -183,8 +183,8 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
         "objective": settings.objective,
         "sampler": settings.sampler,
         "seed": settings.seed,
-        "trials": len(study.completed(the_study)),
-        "wall_seconds": study.wall_time(the_study),
+        "trials": len(results.completed(the_study)),
+        "wall_seconds": results.wall_time(the_study),
         "session_seconds": elapsed,
         "best_trial": trial.number,
         "best_value": trial.value,
@@ -226,11 +226,11 @@ def _choose(settings: study.Settings, the_study, count: int):
     """The result: of the search's `count` best trials, the best on fresh robots.
 
     Returns (gait, its trial, the finalists' rows for the report)."""
-    trials = study.top_trials(the_study, max(1, count))
+    trials = results.top_trials(the_study, max(1, count))
     if not trials:
         return None, None, []
     name, text = settings.output.stem, study.description(settings)
-    gaits = [study.gait_of(trial, name, text) for trial in trials]
+    gaits = [results.gait_of(trial, name, text) for trial in trials]
     if len(trials) == 1:
         return gaits[0], trials[0], []
     print(
@@ -264,11 +264,11 @@ def _tune_arguments() -> list[str]:
 
 def _honest_speeds(settings: study.Settings, the_study) -> np.ndarray:
     """Best speed so far along the objective's first direction among honest trials."""
-    trials = sorted(study.completed(the_study), key=lambda t: t.number)
+    trials = sorted(results.completed(the_study), key=lambda t: t.number)
     directions = OBJECTIVES[settings.objective]
     best, values = 0.0, []
     for trial in trials:
-        speed = study.honest_speed(trial, directions, settings.space.swing_contact)
+        speed = results.honest_speed(trial, directions, settings.space.swing_contact)
         best = max(best, speed) if speed is not None else best
         values.append(best)
     return np.array(values)

@@ -29,11 +29,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from quadgait import walk
+from quadgait import feasibility
 from quadgait.gait import Gait, GaitError, check
+from quadgait.gait_arrays import GaitArrays
+from quadgait.measure import WalkResult
 from quadgait.robots import Robot
 from quadgait.sim.model import Variation
-from quadgait.sim.run import ROBUST_CONDITIONS, WalkResult, walk_batch
+from quadgait.sim.run import ROBUST_CONDITIONS, walk_batch
 
 PAPER_FIGURES = {"forward": 0.224, "backward": 0.224, "sideways": 0.200, "turn": 2.2}
 """The paper's hand-designed trot on the real ERS-210: m/s, m/s, m/s (to the right), rad/s."""
@@ -156,17 +158,19 @@ def evaluate(
         if gait is not None:
             try:
                 check(gait, robot)
-                arrays = walk.GaitArrays.of(robot, [gait])
-                if not walk.can_step_in_place(robot, arrays).all():
+                arrays = GaitArrays.of(robot, [gait])
+                if not feasibility.can_step_in_place(robot, arrays).all():
                     reason, gait = "a leg cannot step in place (`quadgait gait show`)", None
             except GaitError as error:
                 reason, gait = str(error).splitlines()[-1].strip(), None
         if gait is None:
             scores[index] = Score(INFEASIBLE, [], feasible=False, reason=reason)
             continue
-        limits = walk.step_limits(robot, arrays)
+        limits = feasibility.step_limits(robot, arrays)
         for direction in directions:
-            runs.append((index, direction, walk.largest_command(arrays, limits, direction)[0]))
+            runs.append(
+                (index, direction, feasibility.largest_command(arrays, limits, direction)[0])
+            )
     batch_gaits, batch_commands, batch_variations = [], [], []
     for index, _, command in runs:
         for variation in conditions.variations:

@@ -13,12 +13,8 @@ again. The best gait so far is written (atomically) whenever it improves.
 
 from __future__ import annotations
 
-import bisect
 import contextlib
 import math
-import os
-import random
-import socket
 import time
 import warnings
 from collections.abc import Callable
@@ -27,12 +23,13 @@ from pathlib import Path
 
 import numpy as np
 import optuna
-import sqlalchemy.exc
 
 from quadgait import gait as gait_module
 from quadgait.engine import BatchEngine
 from quadgait.gait import Gait, GaitError
 from quadgait.robots import Robot
+from quadgait.tune import results
+from quadgait.tune import storage as storage_module
 from quadgait.tune.objective import OBJECTIVES, Conditions, Score, evaluate
 from quadgait.tune.policy_gradient import PolicyGradient
 from quadgait.tune.space import SearchSpace
@@ -46,7 +43,6 @@ SAMPLERS = ("cmaes", "random", "policy-gradient")
 warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
 warnings.filterwarnings("ignore", message=".*Heartbeat of storage.*", category=UserWarning)
 warnings.filterwarnings("ignore", message=r".*`(x0|sigma0)` has been deprecated.*")
-_HOST = socket.gethostname()
 
 
 @dataclass
@@ -103,7 +99,7 @@ class Progress:
 def open_study(settings: Settings) -> optuna.Study:
     """Create the study, or load it to continue; fail the trials dead workers left running."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    storage = _storage(settings.storage_url)
+    storage = storage_module.connect(settings.storage_url)
     study = optuna.create_study(
         storage=storage,
         study_name=settings.study_name,
@@ -120,30 +116,11 @@ def open_study(settings: Settings) -> optuna.Study:
                 f"study {settings.study_name!r} in {settings.storage_url} searches "
                 f"{key} {stored!r}, not {value!r}: choose another --study"
             )
-    fail_orphans(study)
+    storage_module.fail_orphans(study)
     if not study.get_trials(deepcopy=False):
         # The first trial is the start gait itself: the search then knows where it began.
         study.enqueue_trial(_params(settings.space, settings.space.point(settings.start)))
     return study
-
-
-def _storage(url: str, attempts: int = 5) -> optuna.storages.RDBStorage:
-    """The study's storage. Workers that start together on a fresh database race to create
-    Optuna's tables (PostgreSQL: "duplicate key value violates unique constraint
-    pg_type_typname_nsp_index"; SQLite: "table ... already exists", "database is locked");
-    the loser's transaction is rolled back, and it tries again and finds them made."""
-    for attempt in range(attempts):
-        try:
-            return optuna.storages.RDBStorage(url, heartbeat_interval=60, grace_period=300)
-        except (
-            sqlalchemy.exc.IntegrityError,
-            sqlalchemy.exc.ProgrammingError,
-            sqlalchemy.exc.OperationalError,
-        ):
-            if attempt == attempts - 1:
-                raise
-            time.sleep(0.2 + 0.3 * random.random())
-    raise AssertionError("not reached")
 
 
 def _sampler(settings: Settings) -> optuna.samplers.BaseSampler:
@@ -160,36 +137,6 @@ def _sampler(settings: Settings) -> optuna.samplers.BaseSampler:
     return optuna.samplers.RandomSampler(seed=settings.seed)
 
 
-def fail_orphans(study: optuna.Study) -> int:
-    """Mark failed the running (or queued) trials whose worker is gone: a process of this
-    machine that no longer lives, or (any machine) one whose heartbeat stopped. Returns how
-    many."""
-    failed = 0
-    with contextlib.suppress(Exception):
-        failed += len(optuna.storages.fail_stale_trials(study) or [])
-    states = (optuna.trial.TrialState.RUNNING, optuna.trial.TrialState.WAITING)
-    for trial in study.get_trials(deepcopy=False, states=states):
-        host, _, pid = str(trial.user_attrs.get("worker", "")).rpartition(":")
-        if host == _HOST and pid.isdigit() and not _alive(int(pid)):
-            _fail(study, trial)
-            failed += 1
-    return failed
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-def completed(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
-    return study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
-
-
 def work(
     settings: Settings,
     study: optuna.Study,
@@ -200,53 +147,23 @@ def work(
     conditions = Conditions.robust(
         settings.robot, settings.robots, settings.seed, seconds=settings.seconds
     )
-    distributions = _distributions(settings.space)
     policy = PolicyGradient(len(settings.space.parameters), seed=settings.seed)
     if settings.sampler == "policy-gradient":
-        policy.resume(settings.space, completed(study), settings.space.point(settings.start))
+        policy.resume(
+            settings.space, results.completed(study), settings.space.point(settings.start)
+        )
     checker = BatchEngine(settings.robot, [settings.start])
     best = _best_value(study)
-    worker = f"{_HOST}:{os.getpid()}"
+    worker = storage_module.worker_name()
     try:
         while not should_stop():
-            taken = len(
-                study.get_trials(
-                    deepcopy=False,
-                    states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING),
-                )
-            )
-            count = min(settings.batch, settings.trials - taken)
-            if count <= 0:
+            trials = _ask(settings, study, policy, worker)
+            if trials is None:
                 break
-            # Each trial is queued with its worker's name before it is asked, so that it names
-            # its worker from the moment it exists: a worker killed at any moment (even while
-            # the sampler works) leaves only trials that `fail_orphans` recognises.
-            # Trials queued already (the start gait, say) are asked first.
-            waiting = len(
-                study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.WAITING,))
-            )
-            if settings.sampler == "policy-gradient":
-                for point in policy.ask(max(0, count - waiting)):
-                    _enqueue(study, _params(settings.space, point), worker, policy=True)
-            trials = []
-            for _ in range(count):
-                if settings.sampler != "policy-gradient" and not study.get_trials(
-                    deepcopy=False, states=(optuna.trial.TrialState.WAITING,)
-                ):
-                    _enqueue(study, {}, worker)  # no fixed values: the sampler chooses them
-                trials.append(study.ask(distributions))
-            for trial in trials:
-                trial.set_user_attr("worker", worker)  # it may be another worker's queued one
-                with contextlib.suppress(Exception):
-                    study._storage.record_heartbeat(trial._trial_id)
-            trials = _within_quota(study, trials, settings.trials)
             if not trials:
                 continue
-            gaits, reasons = [], []
-            for trial in trials:
-                gait, reason = _candidate(settings, checker, trial)
-                gaits.append(gait)
-                reasons.append(reason)
+            candidates = [_candidate(settings, checker, trial) for trial in trials]
+            gaits = [gait for gait, _ in candidates]
             scores = evaluate(
                 settings.robot,
                 gaits,
@@ -255,7 +172,7 @@ def work(
                 settings.space.swing_contact,
                 settings.space.tilt,
                 settings.threads,
-                reasons,
+                [reason for _, reason in candidates],
             )
             for trial, gait, score in zip(trials, gaits, scores, strict=True):
                 _remember(trial, gait, score)
@@ -273,54 +190,38 @@ def work(
             if report is not None:
                 report(_progress(settings, study))
     except BaseException:  # Ctrl-C (or an error) at any point: this worker's trials failed
-        _fail_own(study, worker)
+        storage_module.fail_own(study, worker)
         raise
 
 
-def _enqueue(
-    study: optuna.Study, params: dict[str, float], worker: str, policy: bool = False
-) -> None:
-    attrs = {"worker": worker, "policy": True} if policy else {"worker": worker}
-    study.enqueue_trial(params, user_attrs=attrs, skip_if_exists=False)
-
-
-def _fail_own(study: optuna.Study, worker: str) -> None:
-    """Fail the unfinished trials of this worker (it is stopping): running or still queued."""
-    states = (optuna.trial.TrialState.RUNNING, optuna.trial.TrialState.WAITING)
-    for trial in study.get_trials(deepcopy=False, states=states):
-        if trial.user_attrs.get("worker") == worker:
-            with contextlib.suppress(Exception):
-                _fail(study, trial)
-
-
-def _fail(study: optuna.Study, trial: optuna.trial.FrozenTrial) -> None:
-    if trial.state == optuna.trial.TrialState.RUNNING:
-        study.tell(trial.number, state=optuna.trial.TrialState.FAIL, skip_if_finished=True)
-    else:  # queued, never asked: `tell` takes running trials only
-        study._storage.set_trial_state_values(trial._trial_id, optuna.trial.TrialState.FAIL)
-
-
-def _within_quota(study: optuna.Study, trials: list[optuna.Trial], quota: int) -> list:
-    """The trials asked that fit in the study's `quota`; the others are failed at once.
-
-    Workers that count the trials taken at the same moment would together ask for more than
-    the study wants. The storage numbers trials one at a time (under a lock on the study), so
-    a trial is within the quota when fewer than `quota` earlier-numbered trials are finished
-    or running: then every worker agrees, and the study ends with exactly `quota` trials.
-    """
-    earlier = study.get_trials(
-        deepcopy=False,
-        states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING),
-    )
-    numbers = sorted(trial.number for trial in earlier)
-    kept = []
+def _ask(
+    settings: Settings, study: optuna.Study, policy: PolicyGradient, worker: str
+) -> list[optuna.Trial] | None:
+    """The next batch of trials for this worker (None: the study is full)."""
+    taken = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING)
+    waiting = (optuna.trial.TrialState.WAITING,)
+    count = min(settings.batch, settings.trials - len(study.get_trials(False, states=taken)))
+    if count <= 0:
+        return None
+    # Each trial is queued with its worker's name before it is asked, so that it names its
+    # worker from the moment it exists: a worker killed at any moment (even while the sampler
+    # works) leaves only trials that `fail_orphans` recognises. Trials queued already (the
+    # start gait, say) are asked first.
+    if settings.sampler == "policy-gradient":
+        queued = len(study.get_trials(False, states=waiting))
+        for point in policy.ask(max(0, count - queued)):
+            storage_module.enqueue(study, _params(settings.space, point), worker, policy=True)
+    distributions = _distributions(settings.space)
+    trials = []
+    for _ in range(count):
+        if settings.sampler != "policy-gradient" and not study.get_trials(False, states=waiting):
+            storage_module.enqueue(study, {}, worker)  # no fixed values: the sampler's choice
+        trials.append(study.ask(distributions))
     for trial in trials:
-        if bisect.bisect_left(numbers, trial.number) < quota:
-            kept.append(trial)
-        else:
-            trial.set_user_attr("reason", "over the study's trial count (another worker)")
-            study.tell(trial, state=optuna.trial.TrialState.FAIL)
-    return kept
+        trial.set_user_attr("worker", worker)  # it may be another worker's queued one
+        with contextlib.suppress(Exception):
+            study._storage.record_heartbeat(trial._trial_id)
+    return storage_module.within_quota(study, trials, settings.trials)
 
 
 def _distributions(space: SearchSpace) -> dict[str, optuna.distributions.FloatDistribution]:
@@ -367,31 +268,8 @@ def _remember(trial: optuna.Trial, gait: Gait | None, score: Score) -> None:
 
 
 def _best_value(study: optuna.Study) -> float | None:
-    values = [trial.value for trial in completed(study) if trial.value is not None]
+    values = [trial.value for trial in results.completed(study) if trial.value is not None]
     return max(values) if values else None
-
-
-def honest_speed(
-    trial: optuna.trial.FrozenTrial, directions: tuple[str, ...], swing_contact: float
-) -> float | None:
-    """The trial's speed along its first direction if every direction walked honestly on the
-    search's robots (upright, swing contact within the limit, no joint past its no-load
-    speed); None otherwise."""
-    attrs = trial.user_attrs
-    for direction in directions:
-        if not (
-            attrs.get(f"{direction}_upright")
-            and attrs.get(f"{direction}_swing_contact", 1.0) <= swing_contact
-            and attrs.get(f"{direction}_over_no_load_speed", 1.0) == 0
-        ):
-            return None
-    return float(attrs.get(f"{directions[0]}_speed", 0.0))
-
-
-def best_trial(study: optuna.Study) -> optuna.trial.FrozenTrial | None:
-    """The best finished trial with a gait (the highest score)."""
-    candidates = [t for t in completed(study) if t.value is not None and "gait" in t.user_attrs]
-    return max(candidates, key=lambda t: (t.value, -t.number)) if candidates else None
 
 
 def description(settings: Settings) -> str:
@@ -403,68 +281,22 @@ def description(settings: Settings) -> str:
 
 def save_best(settings: Settings, study: optuna.Study) -> Gait | None:
     """Write the study's best gait to the output file (atomically); return it."""
-    gait = best_gait(study, settings.output.stem, description(settings))
+    gait = results.best_gait(study, settings.output.stem, description(settings))
     if gait is not None:
         gait_module.save(gait, settings.output)
     return gait
 
 
-def best_gait(study: optuna.Study, name: str, description: str) -> Gait | None:
-    trial = best_trial(study)
-    return None if trial is None else gait_of(trial, name, description)
-
-
-def gait_of(trial: optuna.trial.FrozenTrial, name: str, description: str) -> Gait:
-    """The gait a finished trial walked, named for the output."""
-    data = dict(trial.user_attrs["gait"])
-    data.update(name=name, description=description)
-    return gait_module.parse(data)
-
-
-def top_trials(study: optuna.Study, count: int) -> list[optuna.trial.FrozenTrial]:
-    """The `count` best finished trials with a gait, best first, each gait once."""
-    trials = sorted(
-        (t for t in completed(study) if t.value is not None and "gait" in t.user_attrs),
-        key=lambda t: (-t.value, t.number),
-    )
-    chosen, seen = [], set()
-    for trial in trials:
-        key = str(sorted(trial.user_attrs["gait"].items()))
-        if key not in seen:
-            seen.add(key)
-            chosen.append(trial)
-        if len(chosen) == count:
-            break
-    return chosen
-
-
 def _progress(settings: Settings, study: optuna.Study) -> Progress:
-    trial = best_trial(study)
+    trial = results.best_trial(study)
     speeds = {}
     if trial is not None:
         speeds = {
             direction: trial.user_attrs.get(f"{direction}_speed", math.nan)
             for direction in OBJECTIVES[settings.objective]
         }
-    return Progress(len(completed(study)), settings.trials, trial.value if trial else None, speeds)
-
-
-def history(study: optuna.Study) -> tuple[np.ndarray, np.ndarray]:
-    """Finished trials in the order they were numbered: (numbers, best score so far)."""
-    trials = sorted(completed(study), key=lambda t: t.number)
-    numbers = np.array([t.number for t in trials])
-    values = np.array([t.value for t in trials], dtype=float)
-    return numbers, np.maximum.accumulate(values) if len(values) else values
-
-
-def wall_time(study: optuna.Study) -> float:
-    """Seconds from the first trial's start to the last one's end."""
-    trials = completed(study)
-    if not trials:
-        return 0.0
-    start = min(t.datetime_start for t in trials if t.datetime_start)
-    end = max(t.datetime_complete for t in trials if t.datetime_complete)
-    return (end - start).total_seconds()
+    best = trial.value if trial else None
+    return Progress(len(results.completed(study)), settings.trials, best, speeds)
 
 
 def timestamp() -> str:

@@ -1,0 +1,117 @@
+"""Where does a study live, and who works on it? Storage, workers, orphaned trials, the quota.
+
+A study lives in an Optuna storage: SQLite by default, any URL Optuna takes (PostgreSQL) for
+workers on several machines. Each trial names its worker (host:pid) from the moment it exists,
+so that the trials a dead worker left running can be recognised and failed (`fail_orphans`),
+and workers racing for the last trials agree on which fit in the study (`within_quota`).
+"""
+
+from __future__ import annotations
+
+import bisect
+import contextlib
+import os
+import random
+import socket
+import time
+
+import optuna
+import sqlalchemy.exc
+
+HOST = socket.gethostname()
+
+
+def worker_name() -> str:
+    """This process, as trials name their worker."""
+    return f"{HOST}:{os.getpid()}"
+
+
+def connect(url: str, attempts: int = 5) -> optuna.storages.RDBStorage:
+    """The study's storage. Workers that start together on a fresh database race to create
+    Optuna's tables (PostgreSQL: "duplicate key value violates unique constraint
+    pg_type_typname_nsp_index"; SQLite: "table ... already exists", "database is locked");
+    the loser's transaction is rolled back, and it tries again and finds them made."""
+    for attempt in range(attempts):
+        try:
+            return optuna.storages.RDBStorage(url, heartbeat_interval=60, grace_period=300)
+        except (
+            sqlalchemy.exc.IntegrityError,
+            sqlalchemy.exc.ProgrammingError,
+            sqlalchemy.exc.OperationalError,
+        ):
+            if attempt == attempts - 1:
+                raise
+            time.sleep(0.2 + 0.3 * random.random())
+    raise AssertionError("not reached")
+
+
+def fail_orphans(study: optuna.Study) -> int:
+    """Mark failed the running (or queued) trials whose worker is gone: a process of this
+    machine that no longer lives, or (any machine) one whose heartbeat stopped. Returns how
+    many."""
+    failed = 0
+    with contextlib.suppress(Exception):
+        failed += len(optuna.storages.fail_stale_trials(study) or [])
+    states = (optuna.trial.TrialState.RUNNING, optuna.trial.TrialState.WAITING)
+    for trial in study.get_trials(deepcopy=False, states=states):
+        host, _, pid = str(trial.user_attrs.get("worker", "")).rpartition(":")
+        if host == HOST and pid.isdigit() and not _alive(int(pid)):
+            fail(study, trial)
+            failed += 1
+    return failed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def enqueue(
+    study: optuna.Study, params: dict[str, float], worker: str, policy: bool = False
+) -> None:
+    attrs = {"worker": worker, "policy": True} if policy else {"worker": worker}
+    study.enqueue_trial(params, user_attrs=attrs, skip_if_exists=False)
+
+
+def fail_own(study: optuna.Study, worker: str) -> None:
+    """Fail the unfinished trials of this worker (it is stopping): running or still queued."""
+    states = (optuna.trial.TrialState.RUNNING, optuna.trial.TrialState.WAITING)
+    for trial in study.get_trials(deepcopy=False, states=states):
+        if trial.user_attrs.get("worker") == worker:
+            with contextlib.suppress(Exception):
+                fail(study, trial)
+
+
+def fail(study: optuna.Study, trial: optuna.trial.FrozenTrial) -> None:
+    if trial.state == optuna.trial.TrialState.RUNNING:
+        study.tell(trial.number, state=optuna.trial.TrialState.FAIL, skip_if_finished=True)
+    else:  # queued, never asked: `tell` takes running trials only
+        study._storage.set_trial_state_values(trial._trial_id, optuna.trial.TrialState.FAIL)
+
+
+def within_quota(study: optuna.Study, trials: list[optuna.Trial], quota: int) -> list:
+    """The trials asked that fit in the study's `quota`; the others are failed at once.
+
+    Workers that count the trials taken at the same moment would together ask for more than
+    the study wants. The storage numbers trials one at a time (under a lock on the study), so
+    a trial is within the quota when fewer than `quota` earlier-numbered trials are finished
+    or running: then every worker agrees, and the study ends with exactly `quota` trials.
+    """
+    earlier = study.get_trials(
+        deepcopy=False,
+        states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING),
+    )
+    numbers = sorted(trial.number for trial in earlier)
+    kept = []
+    for trial in trials:
+        if bisect.bisect_left(numbers, trial.number) < quota:
+            kept.append(trial)
+        else:
+            trial.set_user_attr("reason", "over the study's trial count (another worker)")
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+    return kept
