@@ -123,20 +123,10 @@ class RobotServer:
             while True:
                 # Only a client that has said nothing valid yet can be idle: one that listens to
                 # telemetry after subscribing is not.
-                timeout = self.idle_timeout if not spoke else None
-                try:
-                    line = await asyncio.wait_for(reader.readuntil(b"\n"), timeout)
-                except asyncio.LimitOverrunError:
-                    outbox.put(
-                        _refusal(
-                            "line_too_long", f"a line may hold at most {protocol.MAX_LINE} bytes"
-                        )
-                    )
-                    break
-                except (asyncio.IncompleteReadError, ConnectionError):
-                    break  # disconnected, perhaps in the middle of a line
-                except TimeoutError:
-                    outbox.put(_refusal("idle", f"nothing received for {self.idle_timeout:g} s"))
+                line = await self._read_line(
+                    reader, outbox, self.idle_timeout if not spoke else None
+                )
+                if line is None:
                     break
                 try:
                     request = protocol.decode(line)
@@ -169,6 +159,21 @@ class RobotServer:
             writer.close()
             with contextlib.suppress(ConnectionError):
                 await writer.wait_closed()
+
+    async def _read_line(
+        self, reader: asyncio.StreamReader, outbox: _Outbox, timeout: float | None
+    ) -> bytes | None:
+        """The client's next line; None when it is gone or must go (told why, in the outbox)."""
+        try:
+            return await asyncio.wait_for(reader.readuntil(b"\n"), timeout)
+        except asyncio.LimitOverrunError:
+            message = f"a line may hold at most {protocol.MAX_LINE} bytes"
+            outbox.put(_refusal("line_too_long", message))
+        except (asyncio.IncompleteReadError, ConnectionError):
+            pass  # disconnected, perhaps in the middle of a line
+        except TimeoutError:
+            outbox.put(_refusal("idle", f"nothing received for {self.idle_timeout:g} s"))
+        return None
 
     def _token_matches(self, request: protocol.Request) -> bool:
         given = request.fields.get("token", "")

@@ -112,6 +112,26 @@ def mirror(leg: Leg) -> np.ndarray:
 def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
     """The MuJoCo model of a robot as an `MjSpec` (compile it with `.compile()`)."""
     variation = variation or Variation()
+    _check(robot, variation)
+    spec = mujoco.MjSpec()
+    spec.modelname = robot.name
+    spec.compiler.degree = False  # every angle in quadgait is in radians
+    spec.option.timestep = variation.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.visual.global_.offwidth = 1280
+    spec.visual.global_.offheight = 720
+    spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
+    _add_floor(spec.worldbody, variation.floor_friction or robot.paw_friction, variation)
+    torso = _add_torso(spec.worldbody, robot, variation)
+    strengths = variation.strengths().reshape(4, 3)
+    for index, leg in enumerate(robot.legs.values()):
+        _add_leg(spec, torso, robot, leg, strengths[index])
+    _add_back_emf(spec, robot, variation)
+    return spec
+
+
+def _check(robot: Robot, variation: Variation) -> None:
     if not variation.timestep > 0:
         raise ValueError(f"timestep must be positive, got {variation.timestep!r}")
     if not robot.body.mass + variation.extra_mass > 0:
@@ -122,17 +142,17 @@ def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
     friction = variation.floor_friction or robot.paw_friction
     if not friction > 0:
         raise ValueError(f"floor_friction must be positive, got {friction!r}")
-    spec = mujoco.MjSpec()
-    spec.modelname = robot.name
-    spec.compiler.degree = False  # every angle in quadgait is in radians
-    spec.option.timestep = variation.timestep
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-    spec.visual.global_.offwidth = 1280
-    spec.visual.global_.offheight = 720
+    if (
+        variation.floor_softness is not None
+        and not variation.floor_softness > 2 * variation.timestep
+    ):
+        raise ValueError(
+            f"floor_softness must exceed two time steps ({2 * variation.timestep:g} s), "
+            f"got {variation.floor_softness!r}"
+        )
 
-    world = spec.worldbody
-    world.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
+
+def _add_floor(world: mujoco.MjsBody, friction: float, variation: Variation) -> None:
     floor = world.add_geom(
         name="floor",
         type=mujoco.mjtGeom.mjGEOM_PLANE,
@@ -143,13 +163,10 @@ def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
     )
     floor.condim = 3
     if variation.floor_softness is not None:
-        if not variation.floor_softness > 2 * variation.timestep:
-            raise ValueError(
-                f"floor_softness must exceed two time steps ({2 * variation.timestep:g} s), "
-                f"got {variation.floor_softness!r}"
-            )
         floor.solref = [variation.floor_softness, 1.0]
 
+
+def _add_torso(world: mujoco.MjsBody, robot: Robot, variation: Variation) -> mujoco.MjsBody:
     body = robot.body
     torso = world.add_body(name="torso", pos=[0, 0, 0.3])
     torso.add_freejoint(name="root")
@@ -172,12 +189,7 @@ def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
             mass=body.head_mass,
             rgba=[0.9, 0.9, 0.92, 1],
         )
-
-    strengths = variation.strengths().reshape(4, 3)
-    for index, leg in enumerate(robot.legs.values()):
-        _add_leg(spec, torso, robot, leg, strengths[index])
-    _add_back_emf(spec, robot, variation)
-    return spec
+    return torso
 
 
 def _add_leg(
@@ -197,7 +209,6 @@ def _add_leg(
     first = torso.add_body(name=f"{leg.name}_1", pos=list(leg.shoulder))
     second = first.add_body(name=f"{leg.name}_2", pos=list(offsets[0]))
     third = second.add_body(name=f"{leg.name}_3", pos=list(offsets[1]))
-    bodies = (first, second, third)
     # Masses: a tenth of the upper limb's in the first joint's hub (a moving body needs mass),
     # the rest between the second joint and the knee; the lower limb's along it and in the paw.
     first.add_geom(
@@ -217,20 +228,27 @@ def _add_leg(
         mass=0.5 * leg.lower_mass,
         **limb,
     )
-    paw = third.add_geom(
+    _add_paw(spec, third, robot, leg, offsets[2])
+    _add_servos(spec, robot, leg, axes, (first, second, third), strengths)
+
+
+def _add_paw(
+    spec: mujoco.MjSpec, lower: mujoco.MjsBody, robot: Robot, leg: Leg, at: np.ndarray
+) -> None:
+    paw = lower.add_geom(
         name=f"{leg.name}_paw",
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
         size=[robot.paw_radius, 0, 0],
-        pos=list(offsets[2]),
+        pos=list(at),
         mass=0.5 * leg.lower_mass,
         rgba=[0.2, 0.2, 0.2, 1],
     )
     paw.condim = 3
     # The paw site is a sphere a little larger than the paw: a touch sensor on it reports the
     # normal force of the paw's contacts, so "on the floor" is measured, not guessed.
-    third.add_site(
+    lower.add_site(
         name=f"{leg.name}_paw",
-        pos=list(offsets[2]),
+        pos=list(at),
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
         size=[robot.paw_radius * 1.05, 0, 0],
         rgba=[0, 0, 0, 0],
@@ -242,6 +260,9 @@ def _add_leg(
         objname=f"{leg.name}_paw",
     )
 
+
+def _add_servos(spec, robot: Robot, leg: Leg, axes, bodies, strengths: np.ndarray) -> None:
+    """A hinge per joint in its range, driven by a position servo with a torque limit."""
     servo = robot.servo
     for joint, axis, parent, strength in zip(leg.joints, axes, bodies, strengths, strict=True):
         torque = joint.max_torque * strength

@@ -98,21 +98,7 @@ def walk_batch(
         run = (commands[row], engine.command[row], bodies.stand_height[row])
         conditions = _conditions(robot, variation, run, (frame, seconds, settle))
         results.append(measure.summarise(trace, conditions))
-    if not record:
-        return results, []
-    time = np.arange(frames + 1) * frame
-    recordings = [
-        Recording(
-            time,
-            log.torso[:, row],
-            log.joints[:, row],
-            log.targets[:, row],
-            variation.timestep,
-            variation.floor_friction or robot.paw_friction,
-        )
-        for row, variation in enumerate(variations)
-    ]
-    return results, recordings
+    return results, log.recordings(variations) if record else []
 
 
 class _FrameLog:
@@ -128,6 +114,20 @@ class _FrameLog:
         self.targets = np.empty((frames + 1, count, 12))
         self.paws = np.empty((frames + 1, count, 4, 3))
         self.touch = np.zeros((frames + 1, count, 4))
+
+    def recordings(self, variations: Sequence[Variation]) -> list[Recording]:
+        time = np.arange(len(self.torso)) * self.bodies.frame
+        return [
+            Recording(
+                time,
+                self.torso[:, row],
+                self.joints[:, row],
+                self.targets[:, row],
+                variation.timestep,
+                variation.floor_friction or self.bodies.robot.paw_friction,
+            )
+            for row, variation in enumerate(variations)
+        ]
 
     def take(self, index: int, targets: np.ndarray) -> None:
         bodies = self.bodies

@@ -62,6 +62,22 @@ def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]
     )
     tune.add_argument("--study", help="study name (default: ROBOT-OBJECTIVE-SAMPLER)")
     tune.add_argument("--jobs", type=int, default=1, help="worker processes on this machine (1)")
+    _search_options(tune)
+    tune.add_argument(
+        "--finalists",
+        type=int,
+        default=8,
+        help="the search's best trials, walked again on 6 fresh robots 1.5 times longer to "
+        "choose the result (8; 1: take the search's best as it is)",
+    )
+    tune.add_argument("--no-verify", action="store_true", help="skip the verification runs")
+    tune.add_argument("--quiet", action="store_true", help="no progress bar")
+    tune.add_argument("-o", "--output", required=True, help="the best gait's file (.yaml)")
+    tune.set_defaults(run=run)
+
+
+def _search_options(tune: argparse.ArgumentParser) -> None:
+    """How the search samples and how each trial walks."""
     tune.add_argument("--seed", type=int, default=0, help="sampler and robot-variation seed (0)")
     tune.add_argument(
         "--sampler", choices=study.SAMPLERS, default="cmaes", help="search method (cmaes)"
@@ -81,17 +97,6 @@ def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]
         help="CMA-ES first step, as a share of each parameter's range (0.1): small to refine "
         "the start gait, larger to roam",
     )
-    tune.add_argument(
-        "--finalists",
-        type=int,
-        default=8,
-        help="the search's best trials, walked again on 6 fresh robots 1.5 times longer to "
-        "choose the result (8; 1: take the search's best as it is)",
-    )
-    tune.add_argument("--no-verify", action="store_true", help="skip the verification runs")
-    tune.add_argument("--quiet", action="store_true", help="no progress bar")
-    tune.add_argument("-o", "--output", required=True, help="the best gait's file (.yaml)")
-    tune.set_defaults(run=run)
 
 
 def settings_from(arguments: argparse.Namespace) -> study.Settings:
