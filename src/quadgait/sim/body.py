@@ -1,4 +1,4 @@
-"""What is a simulated robot's body? N MuJoCo ERS-210s that stand, step and report their state.
+"""What is a simulated robot's body? N MuJoCo robots that stand, step and report their state.
 
 `SimulatedBodies` holds N robots — each its own `Variation` (servo strengths, mass, floor,
 physics time step) — on one `mujoco.batch.Batch`, which steps their physics on a thread pool.

@@ -1,14 +1,13 @@
-"""How does a search run? An Optuna study of gait trials: storage, workers, resuming, the best.
+"""How does a search run? An Optuna study of gait trials, filled batch by batch.
 
 `tune` fills an Optuna study (CMA-ES by default; random search and Kohl & Stone's policy
 gradient for comparison) with trials until it holds the number asked for. Each worker asks for
 a batch of trials, turns each into a gait (`space.SearchSpace.gait`), scores the batch in one
-`mujoco.batch` run (`objective.evaluate`) and tells the study. The storage is SQLite by
-default (a file beside the output) or any URL Optuna takes (`postgresql://...`, so that
-workers on several machines join one study). Stopped at any moment — Ctrl-C, or even SIGKILL —
-and started again with the same command, a study continues where it was: finished trials are
-kept, and the trials a dead worker of this machine left running are marked failed and done
-again. The best gait so far is written (atomically) whenever it improves.
+`mujoco.batch` run (`objective.evaluate`) and tells the study. Where the study lives, and how
+workers on one or several machines share it and survive being killed, is `tune.storage`; what
+it found is `tune.results`. Stopped at any moment — Ctrl-C, or even SIGKILL — and started again
+with the same command, a study continues where it was. The best gait so far is written
+(atomically) whenever it improves.
 """
 
 from __future__ import annotations
