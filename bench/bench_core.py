@@ -22,8 +22,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from quadgait import gait, kinematics, robots
+from quadgait.command import Command
 from quadgait.engine import BatchEngine, Engine
-from quadgait.walk import Command
 
 
 def paired_times(function, reference, repeats: int, inner: int) -> tuple[float, float]:

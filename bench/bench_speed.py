@@ -27,8 +27,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
+from quadgait import feasibility, robots
 from quadgait import gait as gait_module
-from quadgait import robots, walk
+from quadgait.gait_arrays import GaitArrays
 from quadgait.sim.model import Variation
 from quadgait.sim.run import walk_robust
 from quadgait.speed_limit import physical_limit
@@ -44,9 +45,9 @@ HEADER = (
 
 def measure(robot, gait, direction, seconds, variation=None):
     """`quadgait walk --max DIRECTION --robust` in code: (command, worst result, speed)."""
-    arrays = walk.GaitArrays.of(robot, [gait])
-    limits = walk.step_limits(robot, arrays)
-    command = walk.largest_command(arrays, limits, direction)[0]
+    arrays = GaitArrays.of(robot, [gait])
+    limits = feasibility.step_limits(robot, arrays)
+    command = feasibility.largest_command(arrays, limits, direction)[0]
     worst, _ = walk_robust(robot, gait, command, seconds, 1.0, variation)
     return command, worst, speed_along(worst, direction)
 

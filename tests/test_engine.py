@@ -8,8 +8,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from quadgait import gait, kinematics, robots
+from quadgait.command import Command, CommandError
 from quadgait.engine import BatchEngine, Engine
-from quadgait.walk import Command, CommandError
+from quadgait.feasibility import step_limits
+from quadgait.gait_arrays import GaitArrays
 
 ERS210 = robots.load("ers210")
 GO1 = robots.load("go1")
@@ -201,15 +203,13 @@ def test_a_lead_commands_each_paw_where_its_stroke_will_be_that_much_later():
 
 
 def test_reach_limited_gaits_step_further_and_step_fraction_scales_the_limit():
-    from quadgait import walk
-
     trot = TROT  # step_limit: joint_speed, the default
     variants = [
         trot,
         trot.replace(step_limit="reach"),
         trot.replace(step_limit="reach", step_fraction=0.5),
     ]
-    arrays = walk.GaitArrays.of(ERS210, variants)
-    limits = walk.step_limits(ERS210, arrays).length  # (3, 4, K)
+    arrays = GaitArrays.of(ERS210, variants)
+    limits = step_limits(ERS210, arrays).length  # (3, 4, K)
     assert np.all(limits[1] >= limits[0] - 1e-9) and limits[1].mean() > 1.5 * limits[0].mean()
     np.testing.assert_allclose(limits[2], 0.5 * limits[1], rtol=1e-12)

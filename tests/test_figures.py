@@ -9,9 +9,13 @@ import numpy as np
 import pytest
 
 from quadgait import gait as gait_module
-from quadgait import plots, robots, walk
+from quadgait import plots, robots
+from quadgait.command import Command
+from quadgait.feasibility import StepLimits, largest_command, step_limits
+from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import LEG_NAMES
 from quadgait.studio import figures
+from quadgait.walk import stroke_vectors
 
 
 @pytest.fixture(scope="module")
@@ -25,13 +29,13 @@ def trot() -> gait_module.Gait:
 
 
 @pytest.fixture(scope="module")
-def arrays(robot, trot) -> walk.GaitArrays:
-    return walk.GaitArrays.of(robot, [trot])
+def arrays(robot, trot) -> GaitArrays:
+    return GaitArrays.of(robot, [trot])
 
 
 @pytest.fixture(scope="module")
-def limits(robot, arrays) -> walk.StepLimits:
-    return walk.step_limits(robot, arrays)
+def limits(robot, arrays) -> StepLimits:
+    return step_limits(robot, arrays)
 
 
 def _trace(figure, name: str):
@@ -169,7 +173,7 @@ def test_command_strokes_are_the_command_scaled_within_the_step_limits(
 ) -> None:
     command = np.array([vx, 0.2 * vx, 1.0 * vx])
     figure = figures.steps(trot, robot, limits, command)
-    raw = walk.stroke_vectors(command[None], arrays.centres, arrays.stance_time)
+    raw = stroke_vectors(command[None], arrays.centres, arrays.stance_time)
     scale = limits.scale(raw)[0]
     assert (scale == 1.0) == (vx == 0.01)  # a small command fits; a large one is scaled down
     segments = [trace for trace in figure.data if trace.name == "command strokes"]
@@ -209,10 +213,10 @@ def _leg_lines(axes) -> dict[str, np.ndarray]:
 
 
 def test_matplotlib_stroke_figure_draws_the_stroke_paths(robot, trot) -> None:
-    command = walk.Command(0.05)
+    command = Command(0.05)
     figure = plots.stroke(trot, robot, command)
     front, rear = figure.axes
-    arrays = walk.GaitArrays.of(robot, [trot])
+    arrays = GaitArrays.of(robot, [trot])
     paths = plots.stroke_paths(trot, robot, plots.shown_vectors(robot, arrays, command.as_array()))
     drawn = {**_leg_lines(front), **_leg_lines(rear)}
     assert set(_leg_lines(front)) == {"fl", "fr"} and set(_leg_lines(rear)) == {"rl", "rr"}
@@ -221,9 +225,9 @@ def test_matplotlib_stroke_figure_draws_the_stroke_paths(robot, trot) -> None:
 
 
 def test_matplotlib_steps_figure_draws_the_step_outlines(robot, trot, arrays) -> None:
-    figure = plots.steps(trot, robot, walk.Command(0.05, 0.0, 0.3))
+    figure = plots.steps(trot, robot, Command(0.05, 0.0, 0.3))
     (axes,) = figure.axes
-    outlines = plots.step_outlines(arrays, walk.step_limits(robot, arrays, directions=72))
+    outlines = plots.step_outlines(arrays, step_limits(robot, arrays, directions=72))
     drawn = _leg_lines(axes)
     assert list(drawn) == list(LEG_NAMES)
     for name, outline in zip(LEG_NAMES, outlines, strict=True):
@@ -253,8 +257,8 @@ def reach_gait() -> gait_module.Gait:
 
 
 def _largest_forward(robot, gait) -> np.ndarray:
-    arrays = walk.GaitArrays.of(robot, [gait])
-    return walk.largest_command(arrays, walk.step_limits(robot, arrays), "forward")[0]
+    arrays = GaitArrays.of(robot, [gait])
+    return largest_command(arrays, step_limits(robot, arrays), "forward")[0]
 
 
 def _commanded_traces(figure) -> dict[str, object]:
@@ -262,7 +266,7 @@ def _commanded_traces(figure) -> dict[str, object]:
 
 
 def test_at_a_small_command_the_commanded_path_is_the_designed_one(robot, trot) -> None:
-    command = walk.Command(0.03, 0.0, 0.1)
+    command = Command(0.03, 0.0, 0.1)
     commanded = plots.commanded_stroke(robot, trot, command)
     frames = round(trot.period / robot.motion_frame)
     assert commanded.paws.shape == commanded.designed.shape == (4, frames, 3)
@@ -294,7 +298,7 @@ def test_a_reach_gait_at_its_largest_command_departs_within_the_speed_limits(
 def test_stroke_figures_draw_the_commanded_path_beside_the_designed_one(robot, reach_gait) -> None:
     command = _largest_forward(robot, reach_gait)
     commanded = plots.commanded_stroke(robot, reach_gait, command)
-    arrays = walk.GaitArrays.of(robot, [reach_gait])
+    arrays = GaitArrays.of(robot, [reach_gait])
     origins = plots.shoulder_origins(robot, arrays)
     vectors = plots.shown_vectors(robot, arrays, command)
     traces = _commanded_traces(figures.stroke(reach_gait, robot, vectors, commanded=commanded))
@@ -306,7 +310,7 @@ def test_stroke_figures_draw_the_commanded_path_beside_the_designed_one(robot, r
         np.testing.assert_allclose(trace.y, path[:, 2])
         assert trace.line.dash == "dash"
         assert trace.xaxis == ("x" if name in plots.FRONT_LEGS else "x2")
-    drawn = plots.stroke(reach_gait, robot, walk.Command(*command))
+    drawn = plots.stroke(reach_gait, robot, Command(*command))
     lines = {line.get_gid(): line for axes in drawn.axes for line in axes.get_lines()}
     for index, name in enumerate(LEG_NAMES):
         line = lines[f"commanded {name}"]
@@ -327,13 +331,13 @@ def test_stroke_figures_draw_the_commanded_path_beside_the_designed_one(robot, r
 def test_step_figures_draw_the_commanded_paw_paths_from_above(robot, reach_gait) -> None:
     command = _largest_forward(robot, reach_gait)
     commanded = plots.commanded_stroke(robot, reach_gait, command)
-    arrays = walk.GaitArrays.of(robot, [reach_gait])
-    limits = walk.step_limits(robot, arrays, directions=72)
+    arrays = GaitArrays.of(robot, [reach_gait])
+    limits = step_limits(robot, arrays, directions=72)
     figure = figures.steps(reach_gait, robot, limits, command, commanded)
     assert "NaN" not in figure.to_json()
     traces = _commanded_traces(figure)
     assert list(traces) == list(LEG_NAMES)
-    drawn = plots.steps(reach_gait, robot, walk.Command(*command))
+    drawn = plots.steps(reach_gait, robot, Command(*command))
     (axes,) = drawn.axes
     lines = {line.get_gid(): line for line in axes.get_lines()}
     for index, name in enumerate(LEG_NAMES):

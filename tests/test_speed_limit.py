@@ -7,9 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from quadgait import gait, robots, walk
+from quadgait import gait, kinematics, robots
+from quadgait.gait_arrays import GaitArrays
 from quadgait.posture import Posture
-from quadgait.speed_limit import physical_limit, posture_limits
+from quadgait.speed_limit import physical_limit, posture_limits, stance_speed_limit
 
 ERS210 = robots.load("ers210")
 
@@ -26,9 +27,9 @@ def _posture(robot, trot):
 
 def test_at_recommended_speeds_the_limit_is_the_stance_speed_limit_of_that_posture():
     trot = gait.preset("ers210-trot")
-    arrays = walk.GaitArrays.of(ERS210, [trot])
+    arrays = GaitArrays.of(ERS210, [trot])
     limit = posture_limits(ERS210, _posture(ERS210, trot), (1.0, 0.0, 0.0), use_recommended=True)
-    assert limit[0] == pytest.approx(walk.stance_speed_limit(ERS210, arrays, "forward")[0])
+    assert limit[0] == pytest.approx(stance_speed_limit(ERS210, arrays, "forward")[0])
 
 
 def test_load_lowers_the_limit_below_the_no_load_speed_and_more_torque_raises_it():
@@ -88,3 +89,21 @@ def test_the_bound_at_the_recommended_speeds_comes_with_it():
     best = physical_limit(ERS210, "forward", samples=5)
     assert dataclasses.is_dataclass(best)
     assert 0 < best.recommended_speed < 1.0
+
+
+@pytest.fixture(scope="module")
+def trot() -> GaitArrays:
+    return GaitArrays.of(ERS210, [gait.preset("trot")])
+
+
+def test_stance_speed_limit_is_where_the_first_joint_reaches_its_speed_limit(trot):
+    speed = stance_speed_limit(ERS210, trot, "forward")[0]
+    legs = kinematics.LegSet.of(list(ERS210.legs.values()))
+    centres = trot.posture.neutral[0]
+    angles = kinematics.inverse(legs, trot.posture.leg_frame(trot.posture.neutral)[0])
+    # Paw moving backward at `speed` in stance: finite-difference the joints along that line.
+    step = 1e-5
+    behind = centres - np.array([step, 0.0, 0.0])
+    later = kinematics.inverse(legs, trot.posture.leg_frame(behind[None])[0])
+    rates = np.abs(later - angles) / (step / speed)
+    assert np.max(rates / legs.max_speed) == pytest.approx(1.0, rel=1e-3)

@@ -5,8 +5,11 @@ One motion frame (8 ms on the ERS-210), following the paper from the walk comman
     clock        the gait clock advances by frame / period (so a new period keeps the phase)
     gait         each leg's phase = clock + its α/φ offset (paper §5)
     walk         command -> per-leg stroke vectors, scaled into the step limits (paper §6)
-    stroke       paw position at that phase on its stroke (paper §4), level frame
-    posture      level frame -> each leg's frame (FH/BH pitch, right side and rear mirrored)
+    stroke       where each paw is along its stroke at that phase (paper §4), by shape
+                 (`GaitArrays.progress`), and the paw there (`stroke.on_stroke`)
+    posture      ... in each leg's frame (FH/BH pitch, right side and rear mirrored): the
+                 stroke's terms are mapped there once per command, the paw formula then gives
+                 the target in the leg's frame directly
     kinematics   closed-form inverse kinematics (paper §3) -> 12 angles
     servo limits each target moves at most max_speed × frame from the last one and stays in
                  its joint range; a non-finite result keeps the last target
@@ -27,21 +30,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadgait import kinematics, stroke
+from quadgait.command import COMMAND_BOUNDS, Command, CommandError, check_field
+from quadgait.feasibility import StepLimits, can_step_in_place, step_limits, why_stuck
 from quadgait.gait import Gait, GaitError, check
+from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import Robot
-from quadgait.walk import (
-    COMMAND_BOUNDS,
-    Command,
-    CommandError,
-    GaitArrays,
-    StepLimits,
-    can_step_in_place,
-    step_limits,
-    stroke_vectors,
-    why_stuck,
-)
+from quadgait.walk import stroke_vectors
 
-_COMMAND_BOUND = np.array(list(COMMAND_BOUNDS.values()))
+_COMMAND_BOUND = np.array([bound.limit for bound in COMMAND_BOUNDS.values()])
 _ONE = np.array(1.0)
 
 
@@ -96,8 +92,8 @@ class BatchEngine:
         """Replace every robot's gait from the next frame on (validated; on error nothing changes).
 
         Raises `GaitError` if a gait lies outside the robot's ranges, or if at its posture some
-        leg cannot even step in place (`quadgait.walk.why_stuck` says why). The gait clock keeps
-        running: each leg's phase becomes the clock plus its new α/φ offset.
+        leg cannot even step in place (`quadgait.feasibility.why_stuck` says why). The gait
+        clock keeps running: each leg's phase becomes the clock plus its new α/φ offset.
         """
         self.apply_gaits(self.prepare_gaits(gaits))
 
@@ -143,17 +139,20 @@ class BatchEngine:
         self._phase_step = np.ascontiguousarray(
             np.broadcast_to((self.frame / arrays.period)[:, None], shape)
         )
-        self._beta = np.ascontiguousarray(np.broadcast_to(arrays.power_ratio[:, None], shape))
-        self._timing = stroke.Timing(self._beta)
-        self._lift = np.ascontiguousarray(arrays.lift)
         # Targets lead the gait clock by `front_lead` / `back_lead` seconds (servo-lag
         # compensation): the paw is commanded where its stroke will be then, so that the
         # lagging paw is there on time. Stance and swing (the `stance` flags, telemetry) follow
         # the clock itself.
         lead = arrays.lead / arrays.period[:, None]
         self._lead = np.ascontiguousarray(lead) if lead.any() else None
-        self._profile = tuple(np.ascontiguousarray(part) for part in arrays.profile)
-        self._groups = arrays.shape_groups
+        # ẑ in each leg's frame, the map's third column, per axis as contiguous (N, 4) arrays.
+        # Only y's may be None, where it is zero (a pitch-only posture): two operations fewer
+        # a frame.
+        up = arrays.posture.to_leg[..., 2]
+        self._up = tuple(
+            None if axis == 1 and not up[..., axis].any() else np.ascontiguousarray(up[..., axis])
+            for axis in range(3)
+        )
         self._apply_command(self.requested)
 
     def set_gait(self, row: int, gait: Gait) -> None:
@@ -174,21 +173,19 @@ class BatchEngine:
         step = leaving - self._landing
         self._step_length = np.ascontiguousarray(np.hypot(step[..., 0], step[..., 1]))
         self._step = step
-        # paw = landing + along·step + height·ẑ (level frame) is affine, so in each leg's frame
-        # it is origin + along·(M step) + height·(M ẑ), with M the posture's map: precompute.
+        # The paw formula, landing + along·step + height·ẑ (`stroke.on_stroke`), is affine: in
+        # each leg's frame it is the same formula with its three terms mapped there. So the
+        # posture's map is applied to the terms once per command (ẑ's once per gait, in
+        # `apply_gaits`), not to the paws every frame.
         posture = gaits.posture
         origin = posture.leg_frame(self._landing)
-        along = (posture.to_leg @ step[..., None])[..., 0]
-        up = posture.to_leg[..., 2]
-        # Per leg-frame axis: (origin, chord, up) as contiguous (N, 4) arrays. Only y's `up` may
-        # be None, where it is zero (a pitch-only posture), which saves two operations a frame.
+        chord = posture.leg_frame_direction(step)
+        # Per leg-frame axis: (origin, chord, up) as contiguous (N, 4) arrays.
         self._terms = tuple(
             (
                 np.ascontiguousarray(origin[..., axis]),
-                np.ascontiguousarray(along[..., axis]),
-                None
-                if axis == 1 and not up[..., axis].any()
-                else np.ascontiguousarray(up[..., axis]),
+                np.ascontiguousarray(chord[..., axis]),
+                self._up[axis],
             )
             for axis in range(3)
         )
@@ -224,31 +221,13 @@ class BatchEngine:
         phase = self._phase
         if self._lead is not None:
             phase = np.remainder(phase + self._lead, _ONE)
-        if len(self._groups) == 1:
-            along, height = stroke.progress(
-                self._groups[0][0],
-                phase,
-                self._step_length,
-                self._lift,
-                self._timing,
-                self._profile,
-            )
-        else:
-            along, height = np.empty_like(self._phase), np.empty_like(self._phase)
-            for shape, rows in self._groups:
-                along[rows], height[rows] = stroke.progress(
-                    shape,
-                    phase[rows],
-                    self._step_length[rows],
-                    self._lift[rows],
-                    self._beta[rows],
-                    tuple(part[rows] for part in self._profile),
-                )
+        along, height = self.gaits.progress(phase, self._step_length)
         self._along, self._height = along, height
+        # The paw target in each leg's frame, one coordinate at a time (see `_apply_command`).
         (ox, cx, ux), (oy, cy, uy), (oz, cz, uz) = self._terms
-        x = ox + along * cx + height * ux
-        y = oy + along * cy if uy is None else oy + along * cy + height * uy
-        z = oz + along * cz + height * uz
+        x = stroke.on_stroke(along, height, ox, cx, ux)
+        y = stroke.on_stroke(along, height, oy, cy, uy)
+        z = stroke.on_stroke(along, height, oz, cz, uz)
         theta1, theta2, theta3, _ = kinematics.solve_components(
             self._legs, x, y, z, self._knee, check=False
         )
@@ -265,14 +244,16 @@ class BatchEngine:
             array = np.asarray(commands, dtype=float)
         if array.shape != (self.size, 3):
             raise CommandError(f"commands must have shape ({self.size}, 3), got {array.shape}")
+        # COMMAND_BOUNDS's check for the whole batch at once; the first row it fails is then
+        # checked field by field by `check_field` itself, for its message.
         bad = ~(np.abs(array) <= _COMMAND_BOUND)  # NaN fails too
         if bad.any():
-            row, column = np.argwhere(bad)[0]
-            field = list(COMMAND_BOUNDS)[column]
-            raise CommandError(
-                f"command {row}: {field} = {array[row, column]!r} is outside "
-                f"-{_COMMAND_BOUND[column]:g} to {_COMMAND_BOUND[column]:g}"
-            )
+            row = int(np.argwhere(bad)[0, 0])
+            try:
+                for field, value in zip(COMMAND_BOUNDS, array[row].tolist(), strict=True):
+                    check_field(field, value)
+            except CommandError as error:
+                raise CommandError(f"command {row}: {error}", error.field) from None
         self._command_seen = commands
         if not np.array_equal(array, self.requested):
             self._apply_command(array.copy())
@@ -292,7 +273,7 @@ class BatchEngine:
     @property
     def stance(self) -> np.ndarray:
         """(N, 4) True where a paw is on the floor this frame."""
-        return self._phase < self._beta
+        return self._phase < self.gaits.leg_power_ratio
 
     @property
     def reachable(self) -> np.ndarray:
@@ -303,9 +284,8 @@ class BatchEngine:
     @property
     def paws(self) -> np.ndarray:
         """(N, 4, 3) this frame's paw targets in the level frame, m (before the servo limits)."""
-        paws = self._landing + self._along[..., None] * self._step
-        paws[..., 2] += self._height
-        return paws
+        along, height = self._along[..., None], self._height[..., None]
+        return stroke.on_stroke(along, height, self._landing, self._step, stroke.UP)
 
 
 class Engine:

@@ -84,14 +84,14 @@ FOOT_BOUND = 0.5
 
 
 class StepLimit(enum.StrEnum):
-    """What bounds a gait's step (see `quadgait.walk.step_limits`)."""
+    """What bounds a gait's step (see `quadgait.feasibility.step_limits`)."""
 
     JOINT_SPEED = "joint_speed"
     """Every sampled point of the designed stroke is reachable, in range, and needs no joint
     faster than its recommended speed: the engine's targets follow the designed path."""
     REACH = "reach"
     """Reachable and in range only (the paper's maximum step). At speed the engine's rate limit
-    shapes the path; `quadgait.walk.commanded_paths` shows the path it really commands."""
+    shapes the path; `quadgait.plots.commanded_stroke` shows the path it really commands."""
 
 
 _CHOICES: dict[str, tuple[type[enum.StrEnum], str]] = {

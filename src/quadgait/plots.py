@@ -29,13 +29,17 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
 from quadgait import gait as gait_module
-from quadgait import kinematics, walk
+from quadgait import kinematics
 from quadgait import stroke as stroke_module
+from quadgait.command import Command
 from quadgait.engine import Engine
+from quadgait.feasibility import StepLimits, step_limits
 from quadgait.files import write_atomically
 from quadgait.gait import Gait
+from quadgait.gait_arrays import GaitArrays
 from quadgait.posture import rotation_y
 from quadgait.robots import LEG_NAMES, Robot
+from quadgait.walk import stroke_vectors
 
 LEG_LABELS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
 LEG_COLOURS = {"fl": "#1f77b4", "fr": "#d62728", "rl": "#2ca02c", "rr": "#9467bd"}
@@ -78,7 +82,7 @@ def stroke_paths(
     gait: Gait, robot: Robot, vectors: np.ndarray, samples: int = 200
 ) -> dict[str, StrokePath]:
     """Fig. 2 as data: each leg's paw path (fl, fr, rl, rr) for stroke vectors (4, 2) m."""
-    arrays = walk.GaitArrays.of(robot, [gait])
+    arrays = GaitArrays.of(robot, [gait])
     landing, leaving = arrays.stroke_ends(np.asarray(vectors, dtype=float)[None])
     origins = shoulder_origins(robot, arrays)
     paths = {}
@@ -100,7 +104,7 @@ def stroke_paths(
     return paths
 
 
-def shoulder_origins(robot: Robot, arrays: walk.GaitArrays) -> np.ndarray:
+def shoulder_origins(robot: Robot, arrays: GaitArrays) -> np.ndarray:
     """(4, 3) m: where the stroke figure puts each leg's x = 0, in the level frame — its shoulder's
     x where the pitched body (first gait of `arrays`) holds it; y and z stay the level frame's."""
     rotation = rotation_y(arrays.posture.pitch[0])
@@ -157,7 +161,7 @@ class CommandedStroke:
 def commanded_stroke(
     robot: Robot,
     gait: Gait,
-    command: walk.Command | np.ndarray,
+    command: Command | np.ndarray,
     periods: int = 3,
 ) -> CommandedStroke:
     """Run the motion engine on `command` (vx, vy, wz) for `periods` gait periods from a
@@ -168,7 +172,7 @@ def commanded_stroke(
     """
     if periods < 1:
         raise ValueError(f"periods must be at least 1, got {periods!r}")
-    vector = command.as_array() if isinstance(command, walk.Command) else np.asarray(command)
+    vector = command.as_array() if isinstance(command, Command) else np.asarray(command)
     engine = Engine(robot, gait)
     count = max(1, round(gait.period / engine.frame))
     targets = np.empty((count, 12))
@@ -184,7 +188,7 @@ def commanded_stroke(
             clock[index - first] = engine.clock
             stance[index - first] = engine.stance
     phases = (clock[None, :] + gait.leg_phase_offsets[:, None]) % 1.0  # (4, n)
-    posture = walk.GaitArrays.of(robot, [engine.gait]).posture
+    posture = GaitArrays.of(robot, [engine.gait]).posture
     # Leg frame -> level frame: p_leg = M p_level + offset with M = D·Rᵀ (a reflection times a
     # rotation, orthogonal), so p_level = Mᵀ (p_leg − offset).
     angles = targets.reshape(count, 4, 3)
@@ -207,11 +211,11 @@ def commanded_stroke(
 
 
 def scaled_strokes(
-    arrays: walk.GaitArrays, limits: walk.StepLimits, command: np.ndarray
+    arrays: GaitArrays, limits: StepLimits, command: np.ndarray
 ) -> tuple[np.ndarray, float]:
     """The command's (vx, vy, wz) stroke vectors (4, 2) m for the first gait of `arrays`,
     scaled as a whole within the step limits, and the scale factor in [0, 1]."""
-    vectors = walk.stroke_vectors(
+    vectors = stroke_vectors(
         np.asarray(command, dtype=float)[None], arrays.centres[:1], arrays.stance_time[:1]
     )
     scale = float(limits.scale(vectors)[0])
@@ -220,9 +224,9 @@ def scaled_strokes(
 
 def shown_vectors(
     robot: Robot,
-    arrays: walk.GaitArrays,
+    arrays: GaitArrays,
     command: np.ndarray | None = None,
-    limits: walk.StepLimits | None = None,
+    limits: StepLimits | None = None,
 ) -> np.ndarray:
     """The stroke vectors (4, 2) m the stroke figure shows for the first gait of `arrays`.
 
@@ -230,7 +234,7 @@ def shown_vectors(
     leg's forward step limit. `limits` are computed (tens of ms) when not given.
     """
     if limits is None:
-        limits = walk.step_limits(robot, arrays)
+        limits = step_limits(robot, arrays)
     if command is not None:
         return scaled_strokes(arrays, limits, command)[0]
     vectors = np.zeros((4, 2))
@@ -238,7 +242,7 @@ def shown_vectors(
     return vectors
 
 
-def step_outlines(arrays: walk.GaitArrays, limits: walk.StepLimits) -> np.ndarray:
+def step_outlines(arrays: GaitArrays, limits: StepLimits) -> np.ndarray:
     """Fig. 7 as data: each leg's landing-point reach, (4, K + 1, 2) mm (x forward, y left).
 
     For each of the K directions of the limits, the landing point of the longest stroke: half
@@ -250,7 +254,7 @@ def step_outlines(arrays: walk.GaitArrays, limits: walk.StepLimits) -> np.ndarra
     return np.concatenate((outline, outline[:, :1]), axis=1) * 1000
 
 
-def stroke_segments(arrays: walk.GaitArrays, vectors: np.ndarray) -> np.ndarray:
+def stroke_segments(arrays: GaitArrays, vectors: np.ndarray) -> np.ndarray:
     """Each leg's stroke seen from above, (4, 2, 2) mm: from leaving to landing, (x, y) each.
 
     The arrow of travel for stroke vectors (4, 2) m of the first gait of `arrays`.
@@ -314,14 +318,14 @@ def timing(gait: Gait, periods: int = 2, marker: float | None = None) -> Figure:
     return figure
 
 
-def stroke(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Figure:
+def stroke(gait: Gait, robot: Robot, command: Command | None = None) -> Figure:
     """The paper's Fig. 2 for this gait: each leg's paw path from the side, shoulder at 0.
 
     With no command, each leg takes a forward stroke of half its forward step limit. With one,
     a leg whose commanded path (`commanded_stroke`) departs from the designed one by more than
     `COMMANDED_SHOWN_FROM` has it drawn dashed beside it.
     """
-    arrays = walk.GaitArrays.of(robot, [gait])
+    arrays = GaitArrays.of(robot, [gait])
     vectors = shown_vectors(robot, arrays, None if command is None else command.as_array())
     commanded = None if command is None else commanded_stroke(robot, gait, command)
     figure = Figure(figsize=(8, 3.6), layout="constrained")
@@ -379,15 +383,15 @@ def _fit_strokes(figure: Figure, panels) -> None:
     panels[0].set_ylim(middle - 0.5 * needed, middle + 0.5 * needed)
 
 
-def steps(gait: Gait, robot: Robot, command: walk.Command | None = None) -> Figure:
+def steps(gait: Gait, robot: Robot, command: Command | None = None) -> Figure:
     """The paper's Fig. 7 for this gait: each leg's maximum step, seen from above.
 
     For every direction of travel the curve marks the farthest landing point (half the maximum
     stroke from the stroke centre); arrows show the command's stroke vectors if one is given,
     and dashed lines the paws' commanded paths seen from above (`commanded_stroke`).
     """
-    arrays = walk.GaitArrays.of(robot, [gait])
-    limits = walk.step_limits(robot, arrays, directions=72)
+    arrays = GaitArrays.of(robot, [gait])
+    limits = step_limits(robot, arrays, directions=72)
     figure = Figure(figsize=(5.5, 6), layout="constrained")
     axes = figure.add_subplot()
     body = body_outline(robot)

@@ -142,3 +142,10 @@ class Posture:
             return (self.to_leg @ paw_level[..., None])[..., 0] + self.offset
         index = (slice(None),) + (None,) * extra
         return (self.to_leg[index] @ paw_level[..., None])[..., 0] + self.offset[index]
+
+    def leg_frame_direction(self, vector_level: np.ndarray) -> np.ndarray:
+        """Vectors (N, 4, 3) in the level frame (a step, a velocity, a force) -> each leg's frame.
+
+        The rotation and mirroring of `leg_frame` without its offset: directions, not points.
+        """
+        return (self.to_leg @ vector_level[..., None])[..., 0]

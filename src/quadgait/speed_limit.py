@@ -28,17 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadgait import kinematics
+from quadgait.command import DIRECTIONS, unit_command
+from quadgait.gait_arrays import GaitArrays
 from quadgait.posture import Posture
 from quadgait.robots import Robot
 
 GRAVITY = 9.81
-DIRECTIONS = {
-    "forward": (1.0, 0.0, 0.0),
-    "backward": (-1.0, 0.0, 0.0),
-    "sideways": (0.0, -1.0, 0.0),
-    "turn": (0.0, 0.0, -1.0),
-}
-"""Unit commands (vx, vy, wz) of the named directions (sideways: right; turn: clockwise)."""
 
 
 @dataclass(frozen=True)
@@ -57,10 +52,51 @@ class Limit:
     instead of the loaded torque–speed curve."""
 
 
+def stance_speed_limit(
+    robot: Robot, gaits: GaitArrays, direction: str | Sequence[float] = "forward"
+) -> np.ndarray:
+    """The physical limit of walking speed at each gait's posture (N,), m/s (or rad/s).
+
+    In stance a paw moves against the body's motion; through the leg's Jacobian that paw speed
+    needs joint speeds, and the recommended joint speed limits bound it. This is the largest
+    speed along `direction` (a name from `quadgait.command.DIRECTIONS` or a unit command) for
+    which every leg, at its stroke centre, needs no joint faster than its limit. Swing, reach
+    and dynamics are left out: no gait can walk faster than this, whatever its stroke.
+    """
+    legs, _, rates, _ = _stance_rates(robot, gaits.posture, unit_command(direction))
+    return (legs.max_speed / np.maximum(rates, 1e-12)).min(axis=(-1, -2))
+
+
 def posture_limits(
     robot: Robot, posture: Posture, direction: Sequence[float], use_recommended: bool = False
 ) -> np.ndarray:
     """The speed limit (N,) at each of N postures along a unit command; 0 where unreachable."""
+    legs, jacobian, rates, inside = _stance_rates(robot, posture, direction)
+    if use_recommended:
+        stance_speed = swing_speed = np.broadcast_to(legs.max_speed, rates.shape)
+    else:
+        no_load = np.array([[j.no_load_speed for j in leg.joints] for leg in robot.legs.values()])
+        stall = np.array([[j.max_torque for j in leg.joints] for leg in robot.legs.values()])
+        # Half the weight on each stance paw, pushing up: the joints hold τ = Jᵀ F.
+        force = np.zeros(posture.neutral.shape)
+        force[..., 2] = 0.5 * robot.total_mass * GRAVITY
+        force_leg = posture.leg_frame_direction(force)
+        torque = np.abs((np.swapaxes(jacobian, -1, -2) @ force_leg[..., None])[..., 0])
+        stance_speed = no_load * np.clip(1.0 - torque / stall, 0.0, 1.0)
+        swing_speed = np.broadcast_to(no_load, rates.shape)
+    safe = np.maximum(rates, 1e-12)
+    stance = (stance_speed / safe).min(axis=-1)  # (N, 4)
+    swing = (swing_speed / safe).min(axis=-1)  # at β = 0.5 the swing paw is as fast
+    limit = np.minimum(stance, swing).min(axis=-1)
+    return np.where(inside.all(axis=-1), limit, 0.0)
+
+
+def _stance_rates(
+    robot: Robot, posture: Posture, direction: Sequence[float]
+) -> tuple[kinematics.LegSet, np.ndarray, np.ndarray, np.ndarray]:
+    """The one measurement behind both limits, at each stroke centre of N postures: the legs,
+    their Jacobians (N, 4, 3, 3), the joint speeds (N, 4, 3) rad/s a unit command needs in
+    stance, and (N, 4) whether the centre is reachable, in range and not singular."""
     unit = np.asarray(direction, dtype=float)
     legs = kinematics.LegSet.of(list(robot.legs.values()))
     centres = posture.neutral  # (N, 4, 3), level frame, on the floor
@@ -75,25 +111,9 @@ def posture_limits(
     velocity = np.zeros(centres.shape)
     velocity[..., 0] = -(unit[0] - unit[2] * centres[..., 1])
     velocity[..., 1] = -(unit[1] + unit[2] * centres[..., 0])
-    in_leg = (posture.to_leg @ velocity[..., None])[..., 0]
+    in_leg = posture.leg_frame_direction(velocity)
     rates = np.abs(np.linalg.solve(jacobian, in_leg[..., None])[..., 0])  # rad/s per unit
-    if use_recommended:
-        stance_speed = swing_speed = np.broadcast_to(legs.max_speed, rates.shape)
-    else:
-        no_load = np.array([[j.no_load_speed for j in leg.joints] for leg in robot.legs.values()])
-        stall = np.array([[j.max_torque for j in leg.joints] for leg in robot.legs.values()])
-        # Half the weight on each stance paw, pushing up: the joints hold τ = Jᵀ F.
-        force = np.zeros(centres.shape)
-        force[..., 2] = 0.5 * robot.total_mass * GRAVITY
-        force_leg = (posture.to_leg @ force[..., None])[..., 0]
-        torque = np.abs((np.swapaxes(jacobian, -1, -2) @ force_leg[..., None])[..., 0])
-        stance_speed = no_load * np.clip(1.0 - torque / stall, 0.0, 1.0)
-        swing_speed = np.broadcast_to(no_load, rates.shape)
-    safe = np.maximum(rates, 1e-12)
-    stance = (stance_speed / safe).min(axis=-1)  # (N, 4)
-    swing = (swing_speed / safe).min(axis=-1)  # at β = 0.5 the swing paw is as fast
-    limit = np.minimum(stance, swing).min(axis=-1)
-    return np.where(inside.all(axis=-1), limit, 0.0)
+    return legs, jacobian, rates, inside
 
 
 def physical_limit(
@@ -101,7 +121,7 @@ def physical_limit(
 ) -> Limit:
     """The best limit over postures within the robot's gait limits: a grid of `samples` values
     per coordinate, then rounds of random search around the best found, each narrower."""
-    unit = DIRECTIONS[direction]
+    unit = DIRECTIONS[direction]  # a name only; KeyError for an unknown one
     low, high = robot.gait_limits.height
     reach = float(np.mean([leg.l2 + leg.l3 for leg in robot.legs.values()]))
     lower = np.array([low, low, -0.4 * reach, -0.05 * reach, -0.4 * reach, -0.05 * reach])

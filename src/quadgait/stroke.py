@@ -19,11 +19,11 @@ leading shape.
 Every shape is written as two numbers per paw: c, where the paw is along the chord from `landing`
 (c = 0) to `leaving` (c = 1), and v, its height above the chord in metres. The paw is then
 
-    landing + c · (leaving − landing) + v · z.
+    landing + c · (leaving − landing) + v · z        (`on_stroke`)
 
 Stance runs c from 0 to 1 with v = 0; the swing brings c back from 1 to 0.
 
-`paw_position` runs every 8 ms motion frame on four legs. On arrays that small each NumPy call
+`progress` runs every 8 ms motion frame on four legs. On arrays that small each NumPy call
 costs about 0.4 µs whatever the size, so the formulas use as few calls as they can: no `np.where`
 and no masks. Stance and swing share one expression, because every swing formula gives the
 stance value when its swing fraction is 0.
@@ -40,9 +40,11 @@ from numpy.typing import ArrayLike
 __all__ = [
     "BEZIER_MIN_POWER_RATIO",
     "DEFAULT_SWING_PROFILE",
+    "UP",
     "Shape",
     "Timing",
     "in_stance",
+    "on_stroke",
     "paw_position",
     "progress",
     "sample",
@@ -68,6 +70,8 @@ BEZIER_MIN_POWER_RATIO = 0.1
 """Below this β the Bezier swing is computed as if β were this value (see `_bezier`)."""
 DEFAULT_SWING_PROFILE = (0.25, 0.25, 0.0)
 """The trapezoid's rise, fall and lead as fractions of the swing, where a caller gives none."""
+UP = np.array([0.0, 0.0, 1.0])
+"""The level frame's z, up: `on_stroke`'s `up` there."""
 
 # Constants as 0-d arrays: a ufunc takes these about 0.2 µs faster than Python floats.
 _ZERO = np.array(0.0)
@@ -75,7 +79,6 @@ _ONE = np.array(1.0)
 _HALF = np.array(0.5)
 _PI = np.array(np.pi)
 _SIXTEEN = np.array(16.0)
-_UP = np.array([0.0, 0.0, 1.0])
 _BEZIER_FLOOR = np.array(BEZIER_MIN_POWER_RATIO)
 # Guards for dividing by β and by 1 − β when β is 0 or 1. Adding 1e-300 changes no β above
 # ~1e-284. Using one ulp above 1 changes 1 − β by one ulp, so swing fractions are exact to ~1e-16.
@@ -344,14 +347,26 @@ def paw_position(
     # The rectangle's across segment: its horizontal length (the chord's, on level ground).
     length = _hypot(step[..., 0], step[..., 1]) if swing is _rectangle else None
     along, height = _progress(swing, phase, length, lift_height, power_ratio, profile)
-    paw = along[..., None] * step
-    paw += landing
-    z = paw[..., 2]
-    try:
-        z += height
-    except ValueError:  # lift_height has leading dimensions no other argument has
-        return paw + height[..., None] * _UP
-    return paw
+    return on_stroke(along[..., None], height[..., None], landing, step, UP)
+
+
+def on_stroke(
+    along: ArrayLike,
+    height: ArrayLike,
+    landing: ArrayLike,
+    step: ArrayLike,
+    up: ArrayLike | None,
+) -> np.ndarray:
+    """The paw at (along, height) of its stroke: landing + along · step + height · up.
+
+    The module docstring's formula, the one place it is written. step is leaving − landing and
+    up the frame's ẑ; in the level frame the points are (..., 3) and up is (0, 0, 1). The map
+    is affine, so the same formula holds in any frame the three terms are mapped into (the
+    motion engine evaluates it in each leg's frame, one coordinate at a time). up None: no
+    height term (a coordinate ẑ has no part in). All arguments broadcast.
+    """
+    paw = landing + along * step
+    return paw if up is None else paw + height * up
 
 
 def in_stance(phase: ArrayLike, power_ratio: ArrayLike) -> np.ndarray:
