@@ -41,6 +41,10 @@ from quadgait.posture import rotation_y
 from quadgait.robots import LEG_NAMES, Robot
 from quadgait.walk import stroke_vectors
 
+# Longer than the ~400 lines a module should be: the figures' data (shared with the studio's
+# browser figures) and their matplotlib drawings, kept together while the studio's figures are
+# being split; the data part (down to `steps_title`) can become a module of its own.
+
 LEG_LABELS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
 LEG_COLOURS = {"fl": "#1f77b4", "fr": "#d62728", "rl": "#2ca02c", "rr": "#9467bd"}
 BODY_COLOUR = "#dddddd"
