@@ -47,6 +47,7 @@ class Parameter:
 
 def parameters(robot: Robot) -> list[Parameter]:
     """The sliders for this robot: the paper's parameters in its order (§5), then quadgait's."""
+    # Long, but a table: one entry per slider, in the order the page shows them.
     limits = robot.gait_limits
     mm = 1000.0
     height = (limits.height[0] * mm, limits.height[1] * mm)

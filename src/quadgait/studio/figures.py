@@ -156,6 +156,10 @@ def stroke(
         if commanded is not None and commanded.departure[index] > plots.COMMANDED_SHOWN_FROM:
             drawn = (commanded.path(index) - origins[index]) * 1000
             traces.append(_commanded_trace(name, drawn[:, 0], drawn[:, 2], traces, axes))
+    return go.Figure(traces, _stroke_layout(gait))
+
+
+def _stroke_layout(gait: Gait) -> dict[str, Any]:
     layout = _layout(f"{plots.stroke_title(gait)} (▼ landing, ▲ leaving)", 300, top=50, legend=True)
     # Two panels side by side sharing z; equal scale: each panel's x follows its own y.
     axis_title = {"text": "x from the shoulder (mm)"}
@@ -177,7 +181,7 @@ def stroke(
         }
         for title, centre in (("front legs", 0.25 - gap / 2), ("rear legs", 0.75 + gap / 2))
     ]
-    return go.Figure(traces, layout)
+    return layout
 
 
 def steps(
@@ -195,6 +199,39 @@ def steps(
     dashed.
     """
     arrays = GaitArrays.of(robot, [gait])
+    traces = _reach_traces(robot, arrays, limits)
+    scale = None
+    if command is not None:
+        vectors, scale = plots.scaled_strokes(arrays, limits, command)
+        for index, (start, end) in enumerate(plots.stroke_segments(arrays, vectors)):
+            traces.append(
+                go.Scatter(
+                    x=[start[1], end[1]],
+                    y=[start[0], end[0]],
+                    mode="lines+markers",
+                    line={"color": "black", "width": 1.5},
+                    marker={"symbol": "arrow", "angleref": "previous", "size": [0, 10]},
+                    name="command strokes",
+                    legendgroup="command",
+                    showlegend=index == 0,
+                )
+            )
+    if commanded is not None:
+        for index, name in enumerate(LEG_NAMES):
+            path = commanded.path(index) * 1000
+            traces.append(_commanded_trace(name, path[:, 1], path[:, 0], traces))
+    layout = _layout(plots.steps_title(gait, scale), 320, legend=True)
+    layout["xaxis"] = _AXIS | {"autorange": "reversed", "title": {"text": "y left (mm)"}}
+    layout["yaxis"] = _AXIS | {
+        "scaleanchor": "x",
+        "scaleratio": 1,
+        "title": {"text": "x forward (mm)"},
+    }
+    return go.Figure(traces, layout)
+
+
+def _reach_traces(robot: Robot, arrays: GaitArrays, limits: StepLimits) -> list[go.Scatter]:
+    """Fig. 7's fixed part: the body, each leg's landing-point reach and the stroke centres."""
     body = plots.body_outline(robot)
     traces = [
         go.Scatter(
@@ -230,34 +267,7 @@ def steps(
             showlegend=False,
         )
     )
-    scale = None
-    if command is not None:
-        vectors, scale = plots.scaled_strokes(arrays, limits, command)
-        for index, (start, end) in enumerate(plots.stroke_segments(arrays, vectors)):
-            traces.append(
-                go.Scatter(
-                    x=[start[1], end[1]],
-                    y=[start[0], end[0]],
-                    mode="lines+markers",
-                    line={"color": "black", "width": 1.5},
-                    marker={"symbol": "arrow", "angleref": "previous", "size": [0, 10]},
-                    name="command strokes",
-                    legendgroup="command",
-                    showlegend=index == 0,
-                )
-            )
-    if commanded is not None:
-        for index, name in enumerate(LEG_NAMES):
-            path = commanded.path(index) * 1000
-            traces.append(_commanded_trace(name, path[:, 1], path[:, 0], traces))
-    layout = _layout(plots.steps_title(gait, scale), 320, legend=True)
-    layout["xaxis"] = _AXIS | {"autorange": "reversed", "title": {"text": "y left (mm)"}}
-    layout["yaxis"] = _AXIS | {
-        "scaleanchor": "x",
-        "scaleratio": 1,
-        "title": {"text": "x forward (mm)"},
-    }
-    return go.Figure(traces, layout)
+    return traces
 
 
 def _commanded_trace(
