@@ -79,3 +79,18 @@ def test_the_robot_link_measures_the_same_run_as_quadgait_walk():
     state = controller.state
     assert np.all(np.abs(state.torques) <= np.array(result.torque_limit) * (1 + 1e-6))
     assert np.all(np.isfinite(state.speeds))
+
+
+def test_the_studio_shows_the_velocity_the_robot_measured():
+    from quadgait.studio.live import LiveData
+
+    controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210), realtime=False)
+    controller.command = Command(vx=0.1, wz=0.3)
+    live = LiveData(ERS210)
+    for index in range(300):
+        controller.step_frame()
+        if index % 6 == 0:  # the studio's telemetry comes at about 20 Hz
+            telemetry = controller._snapshot()
+            sample = live.add(telemetry)
+    assert telemetry["measured"] is not None
+    assert sample.measured == pytest.approx(tuple(telemetry["measured"]))

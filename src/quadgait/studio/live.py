@@ -2,9 +2,10 @@
 
 `LiveData` keeps the last seconds of telemetry and derives what the studio's live plots show:
 
-* measured speed — the torso's velocity in its heading frame over a sliding window (whole
-  gait periods, so the stride's sway cancels), measured by `quadgait.measure.BodyTrack` as
-  `quadgait walk` and the robot measure it, next to the command the engine applied;
+* measured speed — the torso's velocity in its heading frame over the last whole gait periods
+  (so the stride's sway cancels), as the robot measured it every frame (telemetry's
+  `measured`), or, from a robot that does not send it, measured here from the poses the
+  telemetry carries with the same `quadgait.measure.BodyTrack`; next to the applied command;
 * roll and pitch of the torso, degrees;
 * servo use — the largest joint speed as a fraction of the joints' speed limits, and the
   largest servo torque as a fraction of the stall torque, in percent.
@@ -111,7 +112,7 @@ class LiveData:
         sample = Sample(
             time,
             tuple(float(v) for v in telemetry["applied"]),
-            self.track.velocity() or (0.0, 0.0, 0.0),
+            self._measured(telemetry),
             float(np.degrees(roll)),
             float(np.degrees(pitch)),
             speed_use,
@@ -121,6 +122,14 @@ class LiveData:
         while self.samples[0].time < time - self.history:
             self.samples.popleft()
         return sample
+
+    def _measured(self, telemetry: dict) -> tuple[float, float, float]:
+        """The robot's own measurement where it sends one (it sees every frame); else the
+        same measurement of the poses the telemetry carried."""
+        measured = telemetry.get("measured")
+        if measured is not None:
+            return tuple(float(value) for value in measured)
+        return self.track.velocity() or (0.0, 0.0, 0.0)
 
     def fit_to_period(self, period: float, least: float = 0.8) -> None:
         """Average over whole gait periods (at least `least` s): the stride's sway cancels."""
