@@ -5,4 +5,11 @@ The core follows Toyomasu & Shinohara, "Developing dynamic gaits for four legged
 walking (§6), and a motion engine that computes all twelve joint angles every motion frame.
 """
 
+import os
+
+# Offscreen rendering without a screen: EGL unless the user chose otherwise. MuJoCo reads this
+# once, when it is first imported, and any part of quadgait may be the first to import it
+# (the simulator, the studio's scene), so it is set here, before any of them.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
 __version__ = "0.1.0"
