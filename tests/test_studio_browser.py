@@ -7,123 +7,17 @@ asks the robot itself, over the protocol, whether the change arrived. Screenshot
 
 from __future__ import annotations
 
-import os
-import socket
-import time
-from collections.abc import Callable
-from pathlib import Path
-
 import pytest
 
-from quadgait.link import RobotClient
-from quadgait.studio import Studio
 from quadgait.studio.launch import SimulatedRobot
-from quadgait.studio.scene import TORSO_COLOUR
-
-playwright = pytest.importorskip("playwright.sync_api")
-CHROMIUM = Path(os.environ.get("QUADGAIT_CHROMIUM", "/usr/bin/chromium"))
-ARTIFACTS = Path(
-    os.environ.get("QUADGAIT_ARTIFACTS", Path(__file__).parent.parent / "test-artifacts")
+from studio_browser import (
+    Running,
+    eventually,
+    open_studio,
+    robot_pixels,
+    screenshot,
+    slider_row,
 )
-# WebGL without a GPU: Chromium's software renderer.
-BROWSER_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
-PAGE_TIMEOUT = 90_000  # ms: the first load ships plotly.js (3 MB) to a software-rendered page
-
-pytestmark = pytest.mark.skipif(
-    not CHROMIUM.exists(), reason=f"needs Debian's chromium at {CHROMIUM} (.ci/run installs it)"
-)
-
-
-def free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
-
-
-def eventually(
-    check: Callable[[], bool], seconds: float = 10.0, what: str = "", show=lambda: ""
-) -> None:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if check():
-            return
-        time.sleep(0.1)
-    raise AssertionError(f"not within {seconds:g} s: {what} {show()}")
-
-
-class Running:
-    """A simulated robot process, a studio on it, and a client for checking the robot."""
-
-    def __init__(self, gaits_dir: Path) -> None:
-        self.robot = SimulatedRobot(port=0, gaits_dir=str(gaits_dir))
-        self.studio = Studio("127.0.0.1", self.robot.port, port=free_port())
-        self.client = RobotClient("127.0.0.1", self.robot.port, name="test")
-
-    def gait(self) -> dict:
-        return self.client.get_state()["gait_parameters"]
-
-    def close(self) -> None:
-        self.client.close()
-        self.studio.close()
-        self.robot.close()
-
-
-@pytest.fixture(scope="module")
-def running(tmp_path_factory):
-    setup = Running(tmp_path_factory.mktemp("robot-gaits"))
-    yield setup
-    setup.close()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with playwright.sync_playwright() as driver:
-        launched = driver.chromium.launch(executable_path=str(CHROMIUM), args=BROWSER_ARGS)
-        yield launched
-        launched.close()
-
-
-def open_studio(browser, studio: Studio):
-    page = browser.new_page(viewport={"width": 1600, "height": 1000})
-    page.set_default_timeout(PAGE_TIMEOUT)
-    page.goto(studio.url)
-    page.get_by_text("β power ratio").wait_for()
-    return page
-
-
-@pytest.fixture
-def page(browser, running):
-    running.client.load_gait("trot")  # each test starts from the same gait
-    running.client.stop()
-    opened = open_studio(browser, running.studio)
-    yield opened
-    opened.close()
-
-
-def screenshot(page, name: str) -> bytes:
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    return page.screenshot(path=str(ARTIFACTS / f"studio-{name}.png"))
-
-
-def slider_row(page, label: str):
-    """The row of one viser control: a slider's track (role=slider) and number box, or a box."""
-    return page.locator(
-        f'xpath=//label[normalize-space(text())="{label}"]'
-        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
-    )
-
-
-def robot_pixels(png: bytes) -> int:
-    """How many pixels in the 3D view have the torso's hue (orange: red well above blue)."""
-    import io
-
-    from matplotlib import image
-
-    pixels = (image.imread(io.BytesIO(png), format="png")[..., :3] * 255).astype(int)
-    view = pixels[150:950, 480:1180]  # between the figures panel and the control panel
-    red, green, blue = view[..., 0], view[..., 1], view[..., 2]
-    assert TORSO_COLOUR[0] > TORSO_COLOUR[2]
-    return int(((red - blue > 50) & (red - green > 30) & (red > 120)).sum())
 
 
 def test_the_page_loads_and_shows_the_walking_robot(page, running):
