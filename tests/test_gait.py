@@ -14,12 +14,22 @@ def test_every_preset_loads_and_suits_the_ers210():
     for name in gait.PRESET_NAMES:
         preset = gait.preset(name)
         gait.check(preset, ERS210)
-        assert "ers210" in preset.expected_feasible
 
 
-def test_the_gallop_is_marked_as_beyond_the_ers210():
-    assert gait.preset("gallop").expected_feasible["ers210"] is False
-    assert gait.preset("trot").expected_feasible["ers210"] is True
+def test_whether_a_robot_can_walk_a_gait_is_computed_with_the_reason():
+    from quadgait.feasibility import walkable
+
+    assert walkable(ERS210, gait.preset("trot")).ok
+    bound = walkable(ERS210, gait.preset("bound"))
+    assert not bound.ok and "rl_knee" in bound.why_not and "2.836 rad/s" in bound.why_not
+    go1_trot = walkable(ERS210, gait.resolve("go1-trot"))
+    assert not go1_trot.ok and "front_height (FH) = 0.3 m" in go1_trot.why_not
+    assert walkable(robots.load("go1"), gait.resolve("go1-trot")).ok
+
+
+def test_a_gait_file_that_still_declares_feasibility_loads_without_it():
+    data = {**gait.preset("trot").model_dump(mode="json"), "expected_feasible": {"ers210": True}}
+    assert gait.parse(data) == gait.preset("trot")
 
 
 @pytest.mark.parametrize(

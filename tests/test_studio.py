@@ -8,6 +8,7 @@ between the page's callbacks and the robot, and the `quadgait studio` command's 
 
 from __future__ import annotations
 
+import contextlib
 import socket
 import sys
 import threading
@@ -43,9 +44,14 @@ def go1() -> robots.Robot:
 
 
 def shipped_gaits_for(robot: robots.Robot) -> list[gait_module.Gait]:
-    """Every shipped gait file that names this robot in `expected_feasible`."""
+    """Every shipped gait inside this robot's gait limits (`gait.check`)."""
     gaits = [gait_module.load(path) for path in sorted(gait_module.PRESETS_DIR.glob("*.yaml"))]
-    return [gait for gait in gaits if robot.name in gait.expected_feasible]
+    accepted = []
+    for gait in gaits:
+        with contextlib.suppress(gait_module.GaitError):
+            gait_module.check(gait, robot)
+            accepted.append(gait)
+    return accepted
 
 
 def by_label(robot: robots.Robot) -> dict[str, Parameter]:

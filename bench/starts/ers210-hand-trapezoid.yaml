@@ -3,7 +3,6 @@
 # 0.19 m/s forward but drags its swing paws (27% of swing time). Made while designing issue 9.
 name: ers210-hand-trapezoid
 description: Hand-made trapezoid trot, a start for tuner comparisons.
-expected_feasible: {ers210: true}
 front_foot: [0.0003, 0.019]
 back_foot: [0.0166, 0.0352]
 front_height: 0.1177

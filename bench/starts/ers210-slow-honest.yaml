@@ -4,7 +4,6 @@
 # Stone started from a working walk of under 150 mm/s.
 name: ers210-slow-honest
 description: Slow honest trapezoid trot, a start for tuner comparisons.
-expected_feasible: {ers210: true}
 front_foot: [-0.0034, 0.0111]
 back_foot: [0.0057, 0.0379]
 front_height: 0.129

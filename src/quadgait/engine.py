@@ -31,8 +31,8 @@ import numpy as np
 
 from quadgait import kinematics, stroke
 from quadgait.command import COMMAND_BOUNDS, Command, CommandError, check_field
-from quadgait.feasibility import StepLimits, can_step_in_place, step_limits, why_stuck
-from quadgait.gait import Gait, GaitError, check
+from quadgait.feasibility import StepLimits, check_gaits, step_limits
+from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import Robot
 from quadgait.walk import stroke_vectors
@@ -111,15 +111,7 @@ class BatchEngine:
         gaits = tuple(gaits)
         if len(gaits) != self.size:
             raise ValueError(f"expected {self.size} gaits, got {len(gaits)}")
-        for gait in gaits:
-            check(gait, self.robot)
-        arrays = GaitArrays.of(self.robot, gaits)
-        stuck = ~can_step_in_place(self.robot, arrays)  # (N, 4)
-        if stuck.any():
-            row, leg = np.argwhere(stuck)[0]
-            name = self.legs.name[leg]
-            reason = why_stuck(self.robot, arrays, row, leg)
-            raise GaitError(f"gait {gaits[row].name!r}: leg {name} cannot step in place: {reason}")
+        arrays = check_gaits(self.robot, gaits)
         limits = provisional if provisional is not None else step_limits(self.robot, arrays)
         return PreparedGaits(arrays, limits)
 

@@ -6,7 +6,9 @@ gait's shape and lift) is reachable, inside the joint ranges, and moves no joint
 speed limit. A command whose strokes exceed a limit is scaled down as a whole, keeping its
 direction (`StepLimits.scale`); the scale factor tells the caller by how much.
 `can_step_in_place` is the cheap test of a gait's feasibility, and `why_stuck` names the first
-limit a leg that fails it breaks.
+limit a leg that fails it breaks. `check_gaits` is what a robot checks before it walks a gait
+(the engine's validation); `walkable` says, computed and never declared, whether this robot can
+walk a gait at all, and why not.
 """
 
 from __future__ import annotations
@@ -17,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadgait import kinematics
-from quadgait.command import unit_command
+from quadgait.command import DIRECTIONS, unit_command
+from quadgait.gait import Gait, GaitError, check
 from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import LEG_NAMES, Robot
 from quadgait.walk import stroke_vectors
@@ -180,4 +183,45 @@ def why_stuck(robot: Robot, gaits: GaitArrays, row: int, leg: int) -> str:
         f"its swing needs {names[index].name} at {peak[index]:.2f} rad/s, above its limit "
         f"{sampler.legs.max_speed[leg][index]:.3f} rad/s: lower the lift height, or give the "
         "swing more time (longer period, smaller power ratio), or choose a smoother stroke"
+    )
+
+
+def check_gaits(robot: Robot, gaits: Sequence[Gait]) -> GaitArrays:
+    """The gaits as arrays, if this robot can run them: each inside the robot's gait limits
+    (`gait.check`) and every leg able to step in place. Raises `GaitError` naming the gait, the
+    leg and the first limit it breaks."""
+    for gait in gaits:
+        check(gait, robot)
+    arrays = GaitArrays.of(robot, gaits)
+    stuck = ~can_step_in_place(robot, arrays)  # (N, 4)
+    if stuck.any():
+        row, leg = np.argwhere(stuck)[0]
+        reason = why_stuck(robot, arrays, row, leg)
+        raise GaitError(
+            f"gait {gaits[row].name!r}: leg {LEG_NAMES[leg]} cannot step in place: {reason}"
+        )
+    return arrays
+
+
+@dataclass(frozen=True)
+class Walkable:
+    """Whether a robot can walk a gait; if not, why not (the robot's own words)."""
+
+    ok: bool
+    why_not: str = ""
+
+
+def walkable(robot: Robot, gait: Gait) -> Walkable:
+    """Whether this robot can walk this gait: the robot accepts it (`check_gaits`) and its step
+    limits leave a step in some direction of travel. Costs one step-limit computation (tens of
+    ms)."""
+    try:
+        arrays = check_gaits(robot, [gait])
+    except GaitError as error:
+        return Walkable(False, " ".join(str(error).split()))
+    limits = step_limits(robot, arrays)
+    if any(np.abs(largest_command(arrays, limits, name)).max() > 0 for name in DIRECTIONS):
+        return Walkable(True)
+    return Walkable(
+        False, "its step limits leave no step in any direction (every leg at its joint limits)"
     )

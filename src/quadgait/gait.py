@@ -118,10 +118,6 @@ class Gait(BaseModel):
 
     name: str = "custom"
     description: str = ""
-    expected_feasible: dict[str, bool] = Field(
-        default_factory=dict,
-        description="robot name -> whether that robot is expected to manage this gait",
-    )
     front_foot: FootPosition = Field(description="front stroke centre (x, y outward), m")
     back_foot: FootPosition = Field(description="rear stroke centre (x, y outward), m")
     front_height: float = Field(description="FH: front shoulder height above floor, m")
@@ -184,9 +180,17 @@ SYMBOLS: dict[str, str] = {symbol: name for name, (symbol, *_) in BOUNDS.items()
 """The paper's symbols (FH, BH, beta, phi, alpha, FrontZ, BackZ) -> field names."""
 
 
+RETIRED_FIELDS = ("expected_feasible",)
+"""Fields older gait files may hold that mean nothing now, dropped on reading: whether a robot
+can walk a gait is computed (`feasibility.walkable`), never declared."""
+
+
 def normalise(data: dict[str, Any]) -> dict[str, Any]:
-    """Rename the paper's symbols to field names (a later key wins over an earlier one)."""
-    return {SYMBOLS.get(key, key): value for key, value in data.items()}
+    """Rename the paper's symbols to field names (a later key wins over an earlier one), and
+    drop the `RETIRED_FIELDS`."""
+    return {
+        SYMBOLS.get(key, key): value for key, value in data.items() if key not in RETIRED_FIELDS
+    }
 
 
 def phase_offsets(left_right_phase: Any, diagonal_phase: Any) -> np.ndarray:

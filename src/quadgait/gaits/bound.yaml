@@ -3,7 +3,6 @@
 # down, so no flight phase is needed.
 name: bound
 description: Bound without flight, front and rear pairs alternating; pitches the body.
-expected_feasible: {ers210: true}
 front_foot: [-0.005, 0.012]
 back_foot: [-0.015, 0.012]
 front_height: 0.110

@@ -12,7 +12,6 @@
 # 296.5 mm/s target: see docs/performance.md for what limits it.
 name: ers210-fast
 description: Fast honest forward trot tuned in simulation (quadgait tune forward); see docs/tuning/ers210-fast.report.md.
-expected_feasible: {ers210: true}
 front_foot: [-0.00815, -0.0008]
 back_foot: [0.00718, 0.03413]
 front_height: 0.13381

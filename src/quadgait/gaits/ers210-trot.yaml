@@ -10,7 +10,6 @@
 # 224/224/200 mm/s and 2.2 rad/s: see docs/performance.md for what limits it.
 name: ers210-trot
 description: Honest trot in all four directions, tuned in simulation (quadgait tune omni); see docs/tuning/ers210-trot.report.md.
-expected_feasible: {ers210: true}
 front_foot: [0.01346, 0.02465]
 back_foot: [0.00415, 0.03291]
 front_height: 0.13403

@@ -5,7 +5,6 @@
 # gallop --max forward --robust` then shows what the simulated motors make of it.
 name: gallop
 description: Transverse gallop with flight phases; beyond the ERS-210's motors (paper §5).
-expected_feasible: {ers210: false}
 front_foot: [-0.005, 0.012]
 back_foot: [-0.015, 0.012]
 front_height: 0.110

@@ -8,7 +8,6 @@
 # forward --seconds 8 --robust: 2.28 m/s, swing contact 2.9%; its loaded paws slide at 0.55 m/s.
 name: go1-fast
 description: Fast honest forward trot for the Go1, tuned in simulation; see docs/tuning/go1-fast.report.md.
-expected_feasible: {go1: true}
 front_foot: [-0.00256, 0.06948]
 back_foot: [-0.03955, 0.07864]
 front_height: 0.26265

@@ -3,7 +3,6 @@
 # about 0.3 m), paws under the thighs (0.08 m outboard, the hip offset), 6 cm lift, 0.4 s period (unitree_guide trots at 0.45 s).
 name: go1-trot
 description: Trot for the Unitree Go1, diagonal pairs together.
-expected_feasible: {go1: true}
 front_foot: [0.0, 0.08]
 back_foot: [0.0, 0.08]
 front_height: 0.300

@@ -2,7 +2,6 @@
 # Lateral pairs in phase (fl with rl, fr with rr), left and right half a period apart (Fig. 3).
 name: pace
 description: Pace, the two legs of each side together; sways the body from side to side.
-expected_feasible: {ers210: true}
 front_foot: [-0.005, 0.012]
 back_foot: [-0.015, 0.012]
 front_height: 0.110

@@ -4,7 +4,6 @@
 # swing, not the stance, is what the joint speed limits bind first at β = 0.5.
 name: trot
 description: Semi-dynamic trot, diagonal pairs together; the paper's fastest ERS-210 gait.
-expected_feasible: {ers210: true}
 front_foot: [-0.005, 0.012]
 back_foot: [-0.015, 0.012]
 front_height: 0.110

@@ -2,7 +2,6 @@
 # Lateral-sequence walk: fl, rr, fr, rl a quarter period apart; three paws on the floor (β = 0.75).
 name: walk
 description: Statically stable walk, three paws always on the floor.
-expected_feasible: {ers210: true}
 front_foot: [-0.005, 0.012]
 back_foot: [-0.015, 0.012]
 front_height: 0.110
