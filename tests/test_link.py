@@ -338,3 +338,19 @@ def test_a_quiet_subscriber_is_not_idle(tmp_path):
             assert len(list(client.telemetry(limit=5, timeout=1))) == 5
     finally:
         running.close()
+
+
+def test_the_gait_list_says_which_gaits_this_robot_can_walk_and_why_not(robot):
+    with RobotClient(port=robot.port) as client:
+        client.set_gait(beta=0.45)
+        client.save_gait("my-trot")
+        listing = client.list_gaits()
+    entries = {entry["name"]: entry for entry in listing["gaits"]}
+    assert entries["my-trot"] == {
+        "name": "my-trot", "source": "saved", "walkable": True, "why_not": ""
+    }  # fmt: skip
+    assert entries["trot"]["walkable"] and entries["trot"]["source"] == "shipped"
+    assert not entries["bound"]["walkable"] and "rl_knee" in entries["bound"]["why_not"]
+    assert not entries["go1-trot"]["walkable"]
+    assert "front_height (FH) = 0.3 m" in entries["go1-trot"]["why_not"]
+    assert set(listing["shipped"]) >= {"trot", "bound", "go1-trot"}  # the names, as before

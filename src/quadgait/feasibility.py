@@ -205,10 +205,13 @@ def check_gaits(robot: Robot, gaits: Sequence[Gait]) -> GaitArrays:
 
 @dataclass(frozen=True)
 class Walkable:
-    """Whether a robot can walk a gait; if not, why not (the robot's own words)."""
+    """Whether a robot can walk a gait; if not, why not (the robot's own words). `forward`:
+    the largest forward command its step limits allow, m/s (what the body makes of it is for
+    `quadgait walk` to measure)."""
 
     ok: bool
     why_not: str = ""
+    forward: float = 0.0
 
 
 def walkable(robot: Robot, gait: Gait) -> Walkable:
@@ -218,10 +221,11 @@ def walkable(robot: Robot, gait: Gait) -> Walkable:
     try:
         arrays = check_gaits(robot, [gait])
     except GaitError as error:
-        return Walkable(False, " ".join(str(error).split()))
+        first, *rest = (line.strip() for line in str(error).splitlines() if line.strip())
+        return Walkable(False, " ".join([first, "; ".join(rest)]).strip())
     limits = step_limits(robot, arrays)
     if any(np.abs(largest_command(arrays, limits, name)).max() > 0 for name in DIRECTIONS):
-        return Walkable(True)
+        return Walkable(True, forward=float(largest_command(arrays, limits, "forward")[0, 0]))
     return Walkable(
         False, "its step limits leave no step in any direction (every leg at its joint limits)"
     )

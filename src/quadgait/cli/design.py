@@ -20,6 +20,7 @@ from quadgait import __version__, kinematics, robots
 from quadgait import gait as gait_module
 from quadgait.cli.options import command_options, robot_option
 from quadgait.command import Command
+from quadgait.feasibility import walkable
 from quadgait.gait_report import gait_report
 
 
@@ -51,7 +52,14 @@ def add_gait(commands: argparse._SubParsersAction) -> None:
     robot_option(show)
     show.add_argument("--json", action="store_true", help="print one JSON object")
     show.set_defaults(run=_gait_show)
-    listing = gait_commands.add_parser("list", help="the shipped gaits")
+    listing = gait_commands.add_parser(
+        "list",
+        help="the shipped gaits, and whether each robot can walk them",
+        description="The shipped gaits. For each robot (or the one named) whether it can walk "
+        "the gait, computed from its ranges, reach and joint speed limits, and if not why not.",
+    )
+    listing.add_argument("--robot", help="only this robot (name or robot file); default: all")
+    listing.add_argument("--json", action="store_true", help="print one JSON object")
     listing.set_defaults(run=_gait_list)
 
 
@@ -121,12 +129,32 @@ def _inverse(arguments: argparse.Namespace) -> None:
 
 
 def _gait_list(arguments: argparse.Namespace) -> None:
+    names = [arguments.robot] if arguments.robot else robots.available()
+    chosen = [robots.load(name) for name in names]
+    listing = []
     for path in sorted(gait_module.PRESETS_DIR.glob("*.yaml")):
         preset = gait_module.load(path)
-        feasible = ", ".join(
-            f"{robot}: {'yes' if ok else 'no'}" for robot, ok in preset.expected_feasible.items()
-        )
-        print(f"{path.stem:12s} {preset.description}  [{feasible}]")
+        verdicts = {robot.name: walkable(robot, preset) for robot in chosen}
+        listing.append((path.stem, preset, verdicts))
+    if arguments.json:
+        print(json.dumps({
+            name: {
+                "description": preset.description,
+                "walkable": {robot: verdict.ok for robot, verdict in verdicts.items()},
+                "largest_forward_m_s": {r: v.forward for r, v in verdicts.items() if v.ok},
+                "why_not": {r: v.why_not for r, v in verdicts.items() if not v.ok},
+            }
+            for name, preset, verdicts in listing
+        }))  # fmt: skip
+        return
+    for name, preset, verdicts in listing:
+        print(f"{name:12s} {preset.description}")
+        for robot, verdict in verdicts.items():
+            if verdict.ok:
+                said = f"can walk it, up to vx {verdict.forward:.3f} m/s commanded"
+            else:
+                said = f"cannot: {verdict.why_not}"
+            print(f"{'':12s}   {robot}: {said}")
 
 
 def _gait_show(arguments: argparse.Namespace) -> None:

@@ -9,7 +9,8 @@ and telemetry leave through callbacks that must not block (the server's queue th
 
 A gait change is validated off the loop (a few ms) and applied at the next frame with the old
 step limits; its own step limits (tens of ms to compute) follow a few frames later, also
-computed off the loop. Frame timing is measured: each frame's compute time, and an overrun
+computed off the loop. So is a `list_gaits`: whether this robot can walk each gait it keeps
+(`link.gaits`). Frame timing is measured: each frame's compute time, and an overrun
 whenever a frame starts later than one frame after its deadline. In simulation a fall is
 detected (the robot reports it and its physics stop stepping) and `reset` stands it back up.
 """
@@ -28,7 +29,6 @@ from typing import Any
 
 import numpy as np
 
-from quadgait import gait as gait_module
 from quadgait import measure
 from quadgait.backend import Backend, BodyState
 from quadgait.command import Command
@@ -36,6 +36,7 @@ from quadgait.engine import Engine
 from quadgait.feasibility import StepLimits, step_limits
 from quadgait.gait import Gait, GaitError
 from quadgait.link import protocol
+from quadgait.link.gaits import GaitShelf
 from quadgait.odometry import dead_reckoning
 from quadgait.robots import Robot
 
@@ -104,7 +105,7 @@ class Controller:
         self.robot = robot
         self.engine = Engine(robot, gait)
         self.backend = backend
-        self.gait_store = gait_store
+        self.gaits = GaitShelf(robot, gait_store)
         self.realtime = realtime
         self.command = Command()
         # Dead reckoning from the applied walk command (paper §8): x, y (m), yaw (rad) in the
@@ -151,6 +152,10 @@ class Controller:
         the loop only switches to it. A change prepared against a gait that has changed since
         is prepared again in the loop. Raises `ProtocolError` for a gait the robot refuses.
         """
+        if request.type == "list_gaits":  # whether each can be walked: tens of ms a gait
+            return protocol.Request(
+                request.type, request.id, {**request.fields, "_listing": self.gaits.listing()}
+            )
         if request.type not in ("set_gait", "load_gait"):
             return request
         base = self.engine.gait
@@ -158,7 +163,7 @@ class Controller:
             if request.type == "set_gait":
                 wanted = base.replace(**request.fields["gait"])
             else:
-                wanted = self._stored_gait(request.fields["name"])
+                wanted = self.gaits.load(request.fields["name"])
             # Validate now (a few ms); the step limits follow from `_refine` a few frames later.
             prepared = self.engine.prepare_gait(wanted, provisional=self.engine.step_limits)
         except GaitError as error:
@@ -300,8 +305,7 @@ class Controller:
         return {"fallen": False}
 
     def _on_save_gait(self, request) -> dict[str, Any]:
-        path = self._gait_path(request.fields["name"])
-        gait_module.save(self.engine.gait.replace(name=request.fields["name"]), path)
+        self.gaits.save(self.engine.gait, request.fields["name"])
         return {"saved": request.fields["name"]}
 
     def _on_load_gait(self, request) -> dict[str, Any]:
@@ -310,27 +314,7 @@ class Controller:
         return self._switch(request.fields["_prepared"][1])
 
     def _on_list_gaits(self, request) -> dict[str, Any]:
-        saved = []
-        if self.gait_store is not None and self.gait_store.is_dir():
-            saved = sorted(
-                path.stem
-                for path in self.gait_store.glob("*.yaml")
-                if protocol.GAIT_NAME.match(path.stem)
-            )
-        shipped = sorted(path.stem for path in gait_module.PRESETS_DIR.glob("*.yaml"))
-        return {"saved": saved, "shipped": shipped}
-
-    def _stored_gait(self, name: str) -> Gait:
-        """A gait saved on the robot under this name, else the shipped gait of that name."""
-        path = self._gait_path(name) if self.gait_store is not None else None
-        if path is not None and path.exists():
-            return gait_module.load(path, self.robot)
-        return gait_module.resolve(name, self.robot)
-
-    def _gait_path(self, name: str) -> Path:
-        if self.gait_store is None:
-            raise protocol.ProtocolError("not_supported", "this robot keeps no gaits")
-        return self.gait_store / f"{name}.yaml"
+        return request.fields.get("_listing") or self.gaits.listing()
 
     # -- telemetry -------------------------------------------------------------------------------
 
