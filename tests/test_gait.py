@@ -174,3 +174,11 @@ def test_broken_gait_files_name_the_file_and_the_problem(tmp_path, text, expecte
 def test_unknown_preset_lists_the_shipped_gaits():
     with pytest.raises(gait.GaitError, match=r"shipped gaits are .*trot"):
         gait.resolve("moonwalk")
+
+
+@pytest.mark.parametrize("name", robots.available())
+def test_each_robot_starts_on_a_shipped_gait_it_can_walk(name):
+    from quadgait.feasibility import walkable
+
+    robot = robots.load(name)
+    assert walkable(robot, gait.resolve(robot.default_gait, robot)).ok

@@ -23,7 +23,9 @@ def add_robot(commands: argparse._SubParsersAction) -> None:
         "robot", help="run the (simulated) robot: the control loop and its TCP server"
     )
     robot_option(robot_parser)
-    robot_parser.add_argument("--gait", default="trot", help="gait to start with")
+    robot_parser.add_argument(
+        "--gait", help="gait to start with (default: the robot's own, e.g. ers210-trot)"
+    )
     robot_parser.add_argument("--host", default="127.0.0.1", help="address to bind (127.0.0.1)")
     robot_parser.add_argument(
         "--port", type=int, default=DEFAULT_PORT, help=f"TCP port ({DEFAULT_PORT})"
@@ -58,7 +60,9 @@ def add_studio(commands: argparse._SubParsersAction) -> None:
         help="robot file or name: the one to simulate (default ers210), or, with --robot, "
         "the running robot's file if quadgait does not ship it",
     )
-    studio.add_argument("--gait", default="trot", help="gait the simulated robot starts with")
+    studio.add_argument(
+        "--gait", help="gait the simulated robot starts with (default: the robot's own)"
+    )
     studio.add_argument(
         "--robot-port", type=int, default=DEFAULT_PORT, help="simulated robot's TCP port"
     )
@@ -76,7 +80,7 @@ def _robot(arguments: argparse.Namespace) -> None:
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     robot = robots.load(arguments.robot)
-    gait = gait_module.resolve(arguments.gait, robot)
+    gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
     body = SimulatedBackend(robot)  # the one body there is without hardware: docs/hardware.md
     controller = Controller(robot, gait, body, gait_store=Path(arguments.gaits_dir))
     serve(controller, arguments.host, arguments.port, arguments.token)

@@ -25,7 +25,9 @@ def add_walk(commands: argparse._SubParsersAction) -> None:
     walk_parser = commands.add_parser(
         "walk", help="walk the simulated robot (MuJoCo) and report what its body did"
     )
-    walk_parser.add_argument("--gait", default="trot", help="preset name or gait file")
+    walk_parser.add_argument(
+        "--gait", help="preset name or gait file (default: the robot's own, e.g. ers210-trot)"
+    )
     robot_option(walk_parser)
     command_options(walk_parser)
     walk_parser.add_argument(
@@ -69,7 +71,9 @@ def add_preview(commands: argparse._SubParsersAction) -> None:
     preview = commands.add_parser(
         "preview", help="kinematic preview without physics: the engine's targets, rendered"
     )
-    preview.add_argument("--gait", default="trot", help="preset name or gait file")
+    preview.add_argument(
+        "--gait", help="preset name or gait file (default: the robot's own, e.g. ers210-trot)"
+    )
     robot_option(preview)
     command_options(preview, default_vx=0.1)
     preview.add_argument("--seconds", type=float, default=3.0, help="time to preview (3 s)")
@@ -94,7 +98,7 @@ def _walk(arguments: argparse.Namespace) -> None:
     from quadgait.sim.model import Variation
 
     robot = robots.load(arguments.robot)
-    gait = gait_module.resolve(arguments.gait, robot)
+    gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
     if arguments.max:
         arrays = GaitArrays.of(robot, [gait])
         limits = feasibility.step_limits(robot, arrays)
@@ -174,7 +178,7 @@ def _preview(arguments: argparse.Namespace) -> None:
     from quadgait.sim.render import preview, render
 
     robot = robots.load(arguments.robot)
-    gait = gait_module.resolve(arguments.gait, robot)
+    gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
     command = Command(arguments.vx, arguments.vy, arguments.wz).as_array()
     recording = preview(robot, gait, command, arguments.seconds)
     frames = render(robot, recording, arguments.video)

@@ -147,6 +147,9 @@ class Robot(_Strict):
     servo: Servo
     gait_limits: GaitLimits
     legs: dict[str, Leg]
+    default_gait: str = Field(
+        "trot", description="the gait the robot starts with: its best honest shipped gait"
+    )
 
     @model_validator(mode="before")
     @classmethod

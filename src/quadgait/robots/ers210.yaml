@@ -10,6 +10,10 @@ title: Sony AIBO ERS-210
 # [paper] §3, Fig. 1: rotator θ1 (lateral axis), abductor θ2, knee θ3.
 chain: rotator-abductor-knee
 motion_frame: 0.008        # [sony] [paper] §3: twelve angles every 8 ms
+# The gait `quadgait robot`, the studio and `quadgait walk` start with: the shipped gait that
+# walks honestly in all four directions (docs/tuning/ers210-trot.report.md). `trot`, the
+# paper's, makes 44 mm/s of a 0.1 m/s command with its swing paws on the floor 40% of the time.
+default_gait: ers210-trot
 paw_radius: 0.014          # [sony] ball paw, radius ≈ 14 mm
 paw_friction: 0.9          # [estimate] rubber ball paw on the RoboCup carpet; floor friction is a run parameter
 

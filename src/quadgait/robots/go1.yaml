@@ -15,6 +15,9 @@
 # 33.5 N·m, 21 rad/s; trunk 4.8 kg). We follow the current version, which Menagerie also uses.
 # Units: metres, radians, seconds, kilograms, newton-metres.
 name: go1
+# The gait the robot starts with: the shipped go1 gait that walks honestly (forward;
+# docs/tuning/go1-fast.report.md). `go1-trot` falls under the robust conditions.
+default_gait: go1-fast
 title: Unitree Go1
 # [urdf] FL_hip_joint about x (abduction), FL_thigh_joint about y, FL_calf_joint about y.
 chain: abductor-hip-knee

@@ -54,7 +54,7 @@ class SimulatedRobot:
     def __init__(
         self,
         model: str = "ers210",
-        gait: str = "trot",
+        gait: str | None = None,  # None: the robot's own (its file's default_gait)
         port: int = DEFAULT_PORT,
         gaits_dir: str = "robot-gaits",
     ) -> None:
@@ -68,11 +68,13 @@ class SimulatedRobot:
         self.host = "127.0.0.1"
         threading.Thread(target=self._drain, name="robot-output", daemon=True).start()
 
-    def _start(self, model: str, gait: str, port: int, gaits_dir: str):
+    def _start(self, model: str, gait: str | None, port: int, gaits_dir: str):
         command = [
-            sys.executable, "-m", "quadgait", "robot", "--robot", model, "--gait", gait,
+            sys.executable, "-m", "quadgait", "robot", "--robot", model,
             "--host", "127.0.0.1", "--port", str(port), "--gaits-dir", str(Path(gaits_dir)),
         ]  # fmt: skip
+        if gait is not None:
+            command += ["--gait", gait]
         process = subprocess.Popen(
             command,
             stdout=subprocess.PIPE,
@@ -120,7 +122,7 @@ def run(
     port: int = 8080,
     host: str = "127.0.0.1",
     model: str | None = None,
-    gait: str = "trot",
+    gait: str | None = None,
     robot_port: int = DEFAULT_PORT,
     gaits_dir: str = "robot-gaits",
     token: str | None = None,
