@@ -4,7 +4,7 @@ core (kinematics, stroke, gait, walk, engine, posture, measure, odometry, backen
   ^        ^
  sim      link  <- studio (through the protocol client; draws with sim's model)
   ^        ^         ^
-  +---- cli / tune (the faces: choose a backend, wire the parts)
+  +---- cli / tune / calibrate (the faces: choose a backend, wire the parts)
 """
 
 import ast
@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "quadgait"
-FACES = {"cli", "__main__", "tune"}
+FACES = {"cli", "__main__", "tune", "calibrate"}
 PARTS = {"sim", "link", "studio"} | FACES
 
 

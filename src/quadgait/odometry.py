@@ -1,13 +1,19 @@
 """Where has the body gone? Dead reckoning of the walk command (paper §8).
 
 The robot's odometry integrates the walk command it applied (after scaling into the step
-limits), frame by frame; the kinematic preview carries its torso along the same path.
+limits), frame by frame, through its gait's calibration — the velocity the body really makes
+for that command, learned from simulated trials (`quadgait.calibration`, `quadgait calibrate`);
+uncalibrated, the command itself. The kinematic preview carries its torso along the same path.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+
+import numpy as np
+
+from quadgait.calibration import Calibration
 
 
 def dead_reckoning(
@@ -28,3 +34,24 @@ def dead_reckoning(
         y + seconds * (sin * vx + cos * vy),
         yaw + seconds * wz,
     )
+
+
+class Odometry:
+    """The robot's pose (x, y m, yaw rad) in the frame it started in, from the applied walk
+    command through its gait's calibration (`quadgait.calibration`), frame by frame."""
+
+    def __init__(self, calibration: Calibration | None = None) -> None:
+        self.calibration = calibration or Calibration.identity()
+        self.pose = (0.0, 0.0, 0.0)
+
+    def step(self, applied: Sequence[float], seconds: float) -> tuple[float, float, float]:
+        """Advance by one frame of `seconds` at the applied command; the new pose."""
+        if self.calibration.is_identity:
+            velocity = tuple(float(v) for v in applied)
+        else:
+            velocity = tuple(float(v) for v in self.calibration.velocity(np.asarray(applied)))
+        self.pose = dead_reckoning(self.pose, velocity, seconds)
+        return self.pose
+
+    def reset(self) -> None:
+        self.pose = (0.0, 0.0, 0.0)

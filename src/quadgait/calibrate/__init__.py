@@ -1,0 +1,1 @@
+"""Odometry calibration from simulated trials (`quadgait calibrate`, paper §8)."""
