@@ -354,3 +354,54 @@ def test_the_gait_list_says_which_gaits_this_robot_can_walk_and_why_not(robot):
     assert not entries["go1-trot"]["walkable"]
     assert "front_height (FH) = 0.3 m" in entries["go1-trot"]["why_not"]
     assert set(listing["shipped"]) >= {"trot", "bound", "go1-trot"}  # the names, as before
+
+
+def half_forward() -> dict:
+    """A calibration saying the body makes half the commanded forward speed."""
+    return {"model": "affine", "coefficients": [[0.5, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]}
+
+
+def test_odometry_goes_through_the_calibration_the_robot_is_given(robot):
+    with RobotClient(port=robot.port) as client:
+        assert client.get_calibration()["calibration"]["coefficients"][0] == [1, 0, 0, 0]
+        client.set_calibration(half_forward())
+        assert client.get_state()["calibrated"] is True
+        client.set_command(vx=0.1)
+        time.sleep(1.0)
+        state = client.get_state()
+    x, applied = state["odometry"][0], state["applied"][0]
+    # Half the applied speed over the time walked: well under what the command alone says.
+    assert 0 < x < 0.6 * applied * state["time"]
+
+
+@pytest.mark.parametrize(
+    ("calibration", "field"),
+    [
+        ({"model": "affine", "coefficients": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}, "coefficients"),
+        ({"model": "cubic", "coefficients": [[1, 0, 0, 0]] * 3}, "model"),
+        ({"coefficients": [[float("1e9"), 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]}, "coefficients"),
+        ({"coefficients": [[1, 0, 0, 0]] * 3, "speed": 2}, "speed"),
+    ],
+)
+def test_a_bad_calibration_is_refused_naming_the_field_and_the_old_one_stays(
+    robot, calibration, field
+):
+    with RobotClient(port=robot.port) as client:
+        client.set_calibration(half_forward())
+        with pytest.raises(RobotError) as refused:
+            client.set_calibration(calibration)
+        assert refused.value.code == "invalid_calibration"
+        assert refused.value.field == field
+        assert client.get_calibration()["calibration"]["coefficients"][0][0] == 0.5
+
+
+def test_a_calibration_is_saved_and_loaded_with_its_gait(robot, tmp_path):
+    with RobotClient(port=robot.port) as client:
+        client.set_calibration(half_forward())
+        client.save_gait("calibrated-trot")
+        assert (tmp_path / "calibrated-trot.calibration.yaml").exists()
+        client.load_gait("trot")  # a shipped gait with no calibration: plain dead reckoning
+        assert client.get_state()["calibrated"] is False
+        client.load_gait("calibrated-trot")
+        assert client.get_calibration()["calibration"]["coefficients"][0][0] == 0.5
+        assert client.get_calibration()["calibration"]["gait"] == "calibrated-trot"

@@ -32,6 +32,8 @@ def test_a_command_request_decodes_with_defaults():
         ({"type": "subscribe", "rate": 1000}, "out_of_range", "rate"),
         ({"type": "save_gait", "name": "../etc/passwd"}, "bad_field", "name"),
         ({"type": "set_gait", "gait": []}, "bad_field", "gait"),
+        ({"type": "set_calibration", "calibration": [1, 2]}, "bad_field", "calibration"),
+        ({"type": "set_calibration", "matrix": {}}, "bad_field", "matrix"),
         ({"type": "hello", "version": 2}, "unsupported_version", "version"),
         ({"type": "get_state", "id": {"a": 1}}, "bad_field", "id"),
     ],

@@ -128,6 +128,13 @@ class RobotClient:
     def load_gait(self, name: str) -> dict[str, Any]:
         return self.request("load_gait", name=name)
 
+    def set_calibration(self, calibration: dict[str, Any]) -> dict[str, Any]:
+        """Use this odometry calibration (`quadgait.calibration`'s fields) from the next frame."""
+        return self.request("set_calibration", calibration=calibration)
+
+    def get_calibration(self) -> dict[str, Any]:
+        return self.request("get_calibration")
+
     def list_gaits(self) -> dict[str, Any]:
         """Names of the gaits saved on the robot (`saved`) and shipped with it (`shipped`)."""
         return self.request("list_gaits")

@@ -9,16 +9,21 @@ loop.
 
 from __future__ import annotations
 
+import logging
 import threading
 from pathlib import Path
 from typing import Any
 
+from quadgait import calibration as calibration_module
 from quadgait import gait as gait_module
+from quadgait.calibration import Calibration
 from quadgait.feasibility import walkable
 from quadgait.files import DataFileError
 from quadgait.gait import Gait
 from quadgait.link import protocol
 from quadgait.robots import Robot
+
+log = logging.getLogger("quadgait.robot")
 
 
 class GaitShelf:
@@ -43,8 +48,34 @@ class GaitShelf:
             return gait_module.load(path, self.robot)
         return gait_module.resolve(name, self.robot)
 
-    def save(self, gait: Gait, name: str) -> None:
-        gait_module.save(gait.replace(name=name), self.path(name))
+    def save(self, gait: Gait, name: str, calibration: Calibration | None = None) -> None:
+        """Save the gait under `name`, and its odometry calibration beside it (none: the
+        identity, and an old calibration file of that name goes)."""
+        path = self.path(name)
+        gait_module.save(gait.replace(name=name), path)
+        beside = calibration_module.beside(path)
+        if calibration is not None and not calibration.is_identity:
+            calibration_module.save(calibration.model_copy(update={"gait": name}), beside)
+        else:
+            beside.unlink(missing_ok=True)
+
+    def calibration(self, name: str) -> Calibration:
+        """The odometry calibration kept with the gait of this name (saved, else shipped);
+        the identity where there is none. A broken file counts as none (and is logged)."""
+        candidates = [gait_module.PRESETS_DIR / f"{name}.yaml"]
+        if self.folder is not None and protocol.GAIT_NAME.match(name):
+            candidates.insert(0, self.path(name))
+        for gait_path in candidates:
+            if gait_path.exists():
+                beside = calibration_module.beside(gait_path)
+                if not beside.exists():
+                    break
+                try:
+                    return calibration_module.load(beside)
+                except DataFileError as error:
+                    log.warning("ignoring the odometry calibration %s", error)
+                break
+        return Calibration.identity(self.robot.name, name)
 
     def saved(self) -> list[Path]:
         if self.folder is None or not self.folder.is_dir():

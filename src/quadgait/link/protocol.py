@@ -50,6 +50,8 @@ TYPES = (
     "list_gaits",
     "stop",
     "reset",
+    "set_calibration",
+    "get_calibration",
 )
 
 
@@ -183,6 +185,18 @@ def _set_gait(fields: dict[str, Any]) -> dict[str, Any]:
     return {"gait": changes}
 
 
+def _set_calibration(fields: dict[str, Any]) -> dict[str, Any]:
+    _only(fields, ("calibration",), "set_calibration")
+    calibration = fields.get("calibration")
+    if not isinstance(calibration, dict) or not calibration:
+        raise ProtocolError(
+            "bad_field",
+            'calibration must be an object, e.g. {"model": "affine", "coefficients": [...]}',
+            "calibration",
+        )
+    return {"calibration": calibration}
+
+
 def _set_command(fields: dict[str, Any]) -> dict[str, Any]:
     _only(fields, tuple(COMMAND_BOUNDS), "set_command")
     command = {}
@@ -237,6 +251,8 @@ _VALIDATORS = {
     "list_gaits": _nothing("list_gaits"),
     "stop": _nothing("stop"),
     "reset": _nothing("reset"),
+    "set_calibration": _set_calibration,
+    "get_calibration": _nothing("get_calibration"),
 }
 
 

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from quadgait import calibration as calibration_module
 from quadgait import measure
 from quadgait.backend import Backend, BodyState
 from quadgait.command import Command
@@ -37,7 +38,7 @@ from quadgait.feasibility import StepLimits, step_limits
 from quadgait.gait import Gait, GaitError
 from quadgait.link import protocol
 from quadgait.link.gaits import GaitShelf
-from quadgait.odometry import dead_reckoning
+from quadgait.odometry import Odometry
 from quadgait.robots import Robot
 
 log = logging.getLogger("quadgait.robot")
@@ -108,9 +109,9 @@ class Controller:
         self.gaits = GaitShelf(robot, gait_store)
         self.realtime = realtime
         self.command = Command()
-        # Dead reckoning from the applied walk command (paper §8): x, y (m), yaw (rad) in the
-        # frame the robot started in. Uncalibrated; calibration from trials is a later step.
-        self.odometry = np.zeros(3)
+        # Dead reckoning of the applied walk command through the gait's calibration (paper §8):
+        # x, y (m), yaw (rad) in the frame the robot started in.
+        self.odometry = Odometry(self.gaits.calibration(gait.name))
         # The body's own velocity, measured as `quadgait walk` measures it (whole gait periods).
         self.track = measure.BodyTrack()
         self.track.fit_to_period(gait.period)
@@ -152,6 +153,16 @@ class Controller:
         the loop only switches to it. A change prepared against a gait that has changed since
         is prepared again in the loop. Raises `ProtocolError` for a gait the robot refuses.
         """
+        if request.type == "set_calibration":
+            try:
+                parsed = calibration_module.parse(request.fields["calibration"])
+            except calibration_module.CalibrationError as error:
+                raise protocol.ProtocolError(
+                    "invalid_calibration", str(error), error.field or "calibration"
+                ) from None
+            return protocol.Request(
+                request.type, request.id, {**request.fields, "_calibration": parsed}
+            )
         if request.type == "list_gaits":  # whether each can be walked: tens of ms a gait
             return protocol.Request(
                 request.type, request.id, {**request.fields, "_listing": self.gaits.listing()}
@@ -164,13 +175,15 @@ class Controller:
                 wanted = base.replace(**request.fields["gait"])
             else:
                 wanted = self.gaits.load(request.fields["name"])
+                calibration = self.gaits.calibration(request.fields["name"])
             # Validate now (a few ms); the step limits follow from `_refine` a few frames later.
             prepared = self.engine.prepare_gait(wanted, provisional=self.engine.step_limits)
         except GaitError as error:
             raise protocol.gait_error(error) from None
-        return protocol.Request(
-            request.type, request.id, {**request.fields, "_prepared": (base, prepared)}
-        )
+        extra = {"_prepared": (base, prepared)}
+        if request.type == "load_gait":
+            extra["_calibration"] = calibration
+        return protocol.Request(request.type, request.id, {**request.fields, **extra})
 
     def forget(self, client: int) -> None:
         """A client went away: stop its telemetry (safe from any thread)."""
@@ -212,7 +225,7 @@ class Controller:
                 log.exception("could not answer %s", request.type)
         if not self.fallen:
             targets = self.engine.step(self.command)
-            self.odometry[:] = dead_reckoning(self.odometry, self.engine.command, self.engine.frame)
+            self.odometry.step(self.engine.command, self.engine.frame)
             self.backend.write(targets)
             self.backend.advance()
             self.state = self.backend.read()
@@ -299,19 +312,33 @@ class Controller:
         except NotImplementedError as error:
             raise protocol.ProtocolError("not_supported", str(error)) from None
         self.fallen = False
-        self.odometry[:] = 0.0
+        self.odometry.reset()
         self.track.clear()
         self.state = self.backend.read()
         return {"fallen": False}
 
     def _on_save_gait(self, request) -> dict[str, Any]:
-        self.gaits.save(self.engine.gait, request.fields["name"])
+        self.gaits.save(self.engine.gait, request.fields["name"], self.odometry.calibration)
         return {"saved": request.fields["name"]}
 
     def _on_load_gait(self, request) -> dict[str, Any]:
         if "_prepared" not in request.fields:
             request = self.prepare(request)
-        return self._switch(request.fields["_prepared"][1])
+        result = self._switch(request.fields["_prepared"][1])
+        # A gait's calibration travels with it: the one beside its file, else none.
+        self.odometry.calibration = request.fields.get("_calibration") or self.gaits.calibration(
+            request.fields["name"]
+        )
+        return result
+
+    def _on_set_calibration(self, request) -> dict[str, Any]:
+        if "_calibration" not in request.fields:
+            request = self.prepare(request)
+        self.odometry.calibration = request.fields["_calibration"]
+        return {"calibration": self.odometry.calibration.model_dump(mode="json")}
+
+    def _on_get_calibration(self, request) -> dict[str, Any]:
+        return {"calibration": self.odometry.calibration.model_dump(mode="json")}
 
     def _on_list_gaits(self, request) -> dict[str, Any]:
         return request.fields.get("_listing") or self.gaits.listing()
@@ -339,7 +366,8 @@ class Controller:
             else None,
             "command": [self.command.vx, self.command.vy, self.command.wz],
             "applied": _finite(engine.command),
-            "odometry": _finite(self.odometry),
+            "odometry": _finite(self.odometry.pose),
+            "calibrated": not self.odometry.calibration.is_identity,
             "measured": _finite(measured) if measured is not None else None,
             "clipped": engine.clipped,
             "scale": engine.scale,
