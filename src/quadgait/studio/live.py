@@ -175,7 +175,10 @@ class LivePlots:
                 if dashed:
                     style["dash"] = [6, 4]
                 series.append(uplot.Series(**style))
-            scales: dict = {"x": {"time": False}}
+            # A fixed time window: viser keeps an auto x scale's window relative to the data,
+            # and a chart hidden in another tab (width 0) has no window, so it came back
+            # showing 0 to 1 s, past the newest sample.
+            scales: dict = {"x": {"time": False, "range": [-live.history, 0.0]}}
             if y_scale is not None:
                 scales["y"] = y_scale
             chart = gui.add_uplot(
