@@ -3,8 +3,9 @@
 The view is built from the same MuJoCo model the simulation runs (`quadgait.sim.model`), so
 what you see is the simulated body: a pose (torso x y z, quaternion w x y z, and the twelve
 joint angles, from telemetry or the kinematic preview) goes through MuJoCo's forward kinematics
-and places one scene frame per body. Around it: a floor grid, each paw's recent trace, each
-leg's step-limit region on the floor under it (Fig. 7), and a camera that follows the body.
+and places one scene frame per body. Around it: a floor grid that stays under the robot, each
+paw's recent trace, each leg's step-limit region on the floor under it (Fig. 7), and a camera
+that follows the body.
 """
 
 from __future__ import annotations
@@ -200,6 +201,39 @@ class FollowCamera:
                     camera.position = eye + shift
 
 
+class Floor:
+    """A floor grid that stays under the robot however far it walks.
+
+    The grid is `SIZE` m square; when the body leaves its centre it moves under the body again,
+    in whole sections: every line then lands where a line was, so the floor does not slide
+    under the robot, only its far edges move.
+    """
+
+    SIZE = 4.0
+    CELL = 0.05
+    SECTION = 0.25
+    """m: the grid's fine and bold lines."""
+
+    def __init__(self, server: viser.ViserServer, root: str = "/floor") -> None:
+        self.centre = (0.0, 0.0)
+        self._grid = server.scene.add_grid(
+            root,
+            width=self.SIZE,
+            height=self.SIZE,
+            cell_size=self.CELL,
+            section_size=self.SECTION,
+            plane="xy",
+            position=(0.0, 0.0, 0.0),
+        )
+
+    def follow(self, position) -> None:
+        """Keep the grid under `position` (x, y, ... m): re-centred on the nearest section."""
+        centre = tuple(float(round(value / self.SECTION) * self.SECTION) for value in position[:2])
+        if centre != self.centre:
+            self.centre = centre
+            self._grid.position = (*centre, 0.0)
+
+
 class Scene:
     """The whole 3D view: the floor, the robot, its paw traces, step regions and the camera."""
 
@@ -208,7 +242,7 @@ class Scene:
 
     def __init__(self, server: viser.ViserServer, robot: Robot, rate: float) -> None:
         self.server, self.robot = server, robot
-        add_floor(server)
+        self.floor = Floor(server)
         self.view = RobotView(server, robot)
         self.traces = PawTraces(server, rate)
         self.regions = StepRegions(server)
@@ -227,6 +261,7 @@ class Scene:
                 self._traced = now
                 self.traces.draw()
         self.regions.follow(torso)
+        self.floor.follow(torso)
         self.camera.follow(torso[:3])
 
     def set_traces(self, on: bool) -> None:
@@ -240,18 +275,6 @@ class Scene:
         z = 0.5 * self.robot.gait_limits.height[1]
         camera.position = np.array([x, y, z]) + FollowCamera.OFFSET
         camera.look_at = (x, y, z)
-
-
-def add_floor(server: viser.ViserServer) -> None:
-    server.scene.add_grid(
-        "/floor",
-        width=4.0,
-        height=4.0,
-        cell_size=0.05,
-        section_size=0.25,
-        plane="xy",
-        position=(0.0, 0.0, 0.0),
-    )
 
 
 def _add_geom(scene, name: str, model: mujoco.MjModel, geom: int, colour) -> None:
