@@ -15,8 +15,11 @@ body really is when it ends — the distance between the two, and the heading di
 from __future__ import annotations
 
 import math
+import multiprocessing
 from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -52,44 +55,72 @@ class Trial:
     period: float
     fell: bool
 
-    @property
+    @cached_property
     def measured(self) -> np.ndarray:
         """The body's velocity over the window (`quadgait.measure.body_velocity`): whole gait
         periods, so that the stride's sway cancels."""
         time = np.arange(len(self.torso)) * self.frame
         return np.array(body_velocity(self.torso, time))
 
-    @property
+    @cached_property
     def distance(self) -> float:
         """The path the body travelled in the window, m."""
         return float(np.linalg.norm(np.diff(self.torso[:, :2], axis=0), axis=1).sum())
 
-    @property
+    @cached_property
     def turned(self) -> float:
         """How far it turned in the window, rad."""
-        yaw = np.unwrap(yaw_roll_pitch(self.torso[:, 3:7])[0])
-        return float(abs(yaw[-1] - yaw[0]))
+        return float(abs(self._yaw[-1] - self._yaw[0]))
+
+    @cached_property
+    def _yaw(self) -> np.ndarray:
+        return np.unwrap(yaw_roll_pitch(self.torso[:, 3:7])[0])
+
+    @property
+    def _stride(self) -> int:
+        return max(1, round(self.period / self.frame))
 
     def _stride_pose(self, frames: slice) -> tuple[float, float, float]:
         """The body's pose averaged over one gait period: where it is, its stride's sway aside."""
-        yaw = np.unwrap(yaw_roll_pitch(self.torso[:, 3:7])[0])[frames]
         xy = self.torso[frames, :2].mean(axis=0)
-        return float(xy[0]), float(xy[1]), float(yaw.mean())
+        return float(xy[0]), float(xy[1]), float(self._yaw[frames].mean())
+
+    @property
+    def smoothed(self) -> np.ndarray:
+        """The body's path (x, y) averaged over one gait period at each frame: its k-th point
+        the mean over frames k to k + period, beside the odometry's k-th pose (`reckoned`)."""
+        kernel = np.ones(self._stride) / self._stride
+        return np.stack([np.convolve(self.torso[:, i], kernel, "valid") for i in (0, 1)], -1)
+
+    def reckoned(self, calibration: Calibration) -> np.ndarray:
+        """The odometry's poses (x, y, yaw; one a frame) through `calibration`, started at the
+        body's stride-averaged pose over the window's first gait period."""
+        pose = self._stride_pose(slice(0, self._stride))
+        velocity = tuple(float(v) for v in calibration.velocity(self.applied))
+        poses = [pose]
+        for _ in range(len(self.torso) - self._stride):
+            pose = dead_reckoning(pose, velocity, self.frame)
+            poses.append(pose)
+        return np.array(poses)
 
     def error(self, calibration: Calibration) -> tuple[float, float]:
         """Odometry through `calibration` against the body: (position error m, heading error
         rad), from the body's stride-averaged pose over the window's first gait period to that
         over its last."""
-        stride = max(1, round(self.period / self.frame))
-        start = self._stride_pose(slice(0, stride))
-        end = self._stride_pose(slice(len(self.torso) - stride, None))
-        velocity = tuple(float(v) for v in calibration.velocity(self.applied))
-        pose = start
-        for _ in range(len(self.torso) - stride):
-            pose = dead_reckoning(pose, velocity, self.frame)
-        position = math.hypot(pose[0] - end[0], pose[1] - end[1])
-        heading = abs((pose[2] - end[2] + math.pi) % (2 * math.pi) - math.pi)
-        return position, heading
+        x, y, yaw = self.reckoned(calibration)[-1]
+        end = self._stride_pose(slice(len(self.torso) - self._stride, None))
+        position = math.hypot(x - end[0], y - end[1])
+        heading = abs((yaw - end[2] + math.pi) % (2 * math.pi) - math.pi)
+        return float(position), float(heading)
+
+
+def axis_scales(robot: Robot, gait: Gait) -> np.ndarray:
+    """The largest command (3,) the step limits allow along each axis alone: vx m/s, vy m/s,
+    wz rad/s. The units of command space, so that a random direction in it mixes the
+    components in proportion to what the gait can do."""
+    arrays = GaitArrays.of(robot, [gait])
+    limits = step_limits(robot, arrays)
+    return np.array([np.abs(largest_command(arrays, limits, u)[0]).max() for u in np.eye(3)])
 
 
 def commands(
@@ -99,9 +130,7 @@ def commands(
     components for `composite`, either sign), a random share of the step limits' largest."""
     arrays = GaitArrays.of(robot, [gait])
     limits = step_limits(robot, arrays)
-    # Axis scales: the largest command along each axis alone, so a random direction in the
-    # scaled space mixes the components in proportion to what the gait can do.
-    scale = np.array([np.abs(largest_command(arrays, limits, u)[0]).max() for u in np.eye(3)])
+    scale = axis_scales(robot, gait)
     chosen = []
     for kind in kinds:
         if kind == "composite":
@@ -122,43 +151,75 @@ def run(
     variation: Variation,
     seconds: float = 4.0,
     settle: float = 1.0,
-    threads: int = 0,
+    jobs: int = 1,
     batch: int = 16,
     progress: Callable[[int], None] | None = None,
 ) -> list[Trial]:
-    """Walk each planned command on the robot (`batch` trials at a time); the trials."""
-    trials: list[Trial] = []
-    for start in range(0, len(planned), batch):
-        chunk = planned[start : start + batch]
-        count = len(chunk)
-        results, recordings = walk_batch(
-            robot, [gait] * count, chunk, seconds, settle, [variation] * count, True, threads
+    """Walk each planned command on the robot, `batch` trials at a time (one `walk_batch`
+    each), in `jobs` worker processes (1: here, on one physics thread); the trials, in order.
+
+    Processes rather than physics threads: the motion engine's Python runs beside the physics
+    then, and on 2 cores 96 trials took 4.0 s in 2 processes against 7.1 s on 2 physics
+    threads (best of 3 each; docs/performance.md)."""
+    planned = np.asarray(planned, dtype=float).reshape(-1, 3)
+    if jobs > 1:  # every worker busy: no fewer chunks than workers
+        batch = max(1, min(batch, math.ceil(len(planned) / jobs)))
+    chunks = [
+        (robot, gait, list(kinds[start : start + batch]), planned[start : start + batch],
+         variation, seconds, settle)
+        for start in range(0, len(planned), batch)
+    ]  # fmt: skip
+    if jobs <= 1 or len(chunks) == 1:
+        done = []
+        for chunk in chunks:
+            done.append(_walk(*chunk))
+            if progress is not None:
+                progress(len(done[-1]))
+        return [trial for trials in done for trial in trials]
+    # Spawned, not forked: the parent may hold MuJoCo's and tqdm's threads.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(min(jobs, len(chunks)), mp_context=context) as pool:
+        futures = [pool.submit(_walk, *chunk) for chunk in chunks]
+        for future in as_completed(futures):
+            if progress is not None:
+                progress(len(future.result()))
+        return [trial for future in futures for trial in future.result()]
+
+
+def _walk(
+    robot: Robot,
+    gait: Gait,
+    kinds: list[str],
+    planned: np.ndarray,
+    variation: Variation,
+    seconds: float,
+    settle: float,
+) -> list[Trial]:
+    """One batch of trials on one physics thread."""
+    count = len(planned)
+    results, recordings = walk_batch(
+        robot, [gait] * count, planned, seconds, settle, [variation] * count, True, threads=1
+    )
+    frame = float(recordings[0].time[1] - recordings[0].time[0])
+    settled = round(settle / frame)
+    # The window: the longest run of whole gait periods after settling.
+    periods = int((len(recordings[0].time) - 1 - settled) * frame / gait.period + 1e-9)
+    length = round(periods * gait.period / frame) + 1
+    return [
+        Trial(
+            kind,
+            np.asarray(result.commanded),
+            np.asarray(result.applied),
+            recording.torso[settled : settled + length],
+            frame,
+            gait.period,
+            result.fell,
         )
-        frame = float(recordings[0].time[1] - recordings[0].time[0])
-        settled = round(settle / frame)
-        # The window: the longest run of whole gait periods after settling.
-        periods = int((len(recordings[0].time) - 1 - settled) * frame / gait.period + 1e-9)
-        length = round(periods * gait.period / frame) + 1
-        for offset, (result, recording) in enumerate(zip(results, recordings, strict=True)):
-            trials.append(
-                Trial(
-                    kinds[start + offset],
-                    np.asarray(result.commanded),
-                    np.asarray(result.applied),
-                    recording.torso[settled : settled + length],
-                    frame,
-                    gait.period,
-                    result.fell,
-                )
-            )
-        if progress is not None:
-            progress(count)
-    return trials
+        for kind, result, recording in zip(kinds, results, recordings, strict=True)
+    ]
 
 
-def variation(
-    robot: Robot, seed: int | None, floor_friction: float | None = None
-) -> Variation:
+def variation(robot: Robot, seed: int | None, floor_friction: float | None = None) -> Variation:
     """The robot `--variation SEED` names: its servo strengths, weight distribution and floor
     drawn from the seed (None: the nominal robot); `floor_friction` overrides the floor's."""
     if seed is None:
@@ -187,11 +248,13 @@ class Errors:
         }
 
 
-def errors(trials: Sequence[Trial], calibration: Calibration) -> Errors:
-    """Summed over the trials (so a short trial weighs as little as it travelled)."""
+def errors(trials: Sequence[Trial], calibration: Calibration | Sequence[Calibration]) -> Errors:
+    """Summed over the trials (so a short trial weighs as little as it travelled), each
+    through `calibration` (or its own: one per trial, as cross-validation has them)."""
+    own = list(calibration) if isinstance(calibration, Sequence) else [calibration] * len(trials)
     position = heading = distance = turned = 0.0
-    for trial in trials:
-        p, h = trial.error(calibration)
+    for trial, its in zip(trials, own, strict=True):
+        p, h = trial.error(its)
         position, heading = position + p, heading + h
         distance, turned = distance + trial.distance, turned + trial.turned
     return Errors(

@@ -6,12 +6,14 @@
     quadgait plot timing --gait trot -o t.png   the paper's Figs. 3, 2, 7 for any gait
     quadgait studio                             the gait designer in the browser, live
     quadgait tune -o fast.yaml                  search for the fastest honest gait
+    quadgait calibrate --variation 5            fit the odometry's calibration of a gait
     quadgait demo                               run the motion engine and draw the figures
 
 Every subcommand has --help. Errors (bad values, unreachable points, broken files) print one
 clear message and exit with status 2. Each sub-command is one small builder beside its handler:
 `design` (fk, ik, gait, plot, demo), `simulate` (walk, preview, export), `serve` (robot,
-studio); the tuner's is `quadgait.tune.command`.
+studio); the tuner's is `quadgait.tune.command`, the calibration's
+`quadgait.calibrate.command`.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import sys
 from collections.abc import Sequence
 
 from quadgait import __version__
+from quadgait.calibrate import command as calibrate_command
 from quadgait.cli import design, serve, simulate
 from quadgait.cli.options import robot_option
 from quadgait.tune import command as tune_command
@@ -36,6 +39,7 @@ SUBCOMMANDS = (
     serve.add_studio,
     simulate.add_export,
     lambda commands: tune_command.add_parser(commands, robot_option),
+    lambda commands: calibrate_command.add_parser(commands, robot_option),
     design.add_demo,
 )
 """The sub-commands' builders, in the order `quadgait --help` lists them."""
