@@ -22,13 +22,24 @@ import pytest
 from quadgait import gait as gait_module
 from quadgait import plots, robots
 from quadgait.cli import main
+from quadgait.command import COMMAND_BOUNDS
 from quadgait.gait import BOUNDS
+from quadgait.link.client import RobotError
 from quadgait.studio import scene
-from quadgait.studio.controls import COMMAND_RANGES, KEY_STEPS, Parameter, parameters
-from quadgait.studio.launch import LISTENING, parse_address
+from quadgait.studio.controls import (
+    COMMAND_RANGES,
+    KEY_STEPS,
+    ROBOT_LIMITS,
+    Parameter,
+    accepted_range,
+    parameters,
+    refusal_text,
+    with_limits,
+)
+from quadgait.studio.launch import LISTENING, ensure_free, parse_address
 from quadgait.studio.live import SPEED_WINDOW, LiveData
 from quadgait.studio.panel import ControlPanel
-from quadgait.studio.session import Outbox, Session
+from quadgait.studio.session import REFUSAL_SHOWN, Outbox, Session
 
 FRAME = 1.0 / 30.0  # the studio's telemetry rate
 
@@ -136,6 +147,109 @@ def test_the_go1_trot_fits_on_the_sliders(go1) -> None:
         assert parameter.low <= parameter.shown(trot) <= parameter.high, parameter.label
 
 
+# --- controls: the page's ranges are the robot's -------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["ers210", "go1"])
+def test_every_slider_but_the_feet_spans_exactly_what_the_robot_accepts(name) -> None:
+    """Each end is accepted by the robot's own validation (`gait.parse` with the robot: the
+    format's bounds and the robot's gait limits), and a step beyond either end is refused."""
+    robot = robots.load(name)
+    base = gait_module.resolve(robot.default_gait, robot).model_dump()
+    for parameter in parameters(robot):
+        if parameter.coordinate is not None:
+            continue
+        low, high = accepted_range(parameter.field, robot)
+        assert (parameter.low, parameter.high) == pytest.approx(
+            (low * parameter.scale, high * parameter.scale)
+        )
+        for end in (low, high):
+            gait_module.parse({**base, parameter.field: end}, robot)
+        for beyond in (low - 1e-6, high + 1e-6):
+            with pytest.raises(gait_module.GaitError):
+                gait_module.parse({**base, parameter.field: beyond}, robot)
+
+
+def test_the_page_takes_the_gait_limits_the_robot_reports(ers210) -> None:
+    """The hello reply's `limits` (the robot's own table) replace the file's on the page."""
+    reported = {"height": [0.06, 0.12], "lift": [0.0, 0.02], "period": [0.1, 2.0]}
+    sliders = by_label(with_limits(ers210, reported))
+    assert (sliders["FH front height mm"].low, sliders["FH front height mm"].high) == (
+        pytest.approx(60.0),
+        pytest.approx(120.0),
+    )
+    assert sliders["FrontZ front lift mm"].high == pytest.approx(20.0)
+    assert (sliders["period s"].low, sliders["period s"].high) == (0.1, 2.0)
+    assert with_limits(ers210, None) is ers210  # a robot that does not say: its file's
+
+
+def test_beta_offers_every_power_ratio_a_gait_may_have(ers210) -> None:
+    beta = by_label(ers210)["β power ratio"]
+    assert (beta.low, beta.high) == BOUNDS["power_ratio"][1:3]
+    assert beta.low <= 0.99 <= beta.high
+
+
+def test_the_robot_limits_table_is_the_one_gait_check_applies(ers210) -> None:
+    for field, limit in ROBOT_LIMITS.items():
+        low, high = getattr(ers210.gait_limits, limit)
+        assert accepted_range(field, ers210) == (
+            max(low, BOUNDS[field][1]),
+            min(high, BOUNDS[field][2]),
+        )
+    trot = gait_module.preset("trot")
+    for field in set(BOUNDS) - set(ROBOT_LIMITS):  # no robot limit: only the format's bounds
+        gait_module.check(trot.replace(**{field: BOUNDS[field][2]}), ers210)
+
+
+def test_the_drive_sliders_lie_within_the_commands_the_robot_accepts() -> None:
+    for axis, (low, high, step) in COMMAND_RANGES.items():
+        assert -COMMAND_BOUNDS[axis].limit <= low < 0 < high <= COMMAND_BOUNDS[axis].limit
+        assert 0 < step < high
+
+
+# --- controls: a refusal in the page's words ------------------------------------------------------
+
+
+def test_a_refusal_names_the_field_as_the_page_shows_it_in_mm(ers210) -> None:
+    message = (
+        "gait 'trot' does not suit ers210:\n"
+        "  front_height (FH) = 0.2 m is outside the ers210 range 0.05 to 0.15 m"
+    )
+    text = refusal_text(ers210, {"front_height": 0.2}, "front_height", message)
+    assert text.startswith("FH front height 200 mm: ")
+    assert "50 to 150 mm" in text and "0.05" not in text and " m " not in f"{text} "
+
+
+def test_a_refusal_of_a_combination_starts_with_what_was_asked(ers210) -> None:
+    message = (
+        "gait 'trot': leg fl cannot step in place: its stroke centre or lifted paw is out of "
+        "reach at this body height and foot position"
+    )
+    text = refusal_text(ers210, {"front_height": 0.15}, "gait", message)
+    assert text == (
+        "FH front height 150 mm: leg fl cannot step in place: its stroke centre or lifted paw "
+        "is out of reach at this body height and foot position"
+    )
+
+
+def test_a_refusal_of_a_target_lead_speaks_milliseconds(ers210) -> None:
+    message = "invalid gait:\n  front_lead: 0.3 s is outside 0 to 0.2 s (got 0.3)"
+    text = refusal_text(ers210, {"front_lead": 0.3}, "front_lead", message)
+    assert text == "front target lead 300 ms: front_lead: 300 ms is outside 0 to 200 ms"
+
+
+def test_a_refusal_of_a_foot_gives_both_coordinates_in_mm(ers210) -> None:
+    message = "invalid gait:\n  back_foot: each coordinate must be within ±0.5 m (got [0.0, 0.6])"
+    text = refusal_text(ers210, {"back_foot": [0.0, 0.6]}, "back_foot", message)
+    assert text == "rear foot x 0 mm, y 600 mm: back_foot: each coordinate must be within ±500 mm"
+
+
+def test_a_refused_action_keeps_the_robots_words(ers210) -> None:
+    assert refusal_text(ers210, {}, "name", "unknown gait 'nope'") == "unknown gait 'nope'"
+    # Speeds are not lengths: m/s stays as the robot says it.
+    assert "0.3 m/s" in refusal_text(ers210, {}, None, "at most 0.3 m/s here")
+
+
 # --- panel: slider and key wiring, without a page -------------------------------------------------
 
 
@@ -149,7 +263,7 @@ class _Event:
 def _page(robot: robots.Robot, gait: gait_module.Gait) -> SimpleNamespace:
     """Just enough of a `ControlPanel` for its slider code: fake sliders, a real outbox."""
     page = SimpleNamespace(
-        sliders={p: SimpleNamespace(value=0.0) for p in parameters(robot)},
+        sliders={p: SimpleNamespace(value=0.0, min=p.low, max=p.high) for p in parameters(robot)},
         stroke_shape=SimpleNamespace(value=""),
         step_limit=SimpleNamespace(value=""),
         preset=SimpleNamespace(options=list(gait_module.PRESET_NAMES), value=""),
@@ -254,11 +368,118 @@ def test_moving_a_go1_foot_x_slider_keeps_the_feet_80_mm_outward(go1) -> None:
     assert changes["front_foot"] == [pytest.approx(0.005), pytest.approx(0.080)]
 
 
+def test_the_page_shows_the_robots_value_beyond_a_slider_widening_it(ers210) -> None:
+    """Never clipped: a foot the robot has 90 mm forward shows 90 mm, on a wider slider."""
+    gait = gait_module.preset("trot").replace(front_foot=[0.09, 0.012], power_ratio=0.99)
+    page = _page(ers210, gait)
+    foot = next(p for p in page.sliders if p.label == "front foot x mm")
+    assert page.sliders[foot].value == 90.0 and page.sliders[foot].max >= 90.0
+    beta = next(p for p in page.sliders if p.label == "β power ratio")
+    assert page.sliders[beta].value == 0.99
+
+
+def _gait_page(gait: gait_module.Gait) -> SimpleNamespace:
+    page = SimpleNamespace(
+        gait=gait,
+        preset=SimpleNamespace(options=["walk"], value="walk"),
+        not_walkable=SimpleNamespace(label="", visible=False),
+        why_not=SimpleNamespace(content=""),
+    )
+    return page
+
+
+def test_the_gait_dropdown_offers_only_what_this_robot_can_walk() -> None:
+    page = _gait_page(gait_module.preset("trot"))
+    listing = {
+        "shipped": ["bound", "go1-trot", "trot", "walk"],
+        "saved": ["mine"],
+        "gaits": [
+            {"name": "bound", "source": "shipped", "walkable": False, "why_not": "falls over"},
+            {"name": "go1-trot", "source": "shipped", "walkable": False, "why_not": "FH 300 mm"},
+            {"name": "mine", "source": "saved", "walkable": True, "why_not": ""},
+            {"name": "trot", "source": "shipped", "walkable": True, "why_not": ""},
+            {"name": "walk", "source": "shipped", "walkable": True, "why_not": ""},
+        ],
+    }
+    ControlPanel.set_gait_names(page, listing)
+    assert page.preset.options == ["walk", "trot", "mine"]  # presets first, then the others
+    assert page.preset.value == "trot"
+    assert page.not_walkable.visible and page.not_walkable.label == "not for this robot (2)"
+    assert "**go1-trot**: FH 300 mm" in page.why_not.content
+    assert "**bound**: falls over" in page.why_not.content
+
+
+def test_a_robot_that_does_not_say_what_it_can_walk_offers_all_its_gaits() -> None:
+    page = _gait_page(gait_module.preset("trot"))
+    ControlPanel.set_gait_names(page, {"shipped": ["ers210-trot", "trot"], "saved": ["mine"]})
+    assert page.preset.options[: len(gait_module.PRESET_NAMES)] == list(gait_module.PRESET_NAMES)
+    assert {"ers210-trot", "mine"} <= set(page.preset.options)
+    assert not page.not_walkable.visible
+
+
+def _drive_page() -> tuple[SimpleNamespace, list, list]:
+    sent, notes = [], []
+    page = SimpleNamespace(
+        drive={axis: SimpleNamespace(value=0.0) for axis in COMMAND_RANGES},
+        _drive=lambda *command: sent.append(command),
+        _notify=lambda *note: notes.append(note),
+        _driving=threading.RLock(),
+    )
+    return page, sent, notes
+
+
+def test_a_typed_command_beyond_its_slider_is_brought_to_the_end_and_said() -> None:
+    page, sent, notes = _drive_page()
+    page.drive["vy"].value = 0.5  # typed in the box; the slider spans ±0.3 m/s
+    ControlPanel._drive_callback(page, _Event())
+    assert sent == [(0.0, COMMAND_RANGES["vy"][1], 0.0)]
+    assert page.drive["vy"].value == COMMAND_RANGES["vy"][1]  # the page shows what was sent
+    title, body, colour, _ = notes[0]
+    assert "vy 0.5 m/s is beyond the Drive range" in title and "sent 0.3 m/s" in title
+    assert "step limits" in body and colour == "orange"
+
+
+def test_a_drive_change_sends_the_newest_values_and_writes_none_back() -> None:
+    """Values read under the lock, at the time of sending: a callback that comes late sends
+    the newest command, and never puts older values back on the sliders."""
+
+    class Recording(SimpleNamespace):
+        def __setattr__(self, name, value):
+            if name == "value" and "value" in self.__dict__:
+                written.append(value)
+            super().__setattr__(name, value)
+
+    written: list = []
+    page, sent, _ = _drive_page()
+    page.drive = {axis: Recording(value=0.0) for axis in COMMAND_RANGES}
+    page.drive["vx"].value = 0.2  # the page's two changes arrive before the first callback runs
+    page.drive["wz"].value = 0.5
+    written.clear()
+    ControlPanel._drive_callback(page, _Event())  # the callback for vx
+    ControlPanel._drive_callback(page, _Event())  # the callback for wz
+    assert sent == [(0.2, 0.0, 0.5), (0.2, 0.0, 0.5)]
+    assert written == []
+
+
+def test_drive_callbacks_on_many_threads_leave_the_newest_command_last() -> None:
+    page, sent, _ = _drive_page()
+    threads = []
+    for k in range(1, 41):
+        page.drive["vx"].value = round(0.005 * k, 3)
+        thread = threading.Thread(target=ControlPanel._drive_callback, args=(page, _Event()))
+        thread.start()
+        threads.append(thread)
+    for thread in threads:
+        thread.join()
+    assert sent[-1] == (0.2, 0.0, 0.0)
+
+
 def test_keys_step_the_command_and_stop_at_the_slider_ends() -> None:
     sent = []
     page = SimpleNamespace(
         drive={"vx": SimpleNamespace(value=0.38), "vy": SimpleNamespace(value=0.0)},
         drive_to=lambda *values: sent.append(values),
+        _driving=threading.RLock(),
     )
     page.drive["wz"] = SimpleNamespace(value=COMMAND_RANGES["wz"][0])
     ControlPanel._nudge(page, "vx", 1)  # 0.38 + 0.05 -> the slider's end, 0.4
@@ -577,7 +798,107 @@ def test_outbox_take_hands_over_its_dicts_and_starts_afresh() -> None:
     assert outbox.take(timeout=0.1)[0] == {"power_ratio": 0.4}
 
 
+# --- session: what the page is told about the robot's gait ----------------------------------------
+
+
+class _FakeRobot:
+    """A robot client that accepts every change but a front height of 150 mm."""
+
+    def __init__(self) -> None:
+        self.gait = gait_module.preset("trot")
+        self.info = {"robot": "ers210", "gait": self.gait.model_dump(mode="json")}
+
+    def set_gait(self, **changes):
+        if changes.get("front_height") == 0.15:
+            raise RobotError("invalid_gait", "gait 'trot': leg fl cannot step in place", "gait")
+        self.gait = self.gait.replace(**changes)
+        return {"gait": self.gait.model_dump(mode="json")}
+
+    def load_gait(self, name):
+        self.gait = gait_module.preset(name)
+        return {"gait": self.gait.model_dump(mode="json")}
+
+    def save_gait(self, name):
+        return {"saved": name}
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.fixture
+def session(monkeypatch) -> Session:
+    monkeypatch.setattr(Session, "_connect", lambda self: _FakeRobot())
+    return Session("127.0.0.1", 1)  # its threads are not started: the tests call its steps
+
+
+def test_a_refusal_is_kept_until_a_later_change_passes(session) -> None:
+    session._send_gait({"front_height": 0.15})
+    refusal = session.current_refusal()
+    assert refusal is not None and refusal.asked == {"front_height": 0.15}
+    assert refusal.error.field == "gait"
+    session._send_gait({"power_ratio": 0.45})
+    assert session.current_refusal() is None
+
+
+def test_a_refusal_is_no_longer_shown_after_some_seconds(session) -> None:
+    session._send_gait({"front_height": 0.15})
+    at = session.refusal.at
+    assert session.current_refusal(at + REFUSAL_SHOWN - 1) is not None
+    assert session.current_refusal(at + REFUSAL_SHOWN + 1) is None
+
+
+def test_a_gait_is_modified_once_changed_and_not_once_loaded_or_saved(session) -> None:
+    assert not session.modified  # as the robot had it when the studio connected
+    session._send_gait({"power_ratio": 0.45})
+    assert session.modified
+    session._act("save", "mine")
+    assert not session.modified
+    session._send_gait({"power_ratio": 0.5})
+    session._act("load", "pace")
+    assert session.gait.name == "pace" and not session.modified
+
+
+def test_a_gait_from_a_file_counts_as_loaded(session) -> None:
+    mine = gait_module.preset("pace").replace(name="my-pace", beta=0.55)
+    session._act("file", mine.model_dump(mode="json"))
+    assert session.gait.name == "my-pace" and not session.modified
+
+
+def test_only_a_walk_command_counts_as_driving(session) -> None:
+    session.set_command(0.0, 0.0, 0.0)
+    assert not session.driven
+    session.set_command(0.1, 0.0, 0.0)
+    session.set_command(0.0, 0.0, 0.0)
+    assert session.driven
+
+
 # --- the command line -----------------------------------------------------------------------------
+
+
+@pytest.fixture
+def busy_port():
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        yield taken.getsockname()[1]
+
+
+def test_a_port_in_use_is_refused_naming_it_and_its_option(busy_port) -> None:
+    with pytest.raises(OSError, match=f"port {busy_port} is in use.*--robot-port"):
+        ensure_free("127.0.0.1", busy_port, "--robot-port")
+    ensure_free("127.0.0.1", 0, "--port")  # 0: any free port
+
+
+@pytest.mark.parametrize("option", ["--port", "--robot-port"])
+def test_studio_on_a_port_in_use_says_so_and_serves_nothing(capsys, busy_port, option) -> None:
+    """Refused, not moved to the next port: a page or a script would find someone else."""
+    other = "--robot-port" if option == "--port" else "--port"
+    status = main(["studio", option, str(busy_port), other, "0"])
+    captured = capsys.readouterr()
+    assert status == 2
+    assert f"port {busy_port} is in use" in captured.err and option in captured.err
+    assert "Traceback" not in captured.err
+    assert "open http" not in captured.out
 
 
 def test_studio_help_names_its_options(capsys) -> None:

@@ -22,14 +22,14 @@ import viser
 
 from quadgait import robots
 from quadgait.gait import Gait
-from quadgait.link.client import RobotError
 from quadgait.link.protocol import DEFAULT_PORT
+from quadgait.studio.controls import refusal_text, with_limits
 from quadgait.studio.figure_panel import FigurePanel
 from quadgait.studio.kinematic import KinematicPreview
 from quadgait.studio.live import LiveData, LivePlots
 from quadgait.studio.panel import ControlPanel
 from quadgait.studio.scene import Scene
-from quadgait.studio.session import TELEMETRY_RATE, Session
+from quadgait.studio.session import TELEMETRY_RATE, Refusal, Session
 
 PERIODS = {"status": 0.5, "live": 0.25, "timing": 0.25}
 """Seconds between refreshes of the slower parts of the page."""
@@ -60,10 +60,18 @@ class Studio:
                 f"the robot at {robot_host}:{robot_port} is {robot_name!r}, "
                 f"but the robot file given is {self.robot.name!r}"
             )
+        self.robot = with_limits(self.robot, session.info.get("limits"))  # the robot's ranges
         self._last: dict[str, float] = dict.fromkeys(PERIODS, 0.0)
         self.server = viser.ViserServer(
             host=host, port=port, label="quadgait studio", verbose=False
         )
+        if port != 0 and self.server.get_port() != port:  # viser took the next free port
+            self.server.stop()
+            session.close()
+            raise OSError(
+                f"port {port} is in use (another studio?): stop what uses it, or give the "
+                "studio another with --port"
+            )
         self.host, self.port = host, self.server.get_port()
         self.live = LiveData(self.robot)
         self.live.fit_to_period(session.gait.period)
@@ -78,6 +86,7 @@ class Studio:
         session.on_connection = lambda _: self._show_status()
         session.on_done = self._on_done
         session.on_notice = self._notify
+        self.server.on_client_connect(self._on_page_opened)
         session.start()
         self.figures.request()
 
@@ -145,13 +154,26 @@ class Studio:
             self.figures.request()
         self._show_status()
 
-    def _on_rejection(self, error: RobotError) -> None:
+    def _on_rejection(self, refusal: Refusal) -> None:
         self.panel.show(self.session.gait)  # back to what the robot really has
+        error = refusal.error
+        self._notify(
+            "The robot refused the change",
+            f"{self._refusal_text(refusal)}\n\nThe robot said: {error.message}",
+            "red",
+            10.0,
+        )
+        self._show_status()
+
+    def _on_page_opened(self, client: viser.ClientHandle) -> None:
+        """A page opened: an earlier refusal belongs to an earlier change, not to this page."""
+        self.session.refusal = None
         self._show_status()
 
     def _on_done(self, kind: str, argument: Any) -> None:
         if kind == "save":
             self.panel.set_gait_names(self.session.gait_names())
+            self._show_status()  # no longer modified
         elif kind == "reset":
             self.live.clear()
             self.scene.traces.clear()
@@ -190,9 +212,10 @@ class Studio:
             condition = "kinematic preview (no physics)"
         else:
             condition = "walking"
+        modified = " (modified)" if session.modified else ""
         lines = [
             f"{robot} · {condition}",
-            f"gait **{session.gait.name}** · frame {state.get('frame', 0)}",
+            f"gait **{session.gait.name}**{modified} · frame {state.get('frame', 0)}",
         ]
         applied = state.get("applied")
         if applied is not None:
@@ -201,9 +224,19 @@ class Studio:
             lines.append(
                 "applied vx {:.3f} m/s, vy {:.3f} m/s, wz {:.2f} rad/s".format(*applied) + clipped
             )
+        if not session.driven and session.connected:
+            lines.append(
+                "👉 Click the 3D view and press **W** to walk (S back, A/D sideways, Q/E turn, "
+                "space stops), or open the **Drive** tab."
+            )
         self.status.content = "  \n".join(lines)
-        rejection = session.rejection
-        self.message.content = f"⚠️ **Rejected:** {rejection}" if rejection else ""
+        refusal = session.current_refusal()
+        self.message.content = f"⚠️ **Rejected:** {self._refusal_text(refusal)}" if refusal else ""
+
+    def _refusal_text(self, refusal: Refusal) -> str:
+        """The robot's refusal in the page's words and units (FH in mm, not m)."""
+        error = refusal.error
+        return refusal_text(self.robot, refusal.asked, error.field, error.message)
 
     def _notify(self, title: str, body: str, color: str, seconds: float | None = None) -> None:
         for client in self.server.get_clients().values():

@@ -1,25 +1,34 @@
 """Which gait parameters can be set in the studio, in which units, over which range?
 
 One `Parameter` per slider: the paper's symbol and name, the display unit (lengths in mm,
-the way the paper gives them) and the range the slider offers. The ranges are the robot's
-where its file has them (FH, BH, FrontZ, BackZ, period) and the gait's own bounds otherwise,
-so a slider never offers a value the file format itself refuses; the robot may still refuse a
-combination (a paw it cannot reach), and the studio shows why. After the paper's parameters
-come quadgait's own: the trapezoid swing's rise, fall and lead, and the share of the step
-limit a gait uses. The two choices, stroke shape and step limit, are dropdowns (`app`).
+the way the paper gives them) and the range the slider offers. Each range is the one the robot
+accepts (`accepted_range`): the gait format's bounds (`gait.BOUNDS`), narrowed by the robot's
+gait limits where it has them (FH, BH, FrontZ, BackZ, period; the robot sends its own in its
+`hello` reply), so the page never shows a value other than the robot's. The foot positions
+are the exception: the format allows ±0.5 m, far beyond any leg, so their sliders span what a
+leg can reach and widen when the robot has a foot beyond (`ControlPanel.show`). The robot may
+still refuse a combination (a paw it cannot reach), and the studio says why, in the page's
+units (`refusal_text`). After the paper's parameters come quadgait's own: the trapezoid swing's
+rise, fall and lead, and the share of the step limit a gait uses. The two choices, stroke shape
+and step limit, are dropdowns (`panel`).
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+from typing import Any
 
 from quadgait.gait import BOUNDS, FOOT_BOUND, Gait
-from quadgait.robots import Robot
+from quadgait.robots import GaitLimits, Robot
 
 FOOT_REACH_SHARE = 0.5
 """Foot positions offered: ± this share of the leg's length (l2 + l3) from the shoulder."""
 COMMAND_RANGES = {"vx": (-0.4, 0.4, 0.01), "vy": (-0.3, 0.3, 0.01), "wz": (-3.0, 3.0, 0.05)}
-"""Drive sliders: low, high, step (m/s, m/s, rad/s); the step limits clip what a gait can do."""
+"""Drive sliders: low, high, step (m/s, m/s, rad/s). The robot accepts far more (±10 m/s,
+`command.COMMAND_BOUNDS`, sanity bounds) and scales any command into its step limits; these
+span what a gait walks, so that a slider can be dragged. A typed value beyond is brought to the
+slider's end and the page says so (`ControlPanel`): what the page shows is what the robot has."""
 KEY_STEPS = {"vx": 0.05, "vy": 0.05, "wz": 0.25}
 """How much one key press changes each command."""
 
@@ -36,6 +45,7 @@ class Parameter:
     scale: float = 1.0  # display value = SI value × scale
     coordinate: int | None = None  # for foot positions: 0 = x forward, 1 = y outward
     hint: str = ""
+    unit: str = ""  # the display unit, as the label ends ("mm", "s", "ms"; "" for a share)
 
     def shown(self, gait: Gait) -> float:
         """The gait's value in display units (rounded to 1 µm or 1e-6)."""
@@ -45,44 +55,111 @@ class Parameter:
         return round(value * self.scale, 6)
 
 
+ROBOT_LIMITS = {
+    "front_height": "height",
+    "back_height": "height",
+    "front_lift": "lift",
+    "back_lift": "lift",
+    "period": "period",
+}
+"""Gait fields the robot's `gait_limits` narrow (as `gait.check` applies them), and which limit."""
+
+
+def with_limits(robot: Robot, limits: dict[str, Any] | None) -> Robot:
+    """The robot with the gait limits it applies itself (its `hello` reply's `limits`), where
+    it says them: the page's ranges are then the robot's, whatever the file here says."""
+    if limits is None:
+        return robot
+    return robot.model_copy(update={"gait_limits": GaitLimits.model_validate(limits)})
+
+
+def accepted_range(field: str, robot: Robot) -> tuple[float, float]:
+    """The lowest and highest value of gait `field` the robot accepts, SI units."""
+    _, low, high, _ = BOUNDS[field]
+    if field in ROBOT_LIMITS:
+        robot_low, robot_high = getattr(robot.gait_limits, ROBOT_LIMITS[field])
+        low, high = max(low, robot_low), min(high, robot_high)
+    return low, high
+
+
 def parameters(robot: Robot) -> list[Parameter]:
     """The sliders for this robot: the paper's parameters in its order (§5), then quadgait's."""
     # Long, but a table: one entry per slider, in the order the page shows them.
-    limits = robot.gait_limits
     mm = 1000.0
-    height = (limits.height[0] * mm, limits.height[1] * mm)
-    lift = (limits.lift[0] * mm, limits.lift[1] * mm)
+
+    def shown(field: str, scale: float = 1.0) -> tuple[float, float]:
+        low, high = accepted_range(field, robot)
+        return round(low * scale, 9), round(high * scale, 9)
+
     leg = max(robot.legs.values(), key=lambda leg: leg.l2 + leg.l3)
     foot = round(min(FOOT_REACH_SHARE * (leg.l2 + leg.l3), FOOT_BOUND) * mm)
-    unit_hint = "range from the robot file"
+    unit_hint = "range from the robot"
     listed = [
-        Parameter("front_height", "FH front height mm", *height, 1.0, mm, hint=unit_hint),
-        Parameter("back_height", "BH rear height mm", *height, 1.0, mm, hint=unit_hint),
+        Parameter(
+            "front_height",
+            "FH front height mm",
+            *shown("front_height", mm),
+            1.0,
+            mm,
+            hint=unit_hint,
+            unit="mm",
+        ),
+        Parameter(
+            "back_height",
+            "BH rear height mm",
+            *shown("back_height", mm),
+            1.0,
+            mm,
+            hint=unit_hint,
+            unit="mm",
+        ),
         Parameter(
             "power_ratio",
             "β power ratio",
-            0.05,
-            0.95,
+            *shown("power_ratio"),
             0.01,
             hint="fraction of the period each paw is on the floor",
         ),
         Parameter(
             "diagonal_phase",
             "φ diagonal phase",
-            *BOUNDS["diagonal_phase"][1:3],
+            *shown("diagonal_phase"),
             0.01,
             hint="phase from the front-left to the rear-right leg",
         ),
         Parameter(
             "left_right_phase",
             "α left–right phase",
-            *BOUNDS["left_right_phase"][1:3],
+            *shown("left_right_phase"),
             0.01,
             hint="phase from each left leg to the right leg beside it",
         ),
-        Parameter("period", "period s", *limits.period, 0.01, hint="duration of one stroke, s"),
-        Parameter("front_lift", "FrontZ front lift mm", *lift, 0.5, mm, hint=unit_hint),
-        Parameter("back_lift", "BackZ rear lift mm", *lift, 0.5, mm, hint=unit_hint),
+        Parameter(
+            "period",
+            "period s",
+            *shown("period"),
+            0.01,
+            hint="duration of one stroke, s",
+            unit="s",
+        ),
+        Parameter(
+            "front_lift",
+            "FrontZ front lift mm",
+            *shown("front_lift", mm),
+            0.5,
+            mm,
+            hint=unit_hint,
+            unit="mm",
+        ),
+        Parameter(
+            "back_lift",
+            "BackZ rear lift mm",
+            *shown("back_lift", mm),
+            0.5,
+            mm,
+            hint=unit_hint,
+            unit="mm",
+        ),
     ]
     for field, name in (("front_foot", "front"), ("back_foot", "rear")):
         listed.append(
@@ -95,6 +172,7 @@ def parameters(robot: Robot) -> list[Parameter]:
                 mm,
                 0,
                 hint=f"{name} paws' stroke centre, forward of the shoulder",
+                unit="mm",
             )
         )
         listed.append(
@@ -107,6 +185,7 @@ def parameters(robot: Robot) -> list[Parameter]:
                 mm,
                 1,
                 hint=f"{name} paws' stroke centre, outward of the shoulder",
+                unit="mm",
             )
         )
     trapezoid_only = "shapes the trapezoid swing only"
@@ -128,29 +207,82 @@ def parameters(robot: Robot) -> list[Parameter]:
         ),
     ):
         listed.append(
-            Parameter(field, label, *BOUNDS[field][1:3], 0.01, hint=f"{hint}; {trapezoid_only}")
+            Parameter(field, label, *shown(field), 0.01, hint=f"{hint}; {trapezoid_only}")
         )
     for field, name in (("front_lead", "front"), ("back_lead", "rear")):
-        low, high = BOUNDS[field][1:3]
         listed.append(
             Parameter(
                 field,
                 f"{name} target lead ms",
-                low * 1000.0,
-                high * 1000.0,
+                *shown(field, 1000.0),
                 1.0,
                 1000.0,
                 hint=f"the engine commands the {name} paws where their stroke will be this much "
                 "later, making up for the servos' lag (stance and swing keep the clock)",
+                unit="ms",
             )
         )
     listed.append(
         Parameter(
             "step_fraction",
             "step fraction (share of step limit)",
-            *BOUNDS["step_fraction"][1:3],
+            *shown("step_fraction"),
             0.01,
             hint="share of its step limit the gait uses at most (1: all of it)",
         )
     )
     return listed
+
+
+# -- a refusal in the page's words -----------------------------------------------------------------
+
+_NUMBER = r"-?\d+(?:\.\d*)?(?:e[-+]?\d+)?"
+_HEADER = re.compile(r"^(gait '[^']*' does not suit \S+|invalid gait):\s*\n|^gait '[^']*': ")
+_GOT = re.compile(r"\s*\(got [^)]*\)")  # the value asked, in SI units: the text starts with it
+
+
+def describe(robot: Robot, field: str, value: Any) -> str:
+    """A gait field's value as the page shows it: "FH front height 150 mm", "β power ratio 0.99"."""
+    sliders = [p for p in parameters(robot) if p.field == field]
+    if not sliders:  # a choice (stroke, step limit) or the name
+        return f"{field} {value}"
+    if sliders[0].coordinate is None:
+        slider = sliders[0]
+        name = slider.label.removesuffix(f" {slider.unit}") if slider.unit else slider.label
+        shown = round(float(value) * slider.scale, 6)
+        return f"{name} {shown:g}{f' {slider.unit}' if slider.unit else ''}"
+    x, y = (round(float(coordinate) * 1000.0, 6) for coordinate in value)
+    return f"{sliders[0].label.split(' x ')[0]} x {x:g} mm, y {y:g} mm"
+
+
+def in_page_units(text: str, milliseconds: bool = False) -> str:
+    """The robot's words with its metres in mm (and, for a target lead, seconds in ms)."""
+
+    def scaled(unit: str, scale: float, shown: str):
+        def replace(match: re.Match) -> str:
+            numbers = [round(float(number) * scale, 6) for number in match.group(1, 2) if number]
+            return " to ".join(f"{number:g}" for number in numbers) + f" {shown}"
+
+        return re.compile(rf"(?<![\w.])({_NUMBER})(?: to ({_NUMBER}))? {unit}(?![\w/])"), replace
+
+    pattern, replace = scaled("m", 1000.0, "mm")
+    text = pattern.sub(replace, text)
+    if milliseconds:
+        pattern, replace = scaled("s", 1000.0, "ms")
+        text = pattern.sub(replace, text)
+    return text
+
+
+def refusal_text(robot: Robot, asked: dict[str, Any], field: str | None, message: str) -> str:
+    """A refusal of the gait change `asked` (fields, SI units) for the page, in its units.
+
+    The robot names the first offending field where it can (a combination it cannot walk
+    names none, "gait"); the text starts with that field as the page shows it (or with every
+    field asked) and goes on with the robot's reason, its metres in mm.
+    """
+    fields = [field] if field in asked else list(asked)
+    asked_text = ", ".join(describe(robot, name, asked[name]) for name in fields)
+    reason = _GOT.sub("", _HEADER.sub("", message.strip())).strip()
+    reason = "; ".join(line.strip() for line in reason.splitlines() if line.strip())
+    reason = in_page_units(reason, milliseconds=field in ("front_lead", "back_lead"))
+    return f"{asked_text}: {reason}" if asked_text else reason

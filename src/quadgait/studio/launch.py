@@ -2,13 +2,16 @@
 
 The simulated robot runs as its own process (`python -m quadgait robot`), so its 8 ms control
 loop never waits on the web page, and the studio talks to it over the same TCP protocol as
-to any robot. `run` is the `quadgait studio` command.
+to any robot. `run` is the `quadgait studio` command. A port asked for that is taken is refused
+with an error naming it and its option: the studio never moves to another port unasked (a
+page or a script would find something else on the port it was told).
 """
 
 from __future__ import annotations
 
 import re
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -36,6 +39,25 @@ def parse_address(text: str) -> tuple[str, int]:
     return host.strip("[]") or "127.0.0.1", number
 
 
+def ensure_free(host: str, port: int, option: str) -> None:
+    """Raise OSError naming `port` and the `option` that chose it if something listens there.
+
+    The probe binds as the servers do (SO_REUSEADDR, as asyncio's servers on Linux), so a port
+    left in TIME_WAIT by a studio just stopped counts as free. Port 0 is any free port.
+    """
+    if port == 0:
+        return
+    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind((host, port))
+        except OSError:
+            raise OSError(
+                f"port {port} is in use (another studio or robot?): stop what uses it, or "
+                f"choose another with {option}"
+            ) from None
+
+
 def _end_with_parent() -> None:
     """In the robot process (Linux): get SIGTERM when the studio's process dies, however.
 
@@ -59,12 +81,13 @@ class SimulatedRobot:
         gaits_dir: str = "robot-gaits",
     ) -> None:
         self.output: list[str] = []
+        ensure_free("127.0.0.1", port, "--robot-port")
         self.process, self.port = self._start(model, gait, port, gaits_dir)
-        if self.process is None and port != 0:  # the port is taken: any free one will do
-            print(f"port {port} is in use; the simulated robot takes a free port", file=sys.stderr)
-            self.process, self.port = self._start(model, gait, 0, gaits_dir)
         if self.process is None:
-            raise RuntimeError("the simulated robot did not start:\n" + "".join(self.output[-20:]))
+            output = "".join(self.output[-20:])
+            if "address already in use" in output:  # taken between the check and the start
+                ensure_free("127.0.0.1", port, "--robot-port")
+            raise RuntimeError("the simulated robot did not start:\n" + output)
         self.host = "127.0.0.1"
         threading.Thread(target=self._drain, name="robot-output", daemon=True).start()
 
@@ -132,6 +155,7 @@ def run(
 
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)  # `kill` ends the robot it started, too
+    ensure_free(host, port, "--port")  # before the robot's start (seconds) is spent
     simulated = None
     if robot is None:
         model = model or "ers210"

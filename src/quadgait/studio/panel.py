@@ -1,14 +1,22 @@
 """Which controls does the studio offer, and what does each send? The Gait, Drive and View tabs.
 
 `ControlPanel` builds the tabs from `controls` (which parameters, in which units and ranges)
-and `show`s a gait on them: always the robot's, never merely what was asked. A control moved
-by a person puts its change into the session's outbox (`Outbox`); a value the studio sets
-itself, to show the robot's, is not sent back (viser gives such an event no client).
+and `show`s a gait on them: always the robot's, never merely what was asked, and never clipped
+to a slider (a slider widens to show a value beyond it). A control moved by a person puts its
+change into the session's outbox (`Outbox`); a value the studio sets itself, to show the
+robot's, is not sent back (viser gives such an event no client). The gait dropdown offers the
+gaits this robot can walk; the others are listed, with the robot's reason, under it.
+
+The Drive sliders are read and written under one lock: viser runs each callback on its own
+thread, and a callback that read the sliders before a newer change must not send (or show)
+its older values after it.
 """
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import viser
@@ -62,6 +70,7 @@ class ControlPanel:
         self.robot, self.gait, self.outbox, self.scene = robot, gait, outbox, scene
         self._drive, self._preview, self._notify = drive, preview, notify
         self._shown_name = gait.name
+        self._driving = threading.RLock()  # the Drive sliders and the command sent from them
         tabs = gui.add_tab_group()
         with tabs.add_tab("Gait", viser.Icon.WALK):
             self._build_gait_controls(gui, gait_names)
@@ -76,25 +85,49 @@ class ControlPanel:
         """Show the robot's gait on every control (without sending anything back)."""
         self.gait = gait
         for parameter, slider in self.sliders.items():
-            slider.value = min(max(parameter.shown(gait), parameter.low), parameter.high)
+            value = parameter.shown(gait)
+            if not slider.min <= value <= slider.max:  # beyond the slider: widen it, never clip
+                slider.min, slider.max = min(slider.min, value), max(slider.max, value)
+            slider.value = value
         self.stroke_shape.value = gait.stroke.value
         self.step_limit.value = gait.step_limit.value
-        if gait.name in self.preset.options:
-            self.preset.value = gait.name
+        if gait.name not in self.preset.options:  # e.g. a gait file's: the robot walks it now
+            self.preset.options = [*self.preset.options, gait.name]
+        self.preset.value = gait.name
         if self.gait_name.value.strip() in ("", self._shown_name):  # the user typed none
             self.gait_name.value = self._shown_name = gait.name
 
-    def set_gait_names(self, names: dict[str, list[str]] | None) -> None:
-        """The gait dropdown's choices: the presets, then the robot's shipped and saved gaits."""
-        if names is not None:
-            options = [*gait_module.PRESET_NAMES, *names["shipped"], *names["saved"]]
-            self.preset.options = list(dict.fromkeys(options))
+    def set_gait_names(self, names: dict[str, Any] | None) -> None:
+        """The gait dropdown's choices from the robot's `list_gaits` reply: the gaits it can
+        walk, presets first (all its gaits where it does not say which), and the robot's own
+        gait; the others go to the "not for this robot" note with the robot's reason."""
+        if names is None:
+            return
+        entries = names.get("gaits")
+        if entries is None:  # a robot that does not say which gaits it can walk
+            entries = [
+                {"name": name, "walkable": True}
+                for name in (*gait_module.PRESET_NAMES, *names["shipped"], *names["saved"])
+            ]
+        walkable = [entry["name"] for entry in entries if entry["walkable"]]
+        presets = [name for name in gait_module.PRESET_NAMES if name in walkable]
+        self.preset.options = list(dict.fromkeys([*presets, *walkable, self.gait.name]))
+        if self.gait.name in self.preset.options:
+            self.preset.value = self.gait.name
+        others = [entry for entry in entries if not entry["walkable"]]
+        self.not_walkable.label = f"not for this robot ({len(others)})"
+        self.not_walkable.visible = bool(others)
+        self.why_not.content = "\n".join(
+            f"- **{entry['name']}**: {entry.get('why_not') or 'the robot cannot walk it'}"
+            for entry in others
+        )
 
     def drive_to(self, vx: float, vy: float, wz: float) -> None:
         """Show this walk command on the Drive sliders and send it."""
-        for axis, value in zip(COMMAND_RANGES, (vx, vy, wz), strict=True):
-            self.drive[axis].value = value
-        self._drive(float(vx), float(vy), float(wz))
+        with self._driving:
+            for axis, value in zip(COMMAND_RANGES, (vx, vy, wz), strict=True):
+                self.drive[axis].value = value
+            self._drive(float(vx), float(vy), float(wz))
 
     # -- the Gait tab ----------------------------------------------------------------------------
 
@@ -105,8 +138,12 @@ class ControlPanel:
             "gait",
             options=names,
             initial_value=names[0],
-            hint="presets and gaits saved on the robot",
+            hint="the gaits this robot can walk: shipped ones and those saved on it",
         )
+        self.not_walkable = gui.add_folder("not for this robot", expand_by_default=False)
+        with self.not_walkable:
+            self.why_not = gui.add_markdown("")
+        self.not_walkable.visible = False
         self.set_gait_names(gait_names)
 
         @self.preset.on_update
@@ -172,7 +209,7 @@ class ControlPanel:
             except (yaml.YAMLError, UnicodeDecodeError, GaitError) as error:
                 self._notify(f"{file.name} is not a gait file", str(error), "red", 10.0)
                 return
-            self.outbox.put(gait=loaded.model_dump(mode="json", exclude={"expected_feasible"}))
+            self.outbox.put(action=("file", loaded.model_dump(mode="json")))
 
     def _choice_callback(self, field: str, dropdown: viser.GuiDropdownHandle):
         def callback(event) -> None:
@@ -232,14 +269,28 @@ class ControlPanel:
         )
 
     def _drive_callback(self, event) -> None:
-        if event.client is not None:
-            self.drive_to(*(self.drive[axis].value for axis in COMMAND_RANGES))
+        """A person moved a Drive slider or typed in its box: send the three as they are now
+        (the newest values: read under the lock), bringing a typed value beyond a slider's
+        range to its end, and saying so."""
+        if event.client is None:  # set by the studio itself
+            return
+        with self._driving:
+            values = {axis: float(self.drive[axis].value) for axis in COMMAND_RANGES}
+            for axis, value in values.items():
+                low, high, _ = COMMAND_RANGES[axis]
+                if not low <= value <= high:
+                    values[axis] = float(np.clip(value, low, high))
+                    self.drive[axis].value = values[axis]
+                    self._notify(*_beyond_the_drive_range(axis, value, values[axis]))
+            self._drive(*values.values())
 
     def _nudge(self, axis: str, sign: int) -> None:
-        values = {name: self.drive[name].value for name in COMMAND_RANGES}
-        low, high, _ = COMMAND_RANGES[axis]
-        values[axis] = float(np.clip(round(values[axis] + sign * KEY_STEPS[axis], 4), low, high))
-        self.drive_to(*values.values())
+        with self._driving:
+            values = {name: self.drive[name].value for name in COMMAND_RANGES}
+            low, high, _ = COMMAND_RANGES[axis]
+            step = round(values[axis] + sign * KEY_STEPS[axis], 4)
+            values[axis] = float(np.clip(step, low, high))
+            self.drive_to(*values.values())
 
     # -- the View tab ----------------------------------------------------------------------------
 
@@ -269,3 +320,20 @@ class ControlPanel:
         @preview.on_update
         def _(_) -> None:
             self._preview(preview.value)
+
+
+DRIVE_UNITS = {"vx": "m/s", "vy": "m/s", "wz": "rad/s"}
+
+
+def _beyond_the_drive_range(axis: str, asked: float, sent: float) -> tuple[str, str, str, float]:
+    """The notice for a typed command beyond its Drive slider: title, body, colour, seconds."""
+    unit = DRIVE_UNITS[axis]
+    low, high, _ = COMMAND_RANGES[axis]
+    return (
+        f"{axis} {asked:g} {unit} is beyond the Drive range; sent {sent:g} {unit}",
+        f"The {axis} slider spans {low:g} to {high:g} {unit}, about what a gait walks: the robot "
+        "scales any larger command into its step limits (the status line shows what it "
+        "applies).",
+        "orange",
+        8.0,
+    )

@@ -5,7 +5,7 @@ threads, the reconnection and the periodic sync; it never touches the page. It r
 the robot really did through callbacks, each called from one of its threads:
 
 * `on_gait(gait, changed)` — the robot's gait (a reply, a load, a reconnection, a sync);
-* `on_rejection(error)` — the robot refused a change and keeps its last valid gait;
+* `on_rejection(refusal)` — the robot refused a change (`Refusal`) and keeps its last valid gait;
 * `on_telemetry(message)` — one telemetry message (about `TELEMETRY_RATE` Hz);
 * `on_connection(connected)` — the connection was lost or is back;
 * `on_done(kind, argument)` — an action ("save", "reset") the robot carried out;
@@ -15,6 +15,10 @@ Threads: viser calls the control callbacks from its own threads; they only recor
 wish (`Outbox`). The sender thread sends those wishes in order, newest value wins, so a slider
 dragged fast costs one request per frame at most. The listener thread reads telemetry and,
 when the connection is gone, reconnects.
+
+Besides the robot's gait the session keeps what the page needs to say about it: the gait as
+last loaded or saved (`loaded`, so the page can say "modified"), the last refusal until a later
+change is accepted or `REFUSAL_SHOWN` seconds pass, and whether anyone has driven yet.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import logging
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 from quadgait.gait import Gait
@@ -35,10 +40,27 @@ TELEMETRY_RATE = 30.0
 """Hz of telemetry the studio asks for (the 3D view's frame rate)."""
 SYNC_PERIOD = 2.0
 """Seconds between checks for gait changes made by anyone else."""
+REFUSAL_SHOWN = 20.0
+"""Seconds a refusal stays on the page, unless a later change is accepted first."""
 
 
 def _ignore(*_: Any) -> None:
     pass
+
+
+@dataclass(frozen=True)
+class Refusal:
+    """A change the robot refused: `asked` (the gait fields sent, SI units; empty for an
+    action such as a load), the robot's `error` (its message and field), and when."""
+
+    error: RobotError
+    asked: dict[str, Any]
+    at: float  # time.monotonic()
+
+
+def same_gait(one: Gait, other: Gait) -> bool:
+    """Whether two gaits walk alike: every parameter equal, whatever their names."""
+    return one.model_copy(update={"name": other.name}) == other
 
 
 class Outbox:
@@ -48,7 +70,8 @@ class Outbox:
         self.condition = threading.Condition()
         self.gait: dict[str, Any] = {}
         self.command: tuple[float, float, float] | None = None
-        self.actions: list[tuple[str, Any]] = []  # ("load", name), ("save", name), ("reset", None)
+        # ("load", name), ("save", name), ("reset", None), ("file", gait fields read from a file)
+        self.actions: list[tuple[str, Any]] = []
 
     def pending(self, field: str, default: Any) -> Any:
         """The gait value waiting to be sent for `field`, else `default`."""
@@ -85,14 +108,16 @@ class Session:
         self.client: RobotClient | None = self._connect()
         self.info: dict[str, Any] = self.client.info
         self.gait = Gait.model_validate(self.info["gait"])
+        self.loaded = self.gait  # as last loaded (by anyone) or saved: "modified" is against it
         self.command = (0.0, 0.0, 0.0)
+        self.driven = False  # whether this studio has sent a walk command other than a stop
         self.state: dict[str, Any] = {}  # the last telemetry message
         self.connected = True
         self.fallen = False
-        self.rejection = ""  # the robot's reason for refusing the last change, until one passes
+        self.refusal: Refusal | None = None  # the last refused change, until a later one passes
         self.outbox = Outbox()
         self.on_gait: Callable[[Gait, bool], None] = _ignore
-        self.on_rejection: Callable[[RobotError], None] = _ignore
+        self.on_rejection: Callable[[Refusal], None] = _ignore
         self.on_telemetry: Callable[[dict[str, Any]], None] = _ignore
         self.on_connection: Callable[[bool], None] = _ignore
         self.on_done: Callable[[str, Any], None] = _ignore
@@ -121,10 +146,26 @@ class Session:
     def set_command(self, vx: float, vy: float, wz: float) -> None:
         """Send this walk command (m/s, m/s, rad/s) soon; the newest wins."""
         self.command = (float(vx), float(vy), float(wz))
+        self.driven = self.driven or any(self.command)
         self.outbox.put(command=self.command)
 
-    def gait_names(self) -> dict[str, list[str]] | None:
-        """The robot's gaits, {"shipped": [...], "saved": [...]}; None if it cannot say now."""
+    @property
+    def modified(self) -> bool:
+        """Whether the robot's gait differs from the gait as last loaded or saved."""
+        return not same_gait(self.gait, self.loaded)
+
+    def current_refusal(self, now: float | None = None) -> Refusal | None:
+        """The last refusal, while no later change has passed and for `REFUSAL_SHOWN` s."""
+        refusal = self.refusal
+        now = time.monotonic() if now is None else now
+        if refusal is None or now - refusal.at > REFUSAL_SHOWN:
+            return None
+        return refusal
+
+    def gait_names(self) -> dict[str, Any] | None:
+        """The robot's `list_gaits` reply: {"shipped": [...], "saved": [...]} and, from robots
+        that say which they can walk, "gaits": [{"name", "source", "walkable", "why_not"}];
+        None if it cannot say now."""
         if self.client is None:
             return None
         with contextlib.suppress(RobotError, ConnectionError, TimeoutError, OSError):
@@ -167,7 +208,7 @@ class Session:
         if old is not None:
             old.close()
         self.connected = True
-        self._accepted(Gait.model_validate(client.info["gait"]))
+        self._accepted(Gait.model_validate(client.info["gait"]), loaded=True)
         self.on_notice("Robot connected", "The robot is back; its gait is shown.", "green", 4.0)
         self.on_connection(True)
         return True
@@ -193,21 +234,26 @@ class Session:
                 log.exception("could not send %s", taken)
                 self.on_notice("Not sent", f"{type(error).__name__}: {error}", "red", 10.0)
 
-    def _send_gait(self, changes: dict[str, Any]) -> None:
+    def _send_gait(self, changes: dict[str, Any], loaded: bool = False) -> None:
         try:
             result = self.client.set_gait(**changes)
         except RobotError as error:
-            self._rejected(error)
+            self._rejected(error, changes)
             return
-        self._accepted(Gait.model_validate(result["gait"]))
+        self._accepted(Gait.model_validate(result["gait"]), loaded)
 
     def _act(self, kind: str, argument: Any) -> None:
         client = self.client
         try:
             if kind == "load":
-                self._accepted(Gait.model_validate(client.load_gait(argument)["gait"]))
+                gait = Gait.model_validate(client.load_gait(argument)["gait"])
+                self._accepted(gait, loaded=True)
+            elif kind == "file":
+                self._send_gait(argument, loaded=True)
             elif kind == "save":
                 client.save_gait(argument)
+                self.loaded = self.gait
+                self.refusal = None
                 self.on_done(kind, argument)
                 self.on_notice(
                     "Gait saved", f"The robot keeps this gait as {argument!r}.", "green", 4
@@ -217,19 +263,20 @@ class Session:
                 self.fallen = False
                 self.on_done(kind, argument)
         except RobotError as error:
-            self._rejected(error)
+            self._rejected(error, {})
 
-    def _accepted(self, gait: Gait) -> None:
+    def _accepted(self, gait: Gait, loaded: bool = False) -> None:
+        """The robot has `gait` (`loaded`: as loaded, not changed; a new name counts too)."""
         changed = gait != self.gait
         self.gait = gait
-        self.rejection = ""
+        if loaded or gait.name != self.loaded.name:
+            self.loaded = gait
+        self.refusal = None
         self.on_gait(gait, changed)
 
-    def _rejected(self, error: RobotError) -> None:
-        field = f" ({error.field})" if error.field else ""
-        self.rejection = f"{error.message}{field}"
-        self.on_notice(f"The robot refused the change{field}", error.message, "red", 10.0)
-        self.on_rejection(error)
+    def _rejected(self, error: RobotError, asked: dict[str, Any]) -> None:
+        self.refusal = Refusal(error, asked, time.monotonic())
+        self.on_rejection(self.refusal)
 
     # -- telemetry -------------------------------------------------------------------------------
 
