@@ -1,0 +1,166 @@
+"""A studio you can trust at first sight (issue 11), in a real browser: Debian's Chromium.
+
+Each test works the page as a newcomer does (clicks, typing, keys) and then asks the robot
+itself, over the protocol, what it has: what the page shows must be what the robot has, a
+refusal must speak the page's units and not outstay its change, the gait dropdown must offer
+only what this robot can walk. Screenshots go to `test-artifacts/` for a person to look at.
+"""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from studio_browser import eventually, open_studio, pytestmark, screenshot  # noqa: F401
+
+DRIVE = {"vx": "vx forward m/s", "vy": "vy left m/s", "wz": "wz turn left rad/s"}
+
+
+def row(page, label: str):
+    """The row of one control by its whole label (`slider_row` reads only the label's first
+    text node; viser breaks "m/s" into two)."""
+    return page.locator(
+        f'xpath=//label[normalize-space(.)="{label}"]'
+        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
+    )
+
+
+def number_box(page, label: str):
+    return row(page, label).locator("input.mantine-NumberInput-input")
+
+
+def type_into(page, label: str, text: str) -> None:
+    """As a person types: click into the box, select what is there, type, Enter."""
+    box = number_box(page, label)
+    box.click()
+    box.press("Control+a")
+    box.press_sequentially(text, delay=30)
+    box.press("Enter")
+
+
+def command(running) -> list[float]:
+    return running.client.get_state()["command"]
+
+
+def test_the_status_block_tells_a_newcomer_how_to_drive(page, running):
+    running.studio.session.driven = False  # as on a studio just started
+    hint = page.get_by_text("press W to walk", exact=False).first
+    hint.wait_for(timeout=15_000)
+    screenshot(page, "trust-hint")
+    page.mouse.click(800, 700)  # on the 3D view, away from the panels
+    page.keyboard.press("w")
+    eventually(lambda: command(running)[0] > 0, what="W drives the robot")
+    hint.wait_for(state="hidden", timeout=15_000)
+    page.keyboard.press(" ")
+
+
+def test_typed_drive_values_reach_the_robot_after_stop(page, running):
+    """Stop, wait, type vx then wz: the robot has both, and the boxes show them (10 tries)."""
+    running.studio.drive(0.0, 0.0, 0.0)
+    page.get_by_role("tab", name="Drive").click()
+    stop = page.get_by_role("button", name="Stop")
+    for attempt in range(10):
+        vx, wz = round(0.1 + 0.01 * attempt, 2), round(0.5 + 0.05 * attempt, 2)
+        stop.click()  # the page sets the boxes back to 0 (they were not, after the first try)
+        eventually(lambda: command(running) == [0.0, 0.0, 0.0], what="Stop stops the robot")
+        time.sleep(2.0 if attempt % 2 else 0.5)
+        type_into(page, DRIVE["vx"], f"{vx:g}")
+        type_into(page, DRIVE["wz"], f"{wz:g}")
+        eventually(
+            lambda vx=vx, wz=wz: command(running) == pytest.approx([vx, 0.0, wz]),
+            what=f"try {attempt}: vx {vx} and wz {wz} on the robot",
+            show=lambda: f"robot {command(running)}, studio {running.studio.session.command}",
+        )
+        assert number_box(page, DRIVE["vx"]).input_value() == f"{vx:g}"
+        assert number_box(page, DRIVE["wz"]).input_value() == f"{wz:g}"
+    stop.click()
+    screenshot(page, "trust-drive-typed")
+
+
+@pytest.mark.xfail(
+    reason="viser's number box (Mantine NumberInput) drops a programmatic fill (focus, select "
+    "and insert at once, as Playwright's fill does; no person types so) into a box the "
+    "server has just set: the change never leaves the browser, so the studio cannot see it",
+    strict=False,
+)
+def test_a_fill_into_a_box_the_page_has_just_zeroed_reaches_the_robot(page, running):
+    running.studio.drive(0.0, 0.0, 0.0)
+    page.get_by_role("tab", name="Drive").click()
+    type_into(page, DRIVE["vx"], "0.1")
+    eventually(lambda: command(running)[0] == pytest.approx(0.1), what="vx 0.1")
+    page.get_by_role("button", name="Stop").click()
+    eventually(lambda: number_box(page, DRIVE["vx"]).input_value() == "0", what="vx box at 0")
+    box = number_box(page, DRIVE["vx"])
+    box.fill("0.2")
+    box.press("Enter")
+    eventually(lambda: command(running)[0] == pytest.approx(0.2), 5, "filled vx 0.2")
+
+
+def test_the_page_shows_what_the_robot_has_for_beta_and_vy(page, running):
+    type_into(page, "β power ratio", "0.99")
+    eventually(lambda: running.gait()["power_ratio"] == pytest.approx(0.99), what="β 0.99")
+    thumb = row(page, "β power ratio").get_by_role("slider")
+    eventually(lambda: thumb.get_attribute("aria-valuenow") == "0.99", what="β slider at 0.99")
+    assert number_box(page, "β power ratio").input_value() == "0.99"
+
+    running.studio.drive(0.0, 0.0, 0.0)
+    page.get_by_role("tab", name="Drive").click()
+    type_into(page, DRIVE["vy"], "0.5")  # beyond the slider's ±0.3 m/s
+    page.get_by_text("is beyond the Drive range", exact=False).first.wait_for(timeout=15_000)
+    eventually(lambda: command(running)[1] == pytest.approx(0.3), what="vy 0.3 on the robot")
+    vy = row(page, DRIVE["vy"]).get_by_role("slider")
+    eventually(lambda: vy.get_attribute("aria-valuenow") == "0.3", what="vy slider at 0.3")
+    eventually(lambda: number_box(page, DRIVE["vy"]).input_value() == "0.3", what="vy box 0.3")
+    screenshot(page, "trust-beta-vy")
+    page.get_by_role("button", name="Stop").click()
+
+
+def test_the_gait_dropdown_offers_only_gaits_this_robot_can_walk(page, running):
+    listing = running.client.list_gaits()["gaits"]
+    unwalkable = {entry["name"] for entry in listing if not entry["walkable"]}
+    assert {"go1-trot", "bound"} <= unwalkable  # the robot's own verdict, for the ERS-210
+    page.get_by_role("combobox", name="gait", exact=True).click()
+    page.get_by_role("option", name="trot", exact=True).wait_for()
+    offered = set(page.get_by_role("option").all_inner_texts())
+    assert offered and not offered & unwalkable, offered & unwalkable
+    page.keyboard.press("Escape")
+    note = page.get_by_text("not for this robot", exact=False).first
+    note.click()  # the collapsed note opens
+    page.get_by_text("go1-trot", exact=True).first.wait_for(timeout=15_000)
+    why = next(entry["why_not"] for entry in listing if entry["name"] == "go1-trot")
+    page.get_by_text(why[:40], exact=False).first.wait_for()
+    screenshot(page, "trust-gaits")
+
+
+def test_a_refusal_speaks_mm_clears_when_a_change_passes_and_no_new_page_sees_it(
+    page, running, browser
+):
+    type_into(page, "FH front height mm", "150")  # in range, but the legs cannot reach from there
+    page.get_by_text("Rejected: FH front height 150 mm", exact=False).first.wait_for(timeout=15_000)
+    assert running.gait()["front_height"] == pytest.approx(0.11)
+    screenshot(page, "trust-refusal")
+    newcomer = open_studio(browser, running.studio)
+    try:
+        newcomer.get_by_text("walking").first.wait_for()
+        assert newcomer.get_by_text("Rejected:", exact=False).count() == 0
+    finally:
+        newcomer.close()
+    type_into(page, "FH front height mm", "150")  # refused again
+    page.get_by_text("Rejected:", exact=False).first.wait_for(timeout=15_000)
+    type_into(page, "β power ratio", "0.45")  # a change the robot accepts
+    eventually(lambda: running.gait()["power_ratio"] == pytest.approx(0.45), what="β 0.45")
+    page.get_by_text("Rejected:", exact=False).first.wait_for(state="hidden", timeout=15_000)
+
+
+def test_a_changed_gait_says_modified_until_one_is_loaded(page, running):
+    status = page.get_by_text("Sony AIBO ERS-210 at", exact=False).first
+    status.wait_for()
+    assert "(modified)" not in status.inner_text()
+    type_into(page, "β power ratio", "0.5")
+    eventually(lambda: "trot (modified)" in status.inner_text(), what="trot (modified)")
+    screenshot(page, "trust-modified")
+    page.get_by_role("combobox", name="gait", exact=True).click()
+    page.get_by_role("option", name="pace", exact=True).click()
+    eventually(lambda: running.gait()["name"] == "pace", what="the robot walks the pace")
+    eventually(lambda: "(modified)" not in status.inner_text(), what="pace, as loaded")
