@@ -407,6 +407,25 @@ def test_the_gait_dropdown_offers_only_what_this_robot_can_walk() -> None:
     assert page.not_walkable.visible and page.not_walkable.label == "not for this robot (2)"
     assert "**go1-trot**: FH 300 mm" in page.why_not.content
     assert "**bound**: falls over" in page.why_not.content
+    # The robot's reasons in the page's units.
+    ControlPanel.set_gait_names(
+        page,
+        {
+            **listing,
+            "gaits": [
+                {
+                    "name": "go1-trot",
+                    "source": "shipped",
+                    "walkable": False,
+                    "why_not": "gait 'go1-trot' does not suit ers210:\n  front_height (FH) = "
+                    "0.3 m is outside the ers210 range 0.05 to 0.15 m",
+                }
+            ],
+        },
+    )
+    assert page.why_not.content == (
+        "- **go1-trot**: front_height (FH) = 300 mm is outside the ers210 range 50 to 150 mm"
+    )
 
 
 def test_a_robot_that_does_not_say_what_it_can_walk_offers_all_its_gaits() -> None:

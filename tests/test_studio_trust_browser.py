@@ -45,7 +45,7 @@ def command(running) -> list[float]:
 
 def test_the_status_block_tells_a_newcomer_how_to_drive(page, running):
     running.studio.session.driven = False  # as on a studio just started
-    hint = page.get_by_text("press W to walk", exact=False).first
+    hint = page.get_by_text("click the 3D view and press W", exact=False).first
     hint.wait_for(timeout=15_000)
     screenshot(page, "trust-hint")
     page.mouse.click(800, 700)  # on the 3D view, away from the panels
@@ -128,8 +128,8 @@ def test_the_gait_dropdown_offers_only_gaits_this_robot_can_walk(page, running):
     note = page.get_by_text("not for this robot", exact=False).first
     note.click()  # the collapsed note opens
     page.get_by_text("go1-trot", exact=True).first.wait_for(timeout=15_000)
-    why = next(entry["why_not"] for entry in listing if entry["name"] == "go1-trot")
-    page.get_by_text(why[:40], exact=False).first.wait_for()
+    page.get_by_text("front_height (FH) = 300 mm", exact=False).first.wait_for()  # mm, not m
+    page.wait_for_timeout(500)  # the folder's opening
     screenshot(page, "trust-gaits")
 
 

@@ -226,8 +226,8 @@ class Studio:
             )
         if not session.driven and session.connected:
             lines.append(
-                "👉 Click the 3D view and press **W** to walk (S back, A/D sideways, Q/E turn, "
-                "space stops), or open the **Drive** tab."
+                "**To walk**: click the 3D view and press **W** (S back, A/D sideways, Q/E "
+                "turn, space stops), or open the **Drive** tab."
             )
         self.status.content = "  \n".join(lines)
         refusal = session.current_refusal()

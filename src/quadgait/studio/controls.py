@@ -282,7 +282,13 @@ def refusal_text(robot: Robot, asked: dict[str, Any], field: str | None, message
     """
     fields = [field] if field in asked else list(asked)
     asked_text = ", ".join(describe(robot, name, asked[name]) for name in fields)
+    reason = in_page_words(message, milliseconds=field in ("front_lead", "back_lead"))
+    return f"{asked_text}: {reason}" if asked_text else reason
+
+
+def in_page_words(message: str, milliseconds: bool = False) -> str:
+    """The robot's reason on one line, without its heading ("gait 'x' does not suit y:") or
+    the value in SI units, its metres in mm (`in_page_units`)."""
     reason = _GOT.sub("", _HEADER.sub("", message.strip())).strip()
     reason = "; ".join(line.strip() for line in reason.splitlines() if line.strip())
-    reason = in_page_units(reason, milliseconds=field in ("front_lead", "back_lead"))
-    return f"{asked_text}: {reason}" if asked_text else reason
+    return in_page_units(reason, milliseconds)

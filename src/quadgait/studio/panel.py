@@ -26,7 +26,13 @@ from quadgait import gait as gait_module
 from quadgait.gait import Gait, GaitError, StepLimit
 from quadgait.robots import Robot
 from quadgait.stroke import Shape
-from quadgait.studio.controls import COMMAND_RANGES, KEY_STEPS, Parameter, parameters
+from quadgait.studio.controls import (
+    COMMAND_RANGES,
+    KEY_STEPS,
+    Parameter,
+    in_page_words,
+    parameters,
+)
 from quadgait.studio.scene import Scene
 from quadgait.studio.session import Outbox
 
@@ -118,7 +124,7 @@ class ControlPanel:
         self.not_walkable.label = f"not for this robot ({len(others)})"
         self.not_walkable.visible = bool(others)
         self.why_not.content = "\n".join(
-            f"- **{entry['name']}**: {entry.get('why_not') or 'the robot cannot walk it'}"
+            f"- **{entry['name']}**: {in_page_words(entry.get('why_not') or 'no reason given')}"
             for entry in others
         )
 
