@@ -53,3 +53,87 @@ def test_a_floor_under_a_standing_robot_does_not_move() -> None:
     assert (grid.width, grid.height, grid.cell_size) == (Floor.SIZE, Floor.SIZE, Floor.CELL)
     sections = Floor.SECTION / Floor.CELL  # a section is whole cells
     assert abs(sections - round(sections)) < 1e-9
+
+
+# --- the figures' axes -----------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def ers210():
+    from quadgait import robots
+
+    return robots.load("ers210")
+
+
+@pytest.fixture(scope="module", params=["trot", "pace", "ers210-trot"])
+def walking(request, ers210):
+    """A gait, its arrays and its step limits in every direction, as the studio draws them."""
+    from quadgait import gait as gait_module
+    from quadgait.feasibility import step_limits
+    from quadgait.gait_arrays import GaitArrays
+
+    gait = gait_module.preset(request.param)
+    arrays = GaitArrays.of(ers210, [gait])
+    return gait, arrays, step_limits(ers210, arrays, directions=72)
+
+
+COMMANDS = [(0.0, 0.0, 0.0), (0.05, 0.0, 0.0), (0.4, 0.0, 0.0), (-0.2, 0.1, 0.0), (0.0, 0.0, 1.5)]
+
+
+def _axis_ranges(figure) -> dict[str, tuple[float, float]]:
+    layout = figure.to_plotly_json()["layout"]
+    return {name: tuple(axis["range"]) for name, axis in layout.items() if "axis" in name}
+
+
+def test_the_step_figure_keeps_its_axes_for_every_command(ers210, walking) -> None:
+    from quadgait import plots
+    from quadgait.studio import figures
+
+    gait, _, limits = walking
+    drawn = []
+    for command in COMMANDS:
+        command = np.array(command)
+        commanded = plots.commanded_stroke(ers210, gait, command) if np.any(command) else None
+        figure = figures.steps(gait, ers210, limits, command, commanded)
+        ranges = _axis_ranges(figure)
+        assert ranges["xaxis"][0] > ranges["xaxis"][1]  # y left is drawn to the left
+        assert figure.layout.xaxis.autorange is False and figure.layout.yaxis.autorange is False
+        drawn.append(ranges)
+        # Everything drawn lies within the axes: body, reach, strokes, commanded paths.
+        (low_y, high_y), (low_x, high_x) = sorted(ranges["xaxis"]), ranges["yaxis"]
+        for trace in figure.data:
+            assert np.all((low_y <= np.array(trace.x)) & (np.array(trace.x) <= high_y)), trace.name
+            assert np.all((low_x <= np.array(trace.y)) & (np.array(trace.y) <= high_x)), trace.name
+    assert all(ranges == drawn[0] for ranges in drawn)
+
+
+def test_the_stroke_figure_keeps_its_axes_for_every_command(ers210, walking) -> None:
+    from quadgait import plots
+    from quadgait.studio import figures
+
+    gait, arrays, limits = walking
+    drawn = []
+    for command in COMMANDS[1:]:
+        vectors = plots.shown_vectors(ers210, arrays, np.array(command), limits)
+        commanded = plots.commanded_stroke(ers210, gait, np.array(command))
+        figure = figures.stroke(gait, ers210, vectors, limits=limits, commanded=commanded)
+        drawn.append(_axis_ranges(figure))
+        for trace in figure.data:
+            x_range = drawn[-1]["xaxis" if trace.xaxis == "x" else "xaxis2"]
+            assert np.all((x_range[0] <= np.array(trace.x)) & (np.array(trace.x) <= x_range[1]))
+            z_range = drawn[-1]["yaxis"]
+            assert np.all((z_range[0] <= np.array(trace.y)) & (np.array(trace.y) <= z_range[1]))
+    example = figures.stroke(gait, ers210, limits=limits)
+    assert all(ranges == drawn[0] == _axis_ranges(example) for ranges in drawn)
+
+
+def test_the_stroke_figure_says_when_its_stroke_is_only_an_example(ers210, walking) -> None:
+    from quadgait import plots
+    from quadgait.studio import figures
+
+    gait, arrays, limits = walking
+    standing = figures.stroke(gait, ers210, limits=limits).layout.title.text
+    assert figures.EXAMPLE_STROKE in standing and "stands" in standing
+    vectors = plots.shown_vectors(ers210, arrays, np.array([0.1, 0.0, 0.0]), limits)
+    walking_title = figures.stroke(gait, ers210, vectors, limits=limits).layout.title.text
+    assert figures.EXAMPLE_STROKE not in walking_title

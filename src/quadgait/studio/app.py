@@ -33,6 +33,8 @@ from quadgait.studio.session import TELEMETRY_RATE, Refusal, Session
 
 PERIODS = {"status": 0.5, "live": 0.25, "timing": 0.25}
 """Seconds between refreshes of the slower parts of the page."""
+FIGURES_WIDTH = 420
+"""px: the figures' panel, at the left edge (the controls' panel takes 384 at the right)."""
 
 
 class Studio:
@@ -111,6 +113,8 @@ class Studio:
         gui.configure_theme(
             control_width="large", show_share_button=False, brand_color=(224, 123, 36)
         )
+        # The browser tab's title: viser's page says "Viser"; React moves a <title> into <head>.
+        gui.add_markdown(f"<title>quadgait studio — {self.robot.title}</title>")
         self.status = gui.add_markdown("connecting…")
         self.message = gui.add_markdown("")
         session = self.session
@@ -125,15 +129,17 @@ class Studio:
             preview=self._set_preview,
             notify=self._notify,
         )
+        # Both panels docked, one at each edge: the 3D view is the space between them, so no
+        # panel covers the robot at any window size (the camera aims at its middle).
+        gui.main_panel.dock_right()
         side = gui.add_panel()
-        with side.add_tab("Figures", viser.Icon.CHART_LINE):
-            self.figures = FigurePanel(
-                gui, self.robot, self.scene.regions, lambda: (session.gait, session.command)
-            )
+        self.figures = FigurePanel(
+            gui, side, self.robot, self.scene.regions, lambda: (session.gait, session.command)
+        )
         with side.add_tab("Live", viser.Icon.ACTIVITY):
             self.live_plots = LivePlots(gui, self.live)
         side.dock_left()
-        side.set_width(460)
+        side.set_width(FIGURES_WIDTH)
 
     def _drive(self, vx: float, vy: float, wz: float) -> None:
         self.session.set_command(vx, vy, wz)

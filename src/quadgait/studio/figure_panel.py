@@ -1,4 +1,4 @@
-"""When are the studio's figures drawn? The Figures tab, kept up with the robot's gait.
+"""When are the studio's figures drawn? The Figures and Stroke tabs, kept up with the robot's gait.
 
 `FigurePanel` shows the paper's Figs. 3, 2 and 7 (`figures`) for the robot's gait and the walk
 command, and the step-limit regions on the 3D floor. Step limits cost about 90 ms of Python,
@@ -32,14 +32,17 @@ FIGURE_DELAY = 0.15
 
 
 class FigurePanel:
-    """The timing, stroke and step figures in `gui`'s current tab, and `regions` on the floor.
+    """The timing and step figures (tab Figures) and the stroke figure (tab Stroke) in `panel`,
+    and `regions` on the floor.
 
+    Each tab holds no more than fits a 720 px high window, so the step figure is seen whole.
     `now()` gives what to draw: the robot's gait and the walk command (m/s, m/s, rad/s).
     """
 
     def __init__(
         self,
         gui: viser.GuiApi,
+        panel: viser.PanelHandle,
         robot: Robot,
         regions: StepRegions,
         now: Callable[[], tuple[Gait, tuple[float, float, float]]],
@@ -52,9 +55,11 @@ class FigurePanel:
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="studio-figures")
         # viser's aspect is height / width here (the figure's own height is ignored).
         self._timing_figure = figures.timing(now()[0])
-        self.timing_plot = gui.add_plotly(self._timing_figure, aspect=0.65)
-        self.stroke_plot = gui.add_plotly(go.Figure(), aspect=0.75)
-        self.steps_plot = gui.add_plotly(go.Figure(), aspect=0.8)
+        with panel.add_tab("Figures", viser.Icon.CHART_LINE):
+            self.timing_plot = gui.add_plotly(self._timing_figure, aspect=0.5)
+            self.steps_plot = gui.add_plotly(go.Figure(), aspect=1.0)
+        with panel.add_tab("Stroke", viser.Icon.CHART_DOTS):
+            self.stroke_plot = gui.add_plotly(go.Figure(), aspect=0.65)
 
     def mark_phase(self, phase: float) -> None:
         """Move the timing figure's clock mark to the gait clock's `phase` (periods)."""
@@ -90,7 +95,8 @@ class FigurePanel:
             self.stroke_plot.figure = figures.stroke(
                 gait, self.robot, vectors, limits=limits, commanded=commanded
             )
-            self.steps_plot.figure = figures.steps(gait, self.robot, limits, command, commanded)
+            shown = command if np.any(command) else None  # standing: no command to draw
+            self.steps_plot.figure = figures.steps(gait, self.robot, limits, shown, commanded)
             self.regions.set_outlines(plots.step_outlines(arrays, limits) / 1000.0)
         except Exception:  # a figure must never take the studio down
             log.exception("could not draw the figures")

@@ -18,7 +18,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from quadgait import plots
-from quadgait.feasibility import StepLimits
+from quadgait.feasibility import StepLimits, step_limits
 from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import LEG_NAMES, Robot
@@ -116,7 +116,10 @@ def stroke(
     `plots.COMMANDED_SHOWN_FROM`.
     """
     arrays = GaitArrays.of(robot, [gait])
-    if vectors is None:
+    if limits is None:
+        limits = step_limits(robot, arrays)
+    example = vectors is None
+    if example:
         vectors = plots.shown_vectors(robot, arrays, limits=limits)
     origins = plots.shoulder_origins(robot, arrays)
     traces = []
@@ -156,18 +159,82 @@ def stroke(
         if commanded is not None and commanded.departure[index] > plots.COMMANDED_SHOWN_FROM:
             drawn = (commanded.path(index) - origins[index]) * 1000
             traces.append(_commanded_trace(name, drawn[:, 0], drawn[:, 2], traces, axes))
-    return go.Figure(traces, _stroke_layout(gait))
+    title = f"{plots.stroke_title(gait)} (▼ landing, ▲ leaving)"
+    if example:
+        title += f"<br>{EXAMPLE_STROKE}"
+    return go.Figure(traces, _stroke_layout(title, stroke_axes(robot, arrays, limits)))
 
 
-def _stroke_layout(gait: Gait) -> dict[str, Any]:
-    layout = _layout(f"{plots.stroke_title(gait)} (▼ landing, ▲ leaving)", 300, top=50, legend=True)
-    # Two panels side by side sharing z; equal scale: each panel's x follows its own y.
+EXAMPLE_STROKE = "example: a forward stroke of half the step limit (the robot stands)"
+"""The stroke figure's second title line while there is no walk command to draw."""
+
+
+def stroke_axes(robot: Robot, arrays: GaitArrays, limits: StepLimits) -> dict[str, list[float]]:
+    """The stroke figure's fixed axes, mm: x of the front and the rear panel, z of both.
+
+    From the gait's reach, not from the stroke drawn: x spans every landing and leaving point
+    the step limits allow in any direction (from each leg's shoulder), z the floor up to the
+    highest lift; so the axes hold still while the command changes.
+    """
+    reach = (
+        plots.step_outlines(arrays, limits)[..., 0]
+        - plots.shoulder_origins(robot, arrays)[:, :1] * 1000
+    )
+    floor = arrays.posture.neutral[0, :, 2] * 1000
+    top = floor + arrays.lift[0] * 1000
+    axes = {}
+    for name, legs in (("front", [0, 1]), ("rear", [2, 3])):
+        axes[name] = _padded(reach[legs].min(), reach[legs].max(), 0.2)
+    axes["z"] = _padded(floor.min(), top.max(), 0.25)
+    return axes
+
+
+def _padded(low: float, high: float, share: float) -> list[float]:
+    """[low, high] widened by `share` of its span and at least 2 mm on each side."""
+    pad = max(share * (high - low), 2.0)
+    return [float(low - pad), float(high + pad)]
+
+
+def _stroke_layout(title: str, axes: dict[str, list[float]]) -> dict[str, Any]:
+    layout = _layout(title, 300, top=72 if "<br>" in title else 50, legend=True)
+    layout["legend"] |= {"y": 0, "yref": "container", "yanchor": "bottom"}  # as in `steps`
+    layout["margin"]["b"] = 85  # the axis titles, and the legend's two rows
+    # Two panels side by side sharing z; equal scale: each panel's x follows its own y. The
+    # ranges are fixed; equal scale then shrinks a panel rather than change its range.
     axis_title = {"text": "x from the shoulder (mm)"}
     gap = 0.025
-    layout["xaxis"] = _AXIS | {"domain": [0, 0.5 - gap], "scaleanchor": "y", "title": axis_title}
-    layout["xaxis2"] = _AXIS | {"domain": [0.5 + gap, 1], "scaleanchor": "y2", "title": axis_title}
-    layout["yaxis"] = _AXIS | {"title": {"text": "z (mm)"}}
-    layout["yaxis2"] = _AXIS | {"anchor": "x2", "matches": "y", "showticklabels": False}
+    fixed = {"autorange": False, "constrain": "domain"}
+    layout["xaxis"] = (
+        _AXIS
+        | fixed
+        | {
+            "domain": [0, 0.5 - gap],
+            "range": axes["front"],
+            "scaleanchor": "y",
+            "title": axis_title,
+        }
+    )
+    layout["xaxis2"] = (
+        _AXIS
+        | fixed
+        | {
+            "domain": [0.5 + gap, 1],
+            "range": axes["rear"],
+            "scaleanchor": "y2",
+            "title": axis_title,
+        }
+    )
+    layout["yaxis"] = _AXIS | fixed | {"range": axes["z"], "title": {"text": "z (mm)"}}
+    layout["yaxis2"] = (
+        _AXIS
+        | fixed
+        | {
+            "anchor": "x2",
+            "matches": "y",
+            "range": axes["z"],
+            "showticklabels": False,
+        }
+    )
     layout["annotations"] = [
         {
             "text": title,
@@ -209,8 +276,8 @@ def steps(
                     x=[start[1], end[1]],
                     y=[start[0], end[0]],
                     mode="lines+markers",
-                    line={"color": "black", "width": 1.5},
-                    marker={"symbol": "arrow", "angleref": "previous", "size": [0, 10]},
+                    line={"color": "black", "width": 2.5},
+                    marker={"symbol": "arrow", "angleref": "previous", "size": [0, 13]},
                     name="command strokes",
                     legendgroup="command",
                     showlegend=index == 0,
@@ -221,13 +288,59 @@ def steps(
             path = commanded.path(index) * 1000
             traces.append(_commanded_trace(name, path[:, 1], path[:, 0], traces))
     layout = _layout(plots.steps_title(gait, scale), 320, legend=True)
-    layout["xaxis"] = _AXIS | {"autorange": "reversed", "title": {"text": "y left (mm)"}}
+    # The legs are named on the body, so the legend is one row, in a margin of its own: the
+    # plot keeps its size whether or not a command is drawn.
+    layout["margin"]["b"] = 70
+    layout["legend"] |= {"y": 0, "yref": "container", "yanchor": "bottom"}
+    layout["annotations"] = _leg_names(robot)
+    across, ahead = steps_axes(robot, arrays, limits)
+    # Fixed ranges, the same for every command; y left is reversed (left drawn to the left).
+    # Equal scale then shrinks the plot rather than change a range.
+    layout["xaxis"] = _AXIS | {
+        "range": across[::-1],
+        "autorange": False,
+        "constrain": "domain",
+        "title": {"text": "y left (mm)"},
+    }
     layout["yaxis"] = _AXIS | {
+        "range": ahead,
+        "autorange": False,
+        "constrain": "domain",
         "scaleanchor": "x",
         "scaleratio": 1,
         "title": {"text": "x forward (mm)"},
     }
     return go.Figure(traces, layout)
+
+
+def steps_axes(
+    robot: Robot, arrays: GaitArrays, limits: StepLimits
+) -> tuple[list[float], list[float]]:
+    """The step figure's fixed axes, mm: y left and x forward.
+
+    From the body and the gait's step limits in every direction, not from the command drawn:
+    every stroke the engine may take lies within them, so they hold still while driving.
+    """
+    points = np.concatenate((plots.body_outline(robot), *plots.step_outlines(arrays, limits)))
+    ahead = _padded(points[:, 0].min(), points[:, 0].max(), 0.05)
+    across = _padded(points[:, 1].min(), points[:, 1].max(), 0.05)
+    return across, ahead
+
+
+def _leg_names(robot: Robot) -> list[dict[str, Any]]:
+    """Each leg's name on the body's quarter next to its step region (the legend then needs
+    one row only, which leaves the plot the height)."""
+    length, width = (size * 250 for size in robot.body.size[:2])  # a quarter, mm
+    return [
+        {
+            "text": plots.LEG_LABELS[name].replace(" ", "<br>"),
+            "x": width if name.endswith("l") else -width,
+            "y": length * 1.5 if name.startswith("f") else -length * 1.5,
+            "showarrow": False,
+            "font": {"size": FONT_SIZE - 1, "color": plots.LEG_COLOURS[name]},
+        }
+        for name in LEG_NAMES
+    ]
 
 
 def _reach_traces(robot: Robot, arrays: GaitArrays, limits: StepLimits) -> list[go.Scatter]:
@@ -254,6 +367,7 @@ def _reach_traces(robot: Robot, arrays: GaitArrays, limits: StepLimits) -> list[
                 mode="lines",
                 line={"color": plots.LEG_COLOURS[name]},
                 name=plots.LEG_LABELS[name],
+                showlegend=False,  # named on the body
             )
         )
     centres = arrays.centres[0] * 1000

@@ -4,12 +4,14 @@ The view is built from the same MuJoCo model the simulation runs (`quadgait.sim.
 what you see is the simulated body: a pose (torso x y z, quaternion w x y z, and the twelve
 joint angles, from telemetry or the kinematic preview) goes through MuJoCo's forward kinematics
 and places one scene frame per body. Around it: a floor grid that stays under the robot, each
-paw's recent trace, each leg's step-limit region on the floor under it (Fig. 7), and a camera
-that follows the body.
+paw's recent trace, each leg's step-limit region on the floor under it (Fig. 7), a camera
+that follows the body, and a note on each new page until its 3D view has drawn the robot.
 """
 
 from __future__ import annotations
 
+import contextlib
+import threading
 import time
 from collections import deque
 
@@ -234,6 +236,47 @@ class Floor:
             self._grid.position = (*centre, 0.0)
 
 
+class LoadingNote:
+    """Tells each new page that its 3D robot is on its way, until its 3D view has drawn it.
+
+    A page shows its controls in a second or two, but its first 3D frame can take many more
+    (software WebGL compiles every shader first: 5 to 23 s seen). The note goes once a pose has
+    been sent and the page has then rendered a frame for the studio (a tiny `get_render`): the
+    robot is drawn there by then.
+    """
+
+    TITLE = "Loading the 3D robot…"
+    WAIT = 300.0
+    """s: how long a page may take to draw its first frame before the note is dropped anyway."""
+
+    def __init__(self, server: viser.ViserServer) -> None:
+        self.posed = threading.Event()
+        self.notes: dict[int, viser.NotificationHandle] = {}  # client id -> its note
+        server.on_client_connect(self._greet)
+
+    def _greet(self, client: viser.ClientHandle) -> None:
+        self.notes[client.client_id] = client.add_notification(
+            self.TITLE,
+            "The robot appears here once this page has drawn its first 3D frame.",
+            loading=True,
+            with_close_button=False,
+        )
+        threading.Thread(
+            target=self._remove_once_drawn, args=(client,), name="studio-loading", daemon=True
+        ).start()
+
+    def _remove_once_drawn(self, client: viser.ClientHandle) -> None:
+        try:
+            if self.posed.wait(self.WAIT):
+                client.get_render(height=24, width=32, timeout=self.WAIT)
+        except Exception:  # gone, or never drew: nothing left to tell it
+            pass
+        note = self.notes.pop(client.client_id, None)
+        if note is not None:
+            with contextlib.suppress(Exception):
+                note.remove()
+
+
 class Scene:
     """The whole 3D view: the floor, the robot, its paw traces, step regions and the camera."""
 
@@ -247,6 +290,7 @@ class Scene:
         self.traces = PawTraces(server, rate)
         self.regions = StepRegions(server)
         self.camera = FollowCamera(server)
+        self.loading = LoadingNote(server)
         self.show_traces = True
         self._traced = 0.0
         self.aim_initial_camera(None)
@@ -263,6 +307,7 @@ class Scene:
         self.regions.follow(torso)
         self.floor.follow(torso)
         self.camera.follow(torso[:3])
+        self.loading.posed.set()
 
     def set_traces(self, on: bool) -> None:
         self.show_traces = on
