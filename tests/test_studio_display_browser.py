@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 
 import numpy as np
+import pytest
 
 from quadgait.studio.live import PLOTS
 from studio_browser import CHROMIUM, eventually, open_studio, pytestmark, screenshot  # noqa: F401 - pytestmark skips
@@ -75,3 +76,195 @@ def _switch_tabs_and_check_the_charts(page) -> None:
         chart = charts.nth(index)
         chart.scroll_into_view_if_needed()
         assert _coloured(chart.screenshot()) > 400, f"chart {index} draws its lines"
+
+
+VIEW = """() => {
+    const box = (element) => {
+        const r = element.getBoundingClientRect();
+        return [r.left, r.top, r.width, r.height];
+    };
+    const canvases = [...document.querySelectorAll("canvas")]
+        .filter((c) => !c.closest(".uplot, .js-plotly-plot"))
+        .sort((a, b) => b.width * b.height - a.width * a.height);
+    const notes = [...document.querySelectorAll(".mantine-Notification-root")].map(box);
+    return canvases.length ? {view: box(canvases[0]), notes} : null;
+}"""
+"""The 3D view's box on the page (its canvas) and the notifications' boxes over it."""
+
+
+def robot_in_view(page) -> tuple[int, str]:
+    """The torso's pixels inside the 3D view (notes over it left out), and what the page has on
+    top at their middle: "canvas" when nothing covers the robot."""
+    from quadgait.studio.scene import TORSO_COLOUR
+
+    boxes = page.evaluate(VIEW)
+    if boxes is None:
+        return 0, "no 3D view"
+    pixels = _pixels(page.screenshot())
+    mask = np.zeros(pixels.shape[:2], dtype=bool)
+    left, top, width, height = (round(value) for value in boxes["view"])
+    mask[top : top + height, left : left + width] = True
+    for left, top, width, height in (map(round, note) for note in boxes["notes"]):
+        mask[max(top, 0) : top + height, max(left, 0) : left + width] = False
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    assert TORSO_COLOUR[0] > TORSO_COLOUR[2]
+    torso = mask & (red - blue > 50) & (red - green > 30) & (red > 120)
+    if not torso.any():
+        return 0, "no robot"
+    rows, columns = np.nonzero(torso)
+    on_top = page.evaluate(
+        "([x, y]) => document.elementFromPoint(x, y).tagName.toLowerCase()",
+        [float(np.median(columns)), float(np.median(rows))],
+    )
+    return int(torso.sum()), on_top
+
+
+FIGURE_FIT = """() => [...document.querySelectorAll(".js-plotly-plot")]
+    .filter((plot) => plot.getBoundingClientRect().width > 0)
+    .map((plot) => {
+        const inner = plot.getBoundingClientRect();
+        const frame = plot.closest(".mantine-ScrollArea-viewport").getBoundingClientRect();
+        const svg = plot.querySelector("svg.main-svg").getBoundingClientRect();
+        const paper = plot.parentElement.getBoundingClientRect();
+        return {
+            title: plot._fullLayout.title.text,
+            inside: inner.top >= frame.top && inner.bottom <= frame.bottom + 1
+                && inner.left >= frame.left && inner.right <= frame.right + 1,
+            clipped: svg.width > paper.width + 1 || svg.height > paper.height + 1,
+        };
+    })"""
+"""Whether each figure shown lies wholly in its panel's visible part, and its drawing in its box."""
+
+
+@pytest.mark.parametrize("size", [(1600, 1000), (1280, 720)])
+def test_the_panels_leave_the_robot_in_view_and_the_step_figure_fits(page, running, size) -> None:
+    width, height = size
+    page.set_viewport_size({"width": width, "height": height})
+    found = []
+    eventually(
+        lambda: found.append(robot_in_view(page)) or found[-1][0] > 400,
+        60,
+        f"the robot in the 3D view at {width}×{height}",
+        show=lambda: found[-1],
+    )
+    screenshot(page, f"view-{width}x{height}")
+    _, on_top = found[-1]
+    assert on_top == "canvas", f"a panel covers the robot ({on_top} on top of it)"
+    # The 3D view is the space between the two docked panels.
+    view = page.evaluate(VIEW)["view"]
+    assert view[2] >= 0.3 * width and view[0] > 300 and view[0] + view[2] < width - 300
+
+    page.get_by_role("tab", name="Figures").click()
+    eventually(
+        lambda: any("max" in figure["title"] for figure in page.evaluate(FIGURE_FIT)),
+        30,
+        "the step figure",
+    )
+    for figure in page.evaluate(FIGURE_FIT):
+        assert figure["inside"], f"{figure['title']!r} is cut off at {width}×{height}"
+        assert not figure["clipped"], f"{figure['title']!r} is drawn larger than its box"
+    assert page.title() == f"quadgait studio — {running.studio.robot.title}"
+
+
+STEP_FIGURE = """() => {
+    const plot = [...document.querySelectorAll(".js-plotly-plot")]
+        .find((p) => p._fullLayout.title.text.includes("step"));
+    if (!plot) return null;
+    const layout = plot._fullLayout, across = layout.xaxis, ahead = layout.yaxis;
+    const strokes = plot._fullData.filter((trace) => trace.name === "command strokes")
+        .map((trace) => Math.hypot((trace.x[1] - trace.x[0]) * across._m,
+                                   (trace.y[1] - trace.y[0]) * ahead._m));
+    return {title: layout.title.text, across: across.range, ahead: ahead.range,
+            plot: [layout._size.w, layout._size.h], strokes};
+}"""
+"""The step figure as drawn: its title, axis ranges (mm), plot size and stroke lengths (px)."""
+
+
+def _step_figure_drawn(page, title: str, strokes: int):
+    """The step figure once its title says `title` and it draws `strokes` command strokes."""
+    figure = page.evaluate(STEP_FIGURE)
+    if figure is None or title not in figure["title"] or len(figure["strokes"]) != strokes:
+        return None
+    return figure
+
+
+def test_the_step_figure_holds_its_axes_while_driving(page, running) -> None:
+    page.get_by_role("tab", name="Figures").click()
+    seen = []
+    for vx, title in ((0.0, "maximum step"), (0.05, "scaled"), (0.15, "scaled"), (0.0, "maximum")):
+        running.studio.drive(vx, 0.0, 0.0)
+        strokes = 4 if vx else 0
+        eventually(
+            lambda t=title, n=strokes: _step_figure_drawn(page, t, n) is not None,
+            30,
+            f"the step figure at vx {vx}",
+        )
+        seen.append(_step_figure_drawn(page, title, strokes))
+        if vx:
+            # The command's strokes are marks one sees, not a few pixels.
+            assert min(seen[-1]["strokes"]) > 8, seen[-1]["strokes"]
+    screenshot(page, "step-figure-driving")
+    for figure in seen[1:]:
+        assert (figure["across"], figure["ahead"], figure["plot"]) == (
+            seen[0]["across"],
+            seen[0]["ahead"],
+            seen[0]["plot"],
+        )
+    assert seen[0]["across"][0] > seen[0]["across"][1]  # y left is drawn to the left
+
+
+def test_the_floor_stays_under_a_robot_that_walks_away(page, running) -> None:
+    from quadgait.studio.scene import Floor
+
+    studio = running.studio
+    running.client.set_command(vx=0.2)
+    try:
+        eventually(lambda: running.client.get_state()["odometry"][0] > 0.4, 60, "walked 40 cm")
+        torso = studio.scene.view._frames[0][1].position
+        centre = np.array(studio.scene.floor.centre)
+        assert np.linalg.norm(centre) >= Floor.SECTION  # the floor moved with the robot...
+        assert np.all(np.abs(np.array(torso[:2]) - centre) <= Floor.SECTION)  # ...under it
+        found = []
+        eventually(
+            lambda: found.append(robot_in_view(page)) or found[-1][0] > 400,
+            30,
+            "the walking robot in the 3D view",
+            show=lambda: found[-1],
+        )
+        assert found[-1][1] == "canvas"
+    finally:
+        running.client.stop()
+        screenshot(page, "walked-away")
+
+
+WATCH_NOTE = """
+window.__loadingNote = {seen: false, gone: false};
+new MutationObserver(() => {
+    const note = window.__loadingNote;
+    const shown = (document.body.innerText || "").includes("Loading the 3D robot");
+    if (shown) note.seen = true;
+    if (note.seen && !shown) note.gone = true;
+}).observe(document, {childList: true, subtree: true, characterData: true});
+"""
+"""Records whether the page ever showed the loading note, and whether it went afterwards."""
+
+
+def test_a_new_page_says_the_3d_robot_is_loading_until_it_is_drawn(browser, running) -> None:
+    page = browser.new_page(viewport={"width": 1280, "height": 720})
+    try:
+        page.add_init_script(WATCH_NOTE)
+        page.goto(running.studio.url)
+        eventually(lambda: page.evaluate("() => window.__loadingNote.seen"), 60, "the note")
+        eventually(lambda: page.evaluate("() => window.__loadingNote.gone"), 120, "the note gone")
+        # Gone because the 3D view drew the robot: it is there to be seen.
+        found = []
+        eventually(
+            lambda: found.append(robot_in_view(page)) or found[-1][0] > 400,
+            30,
+            "the robot in the 3D view",
+            show=lambda: found[-1],
+        )
+        assert not page.get_by_text("Loading the 3D robot").count()
+        screenshot(page, "loaded-note-gone")
+    finally:
+        page.close()
