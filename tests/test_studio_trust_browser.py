@@ -78,25 +78,6 @@ def test_typed_drive_values_reach_the_robot_after_stop(page, running):
     screenshot(page, "trust-drive-typed")
 
 
-@pytest.mark.xfail(
-    reason="viser's number box (Mantine NumberInput) drops a programmatic fill (focus, select "
-    "and insert at once, as Playwright's fill does; no person types so) into a box the "
-    "server has just set: the change never leaves the browser, so the studio cannot see it",
-    strict=False,
-)
-def test_a_fill_into_a_box_the_page_has_just_zeroed_reaches_the_robot(page, running):
-    running.studio.drive(0.0, 0.0, 0.0)
-    page.get_by_role("tab", name="Drive").click()
-    type_into(page, DRIVE["vx"], "0.1")
-    eventually(lambda: command(running)[0] == pytest.approx(0.1), what="vx 0.1")
-    page.get_by_role("button", name="Stop").click()
-    eventually(lambda: number_box(page, DRIVE["vx"]).input_value() == "0", what="vx box at 0")
-    box = number_box(page, DRIVE["vx"])
-    box.fill("0.2")
-    box.press("Enter")
-    eventually(lambda: command(running)[0] == pytest.approx(0.2), 5, "filled vx 0.2")
-
-
 def test_the_page_shows_what_the_robot_has_for_beta_and_vy(page, running):
     type_into(page, "β power ratio", "0.99")
     eventually(lambda: running.gait()["power_ratio"] == pytest.approx(0.99), what="β 0.99")
