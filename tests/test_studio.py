@@ -23,13 +23,12 @@ from quadgait import gait as gait_module
 from quadgait import plots, robots
 from quadgait.cli import main
 from quadgait.command import COMMAND_BOUNDS
-from quadgait.gait import BOUNDS
+from quadgait.gait import BOUNDS, ROBOT_LIMITS
 from quadgait.link.client import RobotError
 from quadgait.studio import scene
 from quadgait.studio.controls import (
     COMMAND_RANGES,
     KEY_STEPS,
-    ROBOT_LIMITS,
     Parameter,
     accepted_range,
     parameters,

@@ -228,17 +228,23 @@ def parse(data: dict[str, Any] | Gait, robot: Robot | None = None) -> Gait:
     return gait
 
 
+ROBOT_LIMITS: dict[str, str] = {
+    "front_height": "height",
+    "back_height": "height",
+    "front_lift": "lift",
+    "back_lift": "lift",
+    "period": "period",
+}
+"""Gait fields a robot narrows with its own `gait_limits`, and which of its limits: the one
+table `check` applies and the studio's ranges follow."""
+
+
 def check(gait: Gait, robot: Robot) -> None:
     """Raise `GaitError` if the gait's posture lies outside the robot's gait limits."""
-    limits = robot.gait_limits
     problems, fields = [], []
-    for field, symbol, (low, high), unit in (
-        ("front_height", "FH", limits.height, "m"),
-        ("back_height", "BH", limits.height, "m"),
-        ("front_lift", "FrontZ", limits.lift, "m"),
-        ("back_lift", "BackZ", limits.lift, "m"),
-        ("period", "period", limits.period, "s"),
-    ):
+    for field, limit in ROBOT_LIMITS.items():
+        low, high = getattr(robot.gait_limits, limit)
+        symbol, unit = BOUNDS[field][0], BOUNDS[field][3]
         value = getattr(gait, field)
         if not low <= value <= high:
             fields.append(field)

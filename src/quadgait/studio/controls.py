@@ -19,7 +19,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from quadgait.gait import BOUNDS, FOOT_BOUND, Gait
+from quadgait.gait import BOUNDS, FOOT_BOUND, ROBOT_LIMITS, Gait
 from quadgait.robots import GaitLimits, Robot
 
 FOOT_REACH_SHARE = 0.5
@@ -53,16 +53,6 @@ class Parameter:
         if self.coordinate is not None:
             value = value[self.coordinate]
         return round(value * self.scale, 6)
-
-
-ROBOT_LIMITS = {
-    "front_height": "height",
-    "back_height": "height",
-    "front_lift": "lift",
-    "back_lift": "lift",
-    "period": "period",
-}
-"""Gait fields the robot's `gait_limits` narrow (as `gait.check` applies them), and which limit."""
 
 
 def with_limits(robot: Robot, limits: dict[str, Any] | None) -> Robot:
