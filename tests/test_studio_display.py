@@ -7,6 +7,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from quadgait import gait as gait_module
+from quadgait import plots, robots
+from quadgait.feasibility import step_limits
+from quadgait.gait_arrays import GaitArrays
+from quadgait.studio import figures
 from quadgait.studio.scene import Floor
 
 
@@ -60,18 +65,12 @@ def test_a_floor_under_a_standing_robot_does_not_move() -> None:
 
 @pytest.fixture(scope="module")
 def ers210():
-    from quadgait import robots
-
     return robots.load("ers210")
 
 
 @pytest.fixture(scope="module", params=["trot", "pace", "ers210-trot"])
 def walking(request, ers210):
     """A gait, its arrays and its step limits in every direction, as the studio draws them."""
-    from quadgait import gait as gait_module
-    from quadgait.feasibility import step_limits
-    from quadgait.gait_arrays import GaitArrays
-
     gait = gait_module.preset(request.param)
     arrays = GaitArrays.of(ers210, [gait])
     return gait, arrays, step_limits(ers210, arrays, directions=72)
@@ -86,9 +85,6 @@ def _axis_ranges(figure) -> dict[str, tuple[float, float]]:
 
 
 def test_the_step_figure_keeps_its_axes_for_every_command(ers210, walking) -> None:
-    from quadgait import plots
-    from quadgait.studio import figures
-
     gait, _, limits = walking
     drawn = []
     for command in COMMANDS:
@@ -108,9 +104,6 @@ def test_the_step_figure_keeps_its_axes_for_every_command(ers210, walking) -> No
 
 
 def test_the_stroke_figure_keeps_its_axes_for_every_command(ers210, walking) -> None:
-    from quadgait import plots
-    from quadgait.studio import figures
-
     gait, arrays, limits = walking
     drawn = []
     for command in COMMANDS[1:]:
@@ -128,9 +121,6 @@ def test_the_stroke_figure_keeps_its_axes_for_every_command(ers210, walking) -> 
 
 
 def test_the_stroke_figure_says_when_its_stroke_is_only_an_example(ers210, walking) -> None:
-    from quadgait import plots
-    from quadgait.studio import figures
-
     gait, arrays, limits = walking
     standing = figures.stroke(gait, ers210, limits=limits).layout.title.text
     assert figures.EXAMPLE_STROKE in standing and "stands" in standing

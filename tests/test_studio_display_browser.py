@@ -12,9 +12,17 @@ import io
 
 import numpy as np
 import pytest
+from matplotlib import image
 
 from quadgait.studio.live import PLOTS
-from studio_browser import CHROMIUM, eventually, open_studio, pytestmark, screenshot  # noqa: F401 - pytestmark skips
+from quadgait.studio.scene import TORSO_COLOUR, Floor
+from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromium
+    CHROMIUM,
+    eventually,
+    open_studio,
+    pytestmark,
+    screenshot,
+)
 
 CHART_STATE = """() => Object.values((window.__viserTestpoints || {}).uplots || {})
     .map(({chart}) => ({
@@ -26,8 +34,6 @@ CHART_STATE = """() => Object.values((window.__viserTestpoints || {}).uplots || 
 
 
 def _pixels(png: bytes) -> np.ndarray:
-    from matplotlib import image
-
     return (image.imread(io.BytesIO(png), format="png")[..., :3] * 255).astype(int)
 
 
@@ -95,8 +101,6 @@ VIEW = """() => {
 def robot_in_view(page) -> tuple[int, str]:
     """The torso's pixels inside the 3D view (notes over it left out), and what the page has on
     top at their middle: "canvas" when nothing covers the robot."""
-    from quadgait.studio.scene import TORSO_COLOUR
-
     boxes = page.evaluate(VIEW)
     if boxes is None:
         return 0, "no 3D view"
@@ -214,8 +218,6 @@ def test_the_step_figure_holds_its_axes_while_driving(page, running) -> None:
 
 
 def test_the_floor_stays_under_a_robot_that_walks_away(page, running) -> None:
-    from quadgait.studio.scene import Floor
-
     studio = running.studio
     running.client.set_command(vx=0.2)
     try:
