@@ -161,7 +161,8 @@ def test_steps_figure_draws_the_step_outlines_seen_from_above(robot, trot, array
     centres = _trace(figure, "stroke centres")
     np.testing.assert_allclose(centres.x, arrays.centres[0, :, 1] * 1000)
     np.testing.assert_allclose(_trace(figure, "body").y, plots.body_outline(robot)[:, 0])
-    assert figure.layout.xaxis.autorange == "reversed"  # left is drawn to the left
+    low, high = figure.layout.xaxis.range
+    assert low > high  # reversed: left is drawn to the left
     assert figure.layout.yaxis.scaleanchor == "x"
     assert not [trace for trace in figure.data if trace.name == "command strokes"]
     assert "scaled" not in figure.layout.title.text
