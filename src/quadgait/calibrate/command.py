@@ -3,10 +3,11 @@
     quadgait calibrate --gait ers210-trot --variation 5 --trials 60 -o calib.yaml
 
 Walks `--trials` simulated trials, each at one command drawn over the gait's step-limit region
-(all three components combined), in parallel worker processes with a progress bar; chooses a
-model by cross-validation on those trials (`fitting`); reports it on held-out trials of each
-kind (`report`), drawn from another seed and never fitted; writes the calibration beside the
-gait file (`calibration.beside`), where the robot loads it with the gait, or to `-o`.
+(all three components combined; every fourth along one axis), in parallel worker processes
+with a progress bar; chooses a model by cross-validation on those trials (`fitting`); reports
+it on held-out trials of each kind (`report`), drawn from another seed and never fitted;
+writes the calibration beside the gait file (`calibration.beside`), where the robot loads it
+with the gait, or to `-o`.
 """
 
 from __future__ import annotations
@@ -101,7 +102,7 @@ def run(arguments: argparse.Namespace) -> None:
     body = trials.variation(robot, arguments.variation, arguments.floor_friction)
     friction = body.floor_friction or robot.paw_friction
 
-    kinds = ["composite"] * arguments.trials
+    kinds = trials.fitting_kinds(arguments.trials)
     held_kinds = [kind for kind in trials.KINDS for _ in range(arguments.held_out)]
     planned = trials.commands(robot, gait, kinds, np.random.default_rng(arguments.seed))
     held_seed = arguments.seed + trials.HELD_OUT_SEED_OFFSET

@@ -3,13 +3,15 @@
 Every candidate — the affine map, the quadratic one, the affine map with a Gaussian-kernel
 correction at a few length scales and ridges — is fitted `FOLDS` times, each time on all the
 fitting trials but one fold, and its odometry errors measured on the fold it did not see
-(`trials.errors`: position error per distance, heading error per metre). The candidate with
-the least `score` wins; candidates are listed simplest first and a richer one must do better,
-not as well. The held-out trials never take part: they only report on the winner.
+(`trials.errors`: position error per distance, heading error per metre). Candidates are
+listed simplest first, and the first whose `score` comes within `TOLERANCE` of the least wins:
+a richer model must do clearly better, not as well. The held-out trials never take part:
+they only report on the winner.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -22,6 +24,8 @@ from quadgait.calibration import Calibration, CalibrationError
 FOLDS = 5
 TARGET = (3.0, 2.0)
 """The issue's target for held-out composite motion: position error % of distance, °/m."""
+TOLERANCE = 0.02
+"""A richer candidate wins only with a score below the simpler one's by more than this share."""
 
 
 @dataclass(frozen=True)
@@ -114,8 +118,9 @@ def choose(
     if len(trials) < 2:
         raise CalibrationError(f"cross-validation needs 2 trials or more, got {len(trials)}")
     found = {c.label: cross_validate(trials, c, scales, folds) for c in candidates}
-    scored = [(score(found[c.label]), i) for i, c in enumerate(candidates) if found[c.label]]
-    if not scored:
+    scores = {label: score(errors) for label, errors in found.items() if errors is not None}
+    if not scores:
         raise CalibrationError(f"{len(trials)} trials are too few for any model", "trials")
-    best = candidates[min(scored)[1]]  # ties go to the earlier, simpler candidate
+    least = min(scores.values())
+    best = next(c for c in candidates if scores.get(c.label, math.inf) <= least * (1 + TOLERANCE))
     return Choice(best.fit(trials, scales, **about), best.label, found)

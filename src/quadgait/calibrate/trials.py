@@ -4,12 +4,15 @@ A trial walks one simulated robot at one constant command for a few seconds (aft
 and keeps what its body did: the velocity `quadgait.measure` finds, and the torso's path.
 Commands are spread over the gait's step-limit region — a random direction in (vx, vy, wz),
 scaled to a random share of the largest command the step limits allow along it — so that all
-three components combine. Held-out trials come in four kinds: straight (vx), sideways (vy),
-turning (wz) and composite (all three), from a seed the fitting never sees.
+three components combine; every `AXIS_EVERY`-th fitting trial walks along one axis alone, the
+region's ends that random directions seldom reach. Held-out trials come in four kinds:
+straight (vx), sideways (vy), turning (wz) and composite (all three), from a seed the fitting
+never sees.
 
-The odometry error of a trial: start the dead reckoning at the body's true pose when the window
-begins, integrate the calibrated velocity of the applied command, and compare with where the
-body really is when it ends — the distance between the two, and the heading difference.
+The odometry error of a trial: start the dead reckoning at the body's stride-averaged pose when
+the window begins, integrate the calibrated velocity of the applied command, and compare with
+where the body really is (stride-averaged) when it ends — the distance between the two, and
+the heading difference.
 """
 
 from __future__ import annotations
@@ -36,6 +39,10 @@ from quadgait.sim.run import walk_batch
 
 KINDS = ("straight", "sideways", "turning", "composite")
 UNITS = {"straight": (1, 0, 0), "sideways": (0, 1, 0), "turning": (0, 0, 1)}
+AXIS_EVERY = 4
+"""Every 4th fitting trial walks along one axis (straight, sideways, turning in turn): with
+composite trials alone the calibrated ers210-fast walked straight 9-11% off its distance,
+with a quarter along the axes 3-8% (and composite no worse; docs/performance.md)."""
 SHARE = (0.3, 1.0)
 """Each trial's command: this range of shares of the largest command along its direction."""
 HELD_OUT_SEED_OFFSET = 7_919
@@ -123,6 +130,16 @@ def axis_scales(robot: Robot, gait: Gait) -> np.ndarray:
     return np.array([np.abs(largest_command(arrays, limits, u)[0]).max() for u in np.eye(3)])
 
 
+def fitting_kinds(count: int) -> list[str]:
+    """The kinds of `count` fitting trials: composite, but every `AXIS_EVERY`-th along an
+    axis. The first N of a longer list are the N-trial list."""
+    axes = KINDS[:3]
+    return [
+        axes[(index // AXIS_EVERY) % 3] if index % AXIS_EVERY == AXIS_EVERY - 1 else "composite"
+        for index in range(count)
+    ]
+
+
 def commands(
     robot: Robot, gait: Gait, kinds: Sequence[str], rng: np.random.Generator
 ) -> np.ndarray:
@@ -158,9 +175,11 @@ def run(
     """Walk each planned command on the robot, `batch` trials at a time (one `walk_batch`
     each), in `jobs` worker processes (1: here, on one physics thread); the trials, in order.
 
-    Processes rather than physics threads: the motion engine's Python runs beside the physics
-    then, and on 2 cores 96 trials took 4.0 s in 2 processes against 7.1 s on 2 physics
-    threads (best of 3 each; docs/performance.md)."""
+    Processes rather than physics threads, so that the motion engine's Python runs in
+    parallel too: on a shared 2-core machine 96 trials of 5 s took at least 3.4 s in 2
+    processes, 3.8 s on 2 physics threads (docs/performance.md). A script calling this with
+    `jobs` > 1 needs the `if __name__ == "__main__":` guard: the workers are spawned, and
+    import it."""
     planned = np.asarray(planned, dtype=float).reshape(-1, 3)
     if jobs > 1:  # every worker busy: no fewer chunks than workers
         batch = max(1, min(batch, math.ceil(len(planned) / jobs)))
