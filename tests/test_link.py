@@ -372,6 +372,7 @@ def test_odometry_goes_through_the_calibration_the_robot_is_given(robot):
     x, applied = state["odometry"][0], state["applied"][0]
     # Half the applied speed over the time walked: well under what the command alone says.
     assert 0 < x < 0.6 * applied * state["time"]
+    assert 0 < state["walked"] < applied * state["time"]  # the body's own path, measured
 
 
 @pytest.mark.parametrize(

@@ -127,3 +127,39 @@ def test_the_stroke_figure_says_when_its_stroke_is_only_an_example(ers210, walki
     vectors = plots.shown_vectors(ers210, arrays, np.array([0.1, 0.0, 0.0]), limits)
     walking_title = figures.stroke(gait, ers210, vectors, limits=limits).layout.title.text
     assert figures.EXAMPLE_STROKE not in walking_title
+
+
+class _Lines:
+    """Stands in for viser's scene: keeps each line set as it is drawn."""
+
+    def __init__(self) -> None:
+        self.lines: dict[str, SimpleNamespace] = {}
+
+    def add_line_segments(self, name: str, **settings) -> SimpleNamespace:
+        self.lines[name] = SimpleNamespace(**settings)
+        return self.lines[name]
+
+
+def test_the_body_path_and_the_odometry_path_are_drawn_side_by_side_with_their_gap() -> None:
+    from quadgait.studio.app import odometry_text
+    from quadgait.studio.scene import OdometryPaths
+
+    scene = _Lines()
+    paths = OdometryPaths(SimpleNamespace(scene=scene))
+    assert paths.error() is None
+    for k in range(101):  # the body walks 0.5 m along x; the odometry believes 0.55 m
+        paths.add(np.array([0.005 * k, 0.0, 0.1, 1, 0, 0, 0]), np.array([0.0055 * k, 0.0, 0.0]))
+    paths.draw()
+    body, odometry = scene.lines["/paths/body"].points, scene.lines["/paths/odometry"].points
+    assert body.shape == odometry.shape == (100, 2, 3)  # one segment between each two poses
+    assert body[-1, 1, 0] == pytest.approx(0.5) and odometry[-1, 1, 0] == pytest.approx(0.55)
+    assert paths.error() == pytest.approx(0.05)
+    text = odometry_text({"walked": 0.5, "calibrated": False}, paths.error())
+    assert text == (
+        "odometry (uncalibrated: the command alone) 50 mm from the body after 0.50 m walked "
+        "(10.0% of it)"
+    )
+    assert "calibrated) 50 mm" in odometry_text({"walked": 0.5, "calibrated": True}, 0.05)
+    assert odometry_text({"walked": None}, 0.05) == ""  # a robot that does not know its pose
+    paths.clear()
+    assert paths.error() is None

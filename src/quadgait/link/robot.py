@@ -114,6 +114,8 @@ class Controller:
         self.odometry = Odometry(self.gaits.calibration(gait.name))
         # The body's own velocity, measured as `quadgait walk` measures it (whole gait periods).
         self.track = measure.BodyTrack()
+        self.walked = 0.0  # m, the body's own path since the start or a reset (where known)
+        self._last_xy: np.ndarray | None = None
         self.track.fit_to_period(gait.period)
         self.timing = FrameTiming()
         self.fallen = False
@@ -231,6 +233,10 @@ class Controller:
             self.state = self.backend.read()
             if self.state.torso is not None:
                 self.track.add(self.engine.time, self.state.torso)
+                xy = self.state.torso[:2]
+                if self._last_xy is not None:
+                    self.walked += float(np.hypot(*(xy - self._last_xy)))
+                self._last_xy = xy.copy()
             if self.state.fallen:
                 self.fallen = True
                 log.warning("robot fell at frame %d; send reset", self.engine.frame_index)
@@ -314,6 +320,7 @@ class Controller:
         self.fallen = False
         self.odometry.reset()
         self.track.clear()
+        self.walked, self._last_xy = 0.0, None
         self.state = self.backend.read()
         return {"fallen": False}
 
@@ -368,6 +375,9 @@ class Controller:
             "applied": _finite(engine.command),
             "odometry": _finite(self.odometry.pose),
             "calibrated": not self.odometry.calibration.is_identity,
+            "walked": round(self.walked, 6)
+            if state is not None and state.torso is not None
+            else None,
             "measured": _finite(measured) if measured is not None else None,
             "clipped": engine.clipped,
             "scale": engine.scale,

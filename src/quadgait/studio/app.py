@@ -183,11 +183,14 @@ class Studio:
         elif kind == "reset":
             self.live.clear()
             self.scene.traces.clear()
+            self.scene.paths.clear()
 
     def _on_telemetry(self, message: dict[str, Any]) -> None:
         now = time.monotonic()
         self.live.add(message)
         if not self.preview.on and message.get("torso") is not None:
+            if message.get("odometry") is not None:
+                self.scene.paths.add(message["torso"], message["odometry"])
             self.scene.show(np.asarray(message["torso"]), np.asarray(message["joints"]))
         if self._due("live", now):
             self.live_plots.draw()
@@ -230,6 +233,9 @@ class Studio:
             lines.append(
                 "applied vx {:.3f} m/s, vy {:.3f} m/s, wz {:.2f} rad/s".format(*applied) + clipped
             )
+        odometry = odometry_text(state, self.scene.paths.error())
+        if odometry:
+            lines.append(odometry)
         if not session.driven and session.connected:
             lines.append(
                 "**To walk**: click the 3D view and press **W** (S back, A/D sideways, Q/E "
@@ -248,3 +254,16 @@ class Studio:
         for client in self.server.get_clients().values():
             with contextlib.suppress(Exception):
                 client.add_notification(title, body, color=color, auto_close_seconds=seconds)
+
+
+def odometry_text(state: dict[str, Any], error: float | None) -> str:
+    """The odometry line of the status block: how far the robot's odometry (orange on the
+    floor) is from where its body is (dark), against the distance walked."""
+    walked = state.get("walked")
+    if error is None or walked is None:
+        return ""
+    kind = "calibrated" if state.get("calibrated") else "uncalibrated: the command alone"
+    share = f" ({100 * error / walked:.1f}% of it)" if walked >= 0.05 else ""
+    return (
+        f"odometry ({kind}) {1000 * error:.0f} mm from the body after {walked:.2f} m walked{share}"
+    )

@@ -113,6 +113,55 @@ class PawTraces:
         self._lines.colors = self._colours
 
 
+class OdometryPaths:
+    """Where the body went (its torso, measured) and where the robot's odometry says it went
+    (dead reckoning of the applied command through the gait's calibration), side by side on the
+    floor: both in the frame the robot started in, which is the simulated world's."""
+
+    BODY_COLOUR = (40, 40, 40)
+    ODOMETRY_COLOUR = (230, 120, 0)
+    POINTS = 3000
+    """The most points kept of each path (4 minutes at the studio's telemetry rate)."""
+
+    def __init__(self, server: viser.ViserServer, root: str = "/paths") -> None:
+        self.body: deque[np.ndarray] = deque(maxlen=self.POINTS)
+        self.odometry: deque[np.ndarray] = deque(maxlen=self.POINTS)
+        self._lines = {
+            name: server.scene.add_line_segments(
+                f"{root}/{name}",
+                points=np.zeros((1, 2, 3), np.float32),
+                colors=np.array(colour, np.uint8),
+                thickness=3.0,
+                thickness_units="screen",
+            )
+            for name, colour in (("body", self.BODY_COLOUR), ("odometry", self.ODOMETRY_COLOUR))
+        }
+
+    def add(self, torso: np.ndarray, odometry: np.ndarray) -> None:
+        """One telemetry message's torso pose and odometry pose (x, y, yaw)."""
+        lift = 0.002  # a little above the floor, so the lines are not hidden in it
+        self.body.append(np.array([torso[0], torso[1], lift], np.float32))
+        self.odometry.append(np.array([odometry[0], odometry[1], lift], np.float32))
+
+    def error(self) -> float | None:
+        """How far the odometry is from the body now, m."""
+        if not self.body:
+            return None
+        return float(np.hypot(*(self.odometry[-1][:2] - self.body[-1][:2])))
+
+    def draw(self) -> None:
+        for name, path in (("body", self.body), ("odometry", self.odometry)):
+            if len(path) >= 2:
+                points = np.stack(path)
+                self._lines[name].points = np.stack((points[:-1], points[1:]), axis=1)
+
+    def clear(self) -> None:
+        self.body.clear()
+        self.odometry.clear()
+        for line in self._lines.values():
+            line.points = np.zeros((1, 2, 3), np.float32)
+
+
 class StepRegions:
     """Each leg's step-limit region (where its landing point may go) on the floor under it."""
 
@@ -288,6 +337,7 @@ class Scene:
         self.floor = Floor(server)
         self.view = RobotView(server, robot)
         self.traces = PawTraces(server, rate)
+        self.paths = OdometryPaths(server)
         self.regions = StepRegions(server)
         self.camera = FollowCamera(server)
         self.loading = LoadingNote(server)
@@ -304,6 +354,7 @@ class Scene:
             if now - self._traced >= self.TRACE_PERIOD:
                 self._traced = now
                 self.traces.draw()
+                self.paths.draw()
         self.regions.follow(torso)
         self.floor.follow(torso)
         self.camera.follow(torso[:3])
