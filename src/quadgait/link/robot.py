@@ -114,8 +114,11 @@ class Controller:
         self.odometry = Odometry(self.gaits.calibration(gait.name))
         # The body's own velocity, measured as `quadgait walk` measures it (whole gait periods).
         self.track = measure.BodyTrack()
-        self.walked = 0.0  # m, the body's own path since the start or a reset (where known)
+        # The body's own path since the start or a reset, m (where its pose is known): the
+        # torso's position once a gait period, so that the stride's sway does not add to it.
+        self.walked = 0.0
         self._last_xy: np.ndarray | None = None
+        self._last_walked_at = 0.0
         self.track.fit_to_period(gait.period)
         self.timing = FrameTiming()
         self.fallen = False
@@ -233,14 +236,19 @@ class Controller:
             self.state = self.backend.read()
             if self.state.torso is not None:
                 self.track.add(self.engine.time, self.state.torso)
-                xy = self.state.torso[:2]
-                if self._last_xy is not None:
-                    self.walked += float(np.hypot(*(xy - self._last_xy)))
-                self._last_xy = xy.copy()
+                self._add_walked(self.state.torso[:2])
             if self.state.fallen:
                 self.fallen = True
                 log.warning("robot fell at frame %d; send reset", self.engine.frame_index)
         self._publish()
+
+    def _add_walked(self, xy: np.ndarray) -> None:
+        now = self.engine.time
+        if self._last_xy is None:
+            self._last_xy, self._last_walked_at = xy.copy(), now
+        elif now - self._last_walked_at >= self.engine.gait.period - 1e-9:
+            self.walked += float(np.hypot(*(xy - self._last_xy)))
+            self._last_xy, self._last_walked_at = xy.copy(), now
 
     # -- requests ----------------------------------------------------------------------------------
 
