@@ -55,7 +55,7 @@ def go1() -> robots.Robot:
 
 def shipped_gaits_for(robot: robots.Robot) -> list[gait_module.Gait]:
     """Every shipped gait inside this robot's gait limits (`gait.check`)."""
-    gaits = [gait_module.load(path) for path in sorted(gait_module.PRESETS_DIR.glob("*.yaml"))]
+    gaits = [gait_module.load(path) for path in gait_module.gait_files()]
     accepted = []
     for gait in gaits:
         with contextlib.suppress(gait_module.GaitError):

@@ -275,11 +275,18 @@ def save(gait: Gait, path: str | os.PathLike[str]) -> None:
     _write_atomically(path, gait.to_yaml())
 
 
+def gait_files(folder: str | os.PathLike[str] = PRESETS_DIR) -> list[Path]:
+    """The gait files in a folder, by name: its YAML files but the odometry calibrations that
+    sit beside them (`NAME.calibration.yaml`, `quadgait.calibration`)."""
+    found = Path(folder).glob("*.yaml")
+    return sorted(path for path in found if not path.name.endswith(".calibration.yaml"))
+
+
 def preset(name: str) -> Gait:
     """A shipped gait by name: walk, trot, pace, bound, gallop, or any file in `gaits/`."""
     path = PRESETS_DIR / f"{name}.yaml"
     if not path.exists():
-        shipped = ", ".join(sorted(p.stem for p in PRESETS_DIR.glob("*.yaml")))
+        shipped = ", ".join(p.stem for p in gait_files())
         raise GaitError(f"unknown gait {name!r}; shipped gaits are {shipped} (or give a path)")
     return load(path)
 

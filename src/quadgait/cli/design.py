@@ -132,7 +132,7 @@ def _gait_list(arguments: argparse.Namespace) -> None:
     names = [arguments.robot] if arguments.robot else robots.available()
     chosen = [robots.load(name) for name in names]
     listing = []
-    for path in sorted(gait_module.PRESETS_DIR.glob("*.yaml")):
+    for path in gait_module.gait_files():
         preset = gait_module.load(path)
         verdicts = {robot.name: walkable(robot, preset) for robot in chosen}
         listing.append((path.stem, preset, verdicts))

@@ -80,12 +80,12 @@ class GaitShelf:
     def saved(self) -> list[Path]:
         if self.folder is None or not self.folder.is_dir():
             return []
-        found = self.folder.glob("*.yaml")
-        return sorted(path for path in found if protocol.GAIT_NAME.match(path.stem))
+        found = gait_module.gait_files(self.folder)
+        return [path for path in found if protocol.GAIT_NAME.match(path.stem)]
 
     @staticmethod
     def shipped() -> list[Path]:
-        return sorted(gait_module.PRESETS_DIR.glob("*.yaml"))
+        return gait_module.gait_files()
 
     def listing(self) -> dict[str, Any]:
         """`saved` and `shipped` names, and `gaits`: each with its source, whether this robot

@@ -128,7 +128,7 @@ def settings_from(arguments: argparse.Namespace) -> study.Settings:
 
 
 def _default_start(robot: robots.Robot) -> str:
-    shipped = {path.stem for path in gait_module.PRESETS_DIR.glob("*.yaml")}
+    shipped = {path.stem for path in gait_module.gait_files()}
     for name in (f"{robot.name}-fast", f"{robot.name}-trot"):
         if name in shipped:
             return name
