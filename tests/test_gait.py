@@ -182,3 +182,10 @@ def test_each_robot_starts_on_a_shipped_gait_it_can_walk(name):
 
     robot = robots.load(name)
     assert walkable(robot, gait.resolve(robot.default_gait, robot)).ok
+
+
+def test_the_gait_files_of_a_folder_leave_out_the_calibrations_beside_them(tmp_path):
+    gait.save(gait.preset("trot"), tmp_path / "mine.yaml")
+    (tmp_path / "mine.calibration.yaml").write_text("model: affine\n")
+    assert [path.name for path in gait.gait_files(tmp_path)] == ["mine.yaml"]
+    assert "trot" in [path.stem for path in gait.gait_files()]
