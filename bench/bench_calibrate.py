@@ -15,6 +15,7 @@ same trials. Then:
 * the measure's floor: the held-out composite commands walked for 41 s, and each one's
   long-run velocity taken as the calibration (no model of commands can know more), evaluated
   on the 8 s held-out trials;
+* how sharply the body answers: its turn rate as a sideways step is swept (the first gait);
 * what limits the model: the cross-validated misfit of the measured wz (rad/s rms) against
   how much one trial's own measurement wanders (the same command, two halves of a 41 s walk);
 * parallel walking: 96 trials of 5 s in 2 worker processes against one process with 2
@@ -40,6 +41,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -242,6 +244,37 @@ def _cpu() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
+def print_sweep(subject: Robot) -> None:
+    """How sharply the body's turn rate answers a sideways step: vy swept across its range at
+    a fixed forward speed and turn rate (0.7 and -0.2 of their axes' largest)."""
+    path = (
+        subject.cache / f"{subject.gait.name}-{subject.seed}-sweep.pkl" if subject.cache else None
+    )
+    sideways = np.linspace(-0.65, 0.65, 27) * subject.scales[1]
+    planned = np.stack(
+        [np.full(27, 0.7 * subject.scales[0]), sideways, np.full(27, -0.2 * subject.scales[2])], 1
+    )
+    if path is not None and path.exists():
+        walked = pickle.loads(path.read_bytes())
+    else:
+        walked = trials.run(
+            subject.robot, subject.gait, ["composite"] * 27, planned, subject.body,
+            HELD_OUT_SECONDS, SETTLE, subject.jobs,
+        )  # fmt: skip
+        if path is not None:
+            path.write_bytes(pickle.dumps(walked))
+    applied = np.array([trial.applied for trial in walked])
+    turn = np.array([trial.measured[2] for trial in walked])
+    slope = np.abs(np.diff(turn) / np.diff(applied[:, 1])) * 0.1 * subject.scales[1]
+    print(
+        f"\nSweep ({subject.gait.name}, variation {subject.seed}): applied vx "
+        f"{applied[0, 0]:.3f} m/s, wz {applied[0, 2]:.3f} rad/s, vy from {applied[0, 1]:.3f} to "
+        f"{applied[-1, 1]:.3f} m/s: the measured wz runs from {turn.min():.3f} to "
+        f"{turn.max():.3f} rad/s, changing by up to {slope.max():.3f} rad/s over a tenth of "
+        f"the vy range ({0.1 * subject.scales[1]:.4f} m/s)."
+    )
+
+
 def print_parallel(robot, gait) -> None:
     print(f"\nWalking 96 trials of 5 s, {gait.name} ({ROUNDS} alternating rounds):\n")
     print("| how | wall-clock, least / median | CPU, median |\n| --- | ---: | ---: |")
@@ -300,6 +333,10 @@ def draw_learning(curves: dict[str, list[dict]], floors: dict[str, trials.Errors
         axis.axhline(target, color="k", lw=1, label="target")
         axis.set_xscale("log")
         axis.set_yscale("log")
+        axis.yaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 2, 5)))
+        for which in (axis.xaxis, axis.yaxis):
+            which.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+            which.set_minor_formatter(matplotlib.ticker.NullFormatter())
         axis.set_xticks(counts, [str(c) for c in counts])
         axis.set_xlabel("fitting trials (5 s each)")
         axis.set_title(f"held-out composite: {label}", fontsize=10)
@@ -360,6 +397,7 @@ def main() -> None:
         print_other(other, sixty, arguments.variation)
         floors[name] = print_floor(subject, held, rows, max(counts))
         if number == 0 and not arguments.composite_only:
+            print_sweep(subject)
             report.figure(
                 report.held_out(held, sixty["choice"].calibration),
                 held,

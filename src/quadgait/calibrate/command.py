@@ -101,58 +101,57 @@ def run(arguments: argparse.Namespace) -> None:
     )
     body = trials.variation(robot, arguments.variation, arguments.floor_friction)
     friction = body.floor_friction or robot.paw_friction
-
-    kinds = trials.fitting_kinds(arguments.trials)
-    held_kinds = [kind for kind in trials.KINDS for _ in range(arguments.held_out)]
-    planned = trials.commands(robot, gait, kinds, np.random.default_rng(arguments.seed))
-    held_seed = arguments.seed + trials.HELD_OUT_SEED_OFFSET
-    held_planned = trials.commands(robot, gait, held_kinds, np.random.default_rng(held_seed))
-    with tqdm(
-        total=len(kinds) + len(held_kinds), unit="trial", disable=arguments.quiet, leave=False
-    ) as bar:
-        walk = {"jobs": arguments.jobs, "settle": SETTLE, "progress": bar.update}
-        fitting_trials = trials.run(robot, gait, kinds, planned, body, arguments.seconds, **walk)
-        held = trials.run(
-            robot, gait, held_kinds, held_planned, body, arguments.held_out_seconds, **walk
-        )
-    standing = [trial for trial in fitting_trials if not trial.fell]
-    if len(standing) < max(5, len(fitting_trials) // 2):
+    walked, held = _walk(arguments, robot, gait, body)
+    standing = [trial for trial in walked if not trial.fell]
+    if len(standing) < max(5, len(walked) // 2):
         raise ValueError(
-            f"the robot fell in {len(fitting_trials) - len(standing)} of "
-            f"{len(fitting_trials)} fitting trials: gait {gait.name!r} does not walk on it"
+            f"the robot fell in {len(walked) - len(standing)} of {len(walked)} fitting "
+            f"trials: gait {gait.name!r} does not walk on it"
         )
     held = [trial for trial in held if not trial.fell]
-    about = {
-        "robot": robot.name,
-        "gait": gait.name,
-        "variation": arguments.variation,
-        "floor_friction": friction,
-    }
-    choice = fitting.choose(standing, trials.axis_scales(robot, gait), **about)
+    about = {"robot": robot.name, "gait": gait.name, "variation": arguments.variation}
+    choice = fitting.choose(
+        standing, trials.axis_scales(robot, gait), floor_friction=friction, **about
+    )
     calibration.save(choice.calibration, output)
     found = report.held_out(held, choice.calibration)
     variation = "nominal" if arguments.variation is None else f"variation {arguments.variation}"
-    title = f"{robot.name} {gait.name}, {variation} robot: {choice.label}, {len(standing)} trials"
     if arguments.plot:
+        title = (
+            f"{robot.name} {gait.name}, {variation} robot: {choice.label}, {len(standing)} trials"
+        )
         report.figure(found, held, choice.calibration, arguments.plot, title)
-
     if arguments.json:
-        print(json.dumps(_summary(arguments, choice, found, standing, fitting_trials, output)))
+        print(json.dumps(_summary(arguments, choice, found, standing, walked, output)))
         return
     print(f"{robot.title}, gait {gait.name!r}, {variation} robot, floor friction {friction:g}")
+    fell = len(walked) - len(standing)
     print(
         f"{len(standing)} fitting trials of {arguments.seconds:g} s"
-        + (
-            f" ({len(fitting_trials) - len(standing)} fell, left out)"
-            if len(standing) < len(fitting_trials)
-            else ""
-        )
+        + (f" ({fell} fell, left out)" if fell else "")
         + f"; held out: {len(held)} of {arguments.held_out_seconds:g} s, from another seed"
     )
     print(f"model: {choice.label} (least {fitting.FOLDS}-fold cross-validated error)")
     for line in report.lines(found):
         print("  " + line)
     print(f"wrote {output}" + (f" and {arguments.plot}" if arguments.plot else ""))
+
+
+def _walk(arguments, robot, gait, body) -> tuple[list[trials.Trial], list[trials.Trial]]:
+    """The fitting trials and the held-out ones (from another seed), with a progress bar."""
+    kinds = trials.fitting_kinds(arguments.trials)
+    held_kinds = [kind for kind in trials.KINDS for _ in range(arguments.held_out)]
+    planned = trials.commands(robot, gait, kinds, np.random.default_rng(arguments.seed))
+    held_seed = arguments.seed + trials.HELD_OUT_SEED_OFFSET
+    held_planned = trials.commands(robot, gait, held_kinds, np.random.default_rng(held_seed))
+    total = len(kinds) + len(held_kinds)
+    with tqdm(total=total, unit="trial", disable=arguments.quiet, leave=False) as bar:
+        walk = {"jobs": arguments.jobs, "settle": SETTLE, "progress": bar.update}
+        walked = trials.run(robot, gait, kinds, planned, body, arguments.seconds, **walk)
+        held = trials.run(
+            robot, gait, held_kinds, held_planned, body, arguments.held_out_seconds, **walk
+        )
+    return walked, held
 
 
 def _summary(arguments, choice, found, standing, walked, output) -> dict:

@@ -68,8 +68,8 @@ CANDIDATES: tuple[Candidate, ...] = (
         for ridge in (1e-3, 1e-2, 1e-1)
     ),
 )
-"""Simplest first. Length scales 0.2-0.8 of the axes' largest commands: below 0.2 the bumps
-fall between 60 trials; above 0.8 they add little the affine map lacks."""
+"""Simplest first. Length scales (shares of the axes' largest commands) and ridges around those
+that did best by hand on ers210-trot (0.2-0.5, 1e-3-1e-1), widened to 0.8."""
 
 
 def score(found: Errors) -> float:

@@ -41,8 +41,9 @@ KINDS = ("straight", "sideways", "turning", "composite")
 UNITS = {"straight": (1, 0, 0), "sideways": (0, 1, 0), "turning": (0, 0, 1)}
 AXIS_EVERY = 4
 """Every 4th fitting trial walks along one axis (straight, sideways, turning in turn): with
-composite trials alone the calibrated ers210-fast walked straight 9-11% off its distance,
-with a quarter along the axes 3-8% (and composite no worse; docs/performance.md)."""
+composite trials alone, 120-240 of them, the calibrated ers210-fast walked straight 9.9-10.7%
+off its distance, with a quarter along the axes 3.9-5.3%; composite motion of ers210-trot a
+little worse (6.2% against 5.0% at 60 trials; docs/performance.md)."""
 SHARE = (0.3, 1.0)
 """Each trial's command: this range of shares of the largest command along its direction."""
 HELD_OUT_SEED_OFFSET = 7_919
