@@ -44,12 +44,27 @@ class Odometry:
         self.calibration = calibration or Calibration.identity()
         self.pose = (0.0, 0.0, 0.0)
 
+    @property
+    def calibration(self) -> Calibration:
+        return self._calibration
+
+    @calibration.setter
+    def calibration(self, calibration: Calibration) -> None:
+        self._calibration = calibration
+        self._identity = calibration.is_identity
+        self._seen: tuple[tuple[float, ...], tuple[float, float, float]] | None = None
+
     def step(self, applied: Sequence[float], seconds: float) -> tuple[float, float, float]:
         """Advance by one frame of `seconds` at the applied command; the new pose."""
-        if self.calibration.is_identity:
-            velocity = tuple(float(v) for v in applied)
+        command = tuple(float(v) for v in applied)
+        if self._identity:
+            velocity = command
+        elif self._seen is not None and self._seen[0] == command:
+            velocity = self._seen[1]  # the command held: its velocity is known (a kernel's
+            # model costs tens of µs to evaluate)
         else:
-            velocity = tuple(float(v) for v in self.calibration.velocity(np.asarray(applied)))
+            velocity = tuple(float(v) for v in self._calibration.velocity(np.asarray(command)))
+            self._seen = (command, velocity)
         self.pose = dead_reckoning(self.pose, velocity, seconds)
         return self.pose
 
