@@ -31,7 +31,11 @@ SETTLE = 1.0
 """Seconds each trial walks before it is measured (the command ramps up over the first half)."""
 
 
-def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]) -> None:
+def add_parser(
+    commands,
+    robot_option: Callable[[argparse.ArgumentParser], None],
+    gait_option: Callable[[argparse.ArgumentParser], None],
+) -> None:
     calibrate = commands.add_parser(
         "calibrate",
         help="fit the odometry's calibration of a gait from simulated trials",
@@ -47,9 +51,7 @@ def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]
         ),
     )
     robot_option(calibrate)
-    calibrate.add_argument(
-        "--gait", help="preset name or gait file (default: the robot's own, e.g. ers210-trot)"
-    )
+    gait_option(calibrate)
     calibrate.add_argument(
         "--variation",
         type=int,

@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from quadgait import __version__
 from quadgait.calibrate import command as calibrate_command
 from quadgait.cli import design, serve, simulate
-from quadgait.cli.options import robot_option
+from quadgait.cli.options import gait_option, robot_option
 from quadgait.tune import command as tune_command
 
 SUBCOMMANDS = (
@@ -39,7 +39,7 @@ SUBCOMMANDS = (
     serve.add_studio,
     simulate.add_export,
     lambda commands: tune_command.add_parser(commands, robot_option),
-    lambda commands: calibrate_command.add_parser(commands, robot_option),
+    lambda commands: calibrate_command.add_parser(commands, robot_option, gait_option),
     design.add_demo,
 )
 """The sub-commands' builders, in the order `quadgait --help` lists them."""

@@ -1,4 +1,4 @@
-"""Options several `quadgait` sub-commands share: which robot, which walk command."""
+"""Options several `quadgait` sub-commands share: which robot, which gait, which walk command."""
 
 from __future__ import annotations
 
@@ -13,6 +13,12 @@ def robot_option(sub: argparse.ArgumentParser) -> None:
         default="ers210",
         help=f"robot name ({', '.join(robots.available())}) or robot file (default: ers210)",
     )
+
+
+def gait_option(sub: argparse.ArgumentParser, what: str = "preset name or gait file") -> None:
+    """`--gait`, defaulting to the robot's own (its file's `default_gait`): resolve it with
+    `arguments.gait or robot.default_gait`."""
+    sub.add_argument("--gait", help=f"{what} (default: the robot's own, e.g. ers210-trot)")
 
 
 def command_options(sub: argparse.ArgumentParser, default_vx: float = 0.0) -> None:

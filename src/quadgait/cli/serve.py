@@ -14,7 +14,7 @@ from pathlib import Path
 
 from quadgait import gait as gait_module
 from quadgait import robots
-from quadgait.cli.options import robot_option
+from quadgait.cli.options import gait_option, robot_option
 from quadgait.link.protocol import DEFAULT_PORT
 
 
@@ -23,9 +23,7 @@ def add_robot(commands: argparse._SubParsersAction) -> None:
         "robot", help="run the (simulated) robot: the control loop and its TCP server"
     )
     robot_option(robot_parser)
-    robot_parser.add_argument(
-        "--gait", help="gait to start with (default: the robot's own, e.g. ers210-trot)"
-    )
+    gait_option(robot_parser, "gait to start with")
     robot_parser.add_argument("--host", default="127.0.0.1", help="address to bind (127.0.0.1)")
     robot_parser.add_argument(
         "--port", type=int, default=DEFAULT_PORT, help=f"TCP port ({DEFAULT_PORT})"
@@ -60,9 +58,7 @@ def add_studio(commands: argparse._SubParsersAction) -> None:
         help="robot file or name: the one to simulate (default ers210), or, with --robot, "
         "the running robot's file if quadgait does not ship it",
     )
-    studio.add_argument(
-        "--gait", help="gait the simulated robot starts with (default: the robot's own)"
-    )
+    gait_option(studio, "gait the simulated robot starts with")
     studio.add_argument(
         "--robot-port", type=int, default=DEFAULT_PORT, help="simulated robot's TCP port"
     )

@@ -16,7 +16,7 @@ import numpy as np
 
 from quadgait import feasibility, robots
 from quadgait import gait as gait_module
-from quadgait.cli.options import command_options, robot_option
+from quadgait.cli.options import command_options, gait_option, robot_option
 from quadgait.command import Command
 from quadgait.gait_arrays import GaitArrays
 
@@ -25,9 +25,7 @@ def add_walk(commands: argparse._SubParsersAction) -> None:
     walk_parser = commands.add_parser(
         "walk", help="walk the simulated robot (MuJoCo) and report what its body did"
     )
-    walk_parser.add_argument(
-        "--gait", help="preset name or gait file (default: the robot's own, e.g. ers210-trot)"
-    )
+    gait_option(walk_parser)
     robot_option(walk_parser)
     command_options(walk_parser)
     walk_parser.add_argument(
@@ -71,9 +69,7 @@ def add_preview(commands: argparse._SubParsersAction) -> None:
     preview = commands.add_parser(
         "preview", help="kinematic preview without physics: the engine's targets, rendered"
     )
-    preview.add_argument(
-        "--gait", help="preset name or gait file (default: the robot's own, e.g. ers210-trot)"
-    )
+    gait_option(preview)
     robot_option(preview)
     command_options(preview, default_vx=0.1)
     preview.add_argument("--seconds", type=float, default=3.0, help="time to preview (3 s)")
