@@ -94,3 +94,15 @@ def test_the_studio_shows_the_velocity_the_robot_measured():
             sample = live.add(telemetry)
     assert telemetry["measured"] is not None
     assert sample.measured == pytest.approx(tuple(telemetry["measured"]))
+
+
+def test_the_walked_path_leaves_the_strides_sway_out():
+    track = measure.BodyTrack()
+    track.fit_to_period(0.25)
+    time = np.arange(1001) * 0.008  # 8 s at 0.05 m/s forward, swaying ±10 mm at 4 Hz
+    xy = np.column_stack([0.05 * time, 0.01 * np.sin(2 * np.pi * 4 * time)])
+    for t, pose in zip(time, poses(xy, np.zeros_like(time)), strict=True):
+        track.add(t, pose)
+    assert track.walked == pytest.approx(0.4, abs=0.0125)  # the sway's path would add 0.64 m
+    track.clear()
+    assert track.walked == 0.0

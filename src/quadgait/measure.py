@@ -259,22 +259,36 @@ class BodyTrack:
 
     `add` takes a pose and its time (each motion frame on the robot, each telemetry message in
     the studio); `velocity` is `body_velocity` over the last `window` seconds, which
-    `fit_to_period` sets to whole gait periods so that the stride's sway cancels. A clock that
-    starts again (the robot was reset or restarted) empties the window.
+    `fit_to_period` sets to whole gait periods so that the stride's sway cancels. `walked` is
+    the path the body travelled since the track began (m), its position taken once a gait
+    period, so that the sway does not add to it. A clock that starts again (the robot was reset
+    or restarted) empties the window; `clear` starts the path again too.
     """
 
     def __init__(self, window: float = 1.0) -> None:
         self.window = window
+        self.period = window
         self._times: deque[float] = deque()
         self._poses: deque[np.ndarray] = deque()
+        self.walked = 0.0
+        self._walked_from: tuple[float, np.ndarray] | None = None
 
     def fit_to_period(self, period: float, least: float = 0.8) -> None:
         """Whole gait periods, at least `least` s."""
+        self.period = period
         self.window = period * max(1, int(np.ceil(least / period - 1e-9)))
 
     def clear(self) -> None:
         self._times.clear()
         self._poses.clear()
+        self.walked, self._walked_from = 0.0, None
+
+    def _walk(self, time: float, xy: np.ndarray) -> None:
+        if self._walked_from is None or time < self._walked_from[0]:
+            self._walked_from = (time, xy)
+        elif time - self._walked_from[0] >= self.period - 1e-9:
+            self.walked += float(np.hypot(*(xy - self._walked_from[1])))
+            self._walked_from = (time, xy)
 
     def add(self, time: float, torso: np.ndarray) -> bool:
         """Take the pose at `time` (s); False if no time passed since the last (ignored)."""
@@ -284,6 +298,7 @@ class BodyTrack:
             self.clear()
         self._times.append(float(time))
         self._poses.append(np.array(torso, dtype=float))
+        self._walk(float(time), self._poses[-1][:2])
         while self._times[0] < time - self.window - 1e-9:
             self._times.popleft()
             self._poses.popleft()

@@ -112,13 +112,9 @@ class Controller:
         # Dead reckoning of the applied walk command through the gait's calibration (paper §8):
         # x, y (m), yaw (rad) in the frame the robot started in.
         self.odometry = Odometry(self.gaits.calibration(gait.name))
-        # The body's own velocity, measured as `quadgait walk` measures it (whole gait periods).
+        # The body's own velocity, measured as `quadgait walk` measures it (whole gait periods),
+        # and the path it walked since the start or a reset.
         self.track = measure.BodyTrack()
-        # The body's own path since the start or a reset, m (where its pose is known): the
-        # torso's position once a gait period, so that the stride's sway does not add to it.
-        self.walked = 0.0
-        self._last_xy: np.ndarray | None = None
-        self._last_walked_at = 0.0
         self.track.fit_to_period(gait.period)
         self.timing = FrameTiming()
         self.fallen = False
@@ -236,19 +232,10 @@ class Controller:
             self.state = self.backend.read()
             if self.state.torso is not None:
                 self.track.add(self.engine.time, self.state.torso)
-                self._add_walked(self.state.torso[:2])
             if self.state.fallen:
                 self.fallen = True
                 log.warning("robot fell at frame %d; send reset", self.engine.frame_index)
         self._publish()
-
-    def _add_walked(self, xy: np.ndarray) -> None:
-        now = self.engine.time
-        if self._last_xy is None:
-            self._last_xy, self._last_walked_at = xy.copy(), now
-        elif now - self._last_walked_at >= self.engine.gait.period - 1e-9:
-            self.walked += float(np.hypot(*(xy - self._last_xy)))
-            self._last_xy, self._last_walked_at = xy.copy(), now
 
     # -- requests ----------------------------------------------------------------------------------
 
@@ -328,7 +315,6 @@ class Controller:
         self.fallen = False
         self.odometry.reset()
         self.track.clear()
-        self.walked, self._last_xy = 0.0, None
         self.state = self.backend.read()
         return {"fallen": False}
 
@@ -383,7 +369,7 @@ class Controller:
             "applied": _finite(engine.command),
             "odometry": _finite(self.odometry.pose),
             "calibrated": not self.odometry.calibration.is_identity,
-            "walked": round(self.walked, 6)
+            "walked": round(self.track.walked, 6)
             if state is not None and state.torso is not None
             else None,
             "measured": _finite(measured) if measured is not None else None,
