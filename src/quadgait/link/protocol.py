@@ -173,28 +173,25 @@ def _hello(fields: dict[str, Any]) -> dict[str, Any]:
     return dict(fields)
 
 
-def _set_gait(fields: dict[str, Any]) -> dict[str, Any]:
-    _only(fields, ("gait",), "set_gait")
-    changes = fields.get("gait")
-    if not isinstance(changes, dict) or not changes:
-        raise ProtocolError(
-            "bad_field",
-            'gait must be an object of parameters to change, e.g. {"beta": 0.5}',
-            "gait",
-        )
-    return {"gait": changes}
+def _object(kind: str, key: str, what: str):
+    """A request whose one field `key` must be a non-empty object (`what` says of what)."""
+
+    def validate(fields: dict[str, Any]) -> dict[str, Any]:
+        _only(fields, (key,), kind)
+        value = fields.get(key)
+        if not isinstance(value, dict) or not value:
+            raise ProtocolError("bad_field", f"{key} must be an object {what}", key)
+        return {key: value}
+
+    return validate
 
 
-def _set_calibration(fields: dict[str, Any]) -> dict[str, Any]:
-    _only(fields, ("calibration",), "set_calibration")
-    calibration = fields.get("calibration")
-    if not isinstance(calibration, dict) or not calibration:
-        raise ProtocolError(
-            "bad_field",
-            'calibration must be an object, e.g. {"model": "affine", "coefficients": [...]}',
-            "calibration",
-        )
-    return {"calibration": calibration}
+_set_gait = _object("set_gait", "gait", 'of parameters to change, e.g. {"beta": 0.5}')
+_set_calibration = _object(
+    "set_calibration",
+    "calibration",
+    'of a calibration\'s fields, e.g. {"model": "affine", "coefficients": [...]}',
+)
 
 
 def _set_command(fields: dict[str, Any]) -> dict[str, Any]:
