@@ -331,6 +331,8 @@ class Scene:
 
     TRACE_PERIOD = 0.1
     """Seconds between redraws of the paw traces (each redraw sends every segment again)."""
+    PATH_PERIOD = 1.0
+    """Seconds between redraws of the odometry and body paths (minutes of segments each)."""
 
     def __init__(self, server: viser.ViserServer, robot: Robot, rate: float) -> None:
         self.server, self.robot = server, robot
@@ -342,7 +344,7 @@ class Scene:
         self.camera = FollowCamera(server)
         self.loading = LoadingNote(server)
         self.show_traces = True
-        self._traced = 0.0
+        self._traced = self._pathed = 0.0
         self.aim_initial_camera(None)
 
     def show(self, torso: np.ndarray, joints: np.ndarray) -> None:
@@ -354,7 +356,10 @@ class Scene:
             if now - self._traced >= self.TRACE_PERIOD:
                 self._traced = now
                 self.traces.draw()
-                self.paths.draw()
+        now = time.monotonic()
+        if now - self._pathed >= self.PATH_PERIOD:
+            self._pathed = now
+            self.paths.draw()
         self.regions.follow(torso)
         self.floor.follow(torso)
         self.camera.follow(torso[:3])
