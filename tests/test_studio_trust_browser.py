@@ -124,7 +124,9 @@ def test_a_refusal_speaks_mm_clears_when_a_change_passes_and_no_new_page_sees_it
     newcomer = open_studio(browser, running.studio)
     try:
         newcomer.get_by_text("walking").first.wait_for()
-        assert newcomer.get_by_text("Rejected:", exact=False).count() == 0
+        # The page's controls are shared by every page: viser sends a new page their state,
+        # then tells the studio, which clears the old refusal at once (a moment later).
+        newcomer.get_by_text("Rejected:", exact=False).first.wait_for(state="hidden", timeout=5_000)
     finally:
         newcomer.close()
     type_into(page, "FH front height mm", "150")  # refused again
