@@ -7,12 +7,13 @@
     quadgait studio                             the gait designer in the browser, live
     quadgait tune -o fast.yaml                  search for the fastest honest gait
     quadgait calibrate --variation 5            fit the odometry's calibration of a gait
+    quadgait replay --physics run.mcap          re-simulate a recording, compare the path
     quadgait demo                               run the motion engine and draw the figures
 
 Every subcommand has --help. Errors (bad values, unreachable points, broken files) print one
 clear message and exit with status 2. Each sub-command is one small builder beside its handler:
 `design` (fk, ik, gait, plot, demo), `simulate` (walk, preview, export), `serve` (robot,
-studio); the tuner's is `quadgait.tune.command`, the calibration's
+studio), `replay`; the tuner's is `quadgait.tune.command`, the calibration's
 `quadgait.calibrate.command`.
 """
 
@@ -24,7 +25,7 @@ from collections.abc import Sequence
 
 from quadgait import __version__
 from quadgait.calibrate import command as calibrate_command
-from quadgait.cli import design, serve, simulate
+from quadgait.cli import design, replay, serve, simulate
 from quadgait.cli.options import gait_option, robot_option
 from quadgait.tune import command as tune_command
 
@@ -38,6 +39,7 @@ SUBCOMMANDS = (
     serve.add_robot,
     serve.add_studio,
     simulate.add_export,
+    replay.add_replay,
     lambda commands: tune_command.add_parser(commands, robot_option),
     lambda commands: calibrate_command.add_parser(commands, robot_option, gait_option),
     design.add_demo,

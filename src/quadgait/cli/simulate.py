@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -58,7 +60,11 @@ def add_walk(commands: argparse._SubParsersAction) -> None:
     )
     walk_parser.add_argument("--extra-mass", type=float, default=0.0, help="add to the torso, kg")
     walk_parser.add_argument("--json", action="store_true", help="print one JSON object")
-    walk_parser.add_argument("--record", help="save time, torso pose, joints, targets (.npz)")
+    walk_parser.add_argument(
+        "--record",
+        help="record the run: .mcap (every channel, for Foxglove and `quadgait replay`; see "
+        "docs/recordings.md) or .npz (time, torso pose, joints, targets, for NumPy)",
+    )
     walk_parser.add_argument(
         "--video", help="render the run offscreen: .mp4 (needs imageio-ffmpeg), .gif, or a folder"
     )
@@ -108,6 +114,8 @@ def _walk(arguments: argparse.Namespace) -> None:
         floor_friction=arguments.friction,
         timestep=arguments.timestep,
     )
+    if arguments.record:
+        _check_writable(arguments.record)
     if arguments.robust:
         if arguments.record or arguments.video:
             raise ValueError("--record and --video show one run; leave out --robust for them")
@@ -127,7 +135,8 @@ def _walk(arguments: argparse.Namespace) -> None:
         )
     data = {"robot": robot.name, "gait": gait.name, "robust": arguments.robust, **result.as_dict()}
     if recording is not None and arguments.record:
-        recording.save(arguments.record, robot.joint_names)
+        calibration = _calibration_of(arguments.gait or robot.default_gait)
+        recording.save(arguments.record, robot.joint_names, "quadgait walk", calibration)
         data["record"] = arguments.record
     if recording is not None and arguments.video:
         from quadgait.sim.render import render
@@ -141,6 +150,24 @@ def _walk(arguments: argparse.Namespace) -> None:
     for key in ("record", "video"):
         if key in data:
             print(f"wrote {data[key]}")
+
+
+def _check_writable(path: str) -> None:
+    """Fail before the run, not after it, where the recording cannot be written."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ValueError(f"cannot record to {path}: no folder {folder}")
+    if not os.access(folder, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
+        raise ValueError(f"cannot record to {path}: permission denied")
+
+
+def _calibration_of(gait: str):
+    """The odometry calibration kept beside a gait file or shipped preset (None if none)."""
+    from quadgait import calibration
+
+    path = Path(gait) if Path(gait).is_file() else gait_module.PRESETS_DIR / f"{gait}.yaml"
+    beside = calibration.beside(path)
+    return calibration.load(beside) if beside.exists() else None
 
 
 def _print_walk(robot, gait, command: np.ndarray, result, robust: bool) -> None:

@@ -3,6 +3,7 @@
 `walk_batch` runs N simulated robots at once (`quadgait.sim.body`) — each its own gait,
 command and `Variation` — with the batched motion engine computing every robot's frame in one
 call. `walk` is one such run, `walk_robust` one command under every `ROBUST_CONDITIONS` pair.
+`replay` re-simulates a recording's joint targets (`quadgait replay --physics`).
 What is measured, and how, is `quadgait.measure`: the torso's velocity in its heading frame,
 tilt, falls, slip, sinking, swing contact, joint speeds and torques at every physics step.
 """
@@ -10,6 +11,7 @@ tilt, falls, slip, sinking, swing contact, joint speeds and torques at every phy
 from __future__ import annotations
 
 import dataclasses
+import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -71,16 +73,20 @@ def walk_batch(
     settle_frames = round(settle / frame)
     ramp_frames = max(1, settle_frames // 2)
     samples = _PhysicsSamples(bodies, frames, settle_frames)
-    log = _FrameLog(bodies, frames)
+    log = _FrameLog(bodies, frames, full=record)
     log.take(0, engine.targets)
+    log.take_engine(0, np.zeros_like(commands), engine, 0.0)
     for index in range(frames):
+        started = time.perf_counter()
         ramp = min(1.0, (index + 1) / ramp_frames)
-        targets = engine.step(commands * ramp)
+        commanded = commands * ramp
+        targets = engine.step(commanded)
         bodies.write(targets)
         samples.frame = index
         bodies.step(samples.record)
         samples.record_swing(index, ~engine.stance)
         log.take(index + 1, targets)
+        log.take_engine(index + 1, commanded, engine, time.perf_counter() - started)
 
     loaded = log.touch > measure.load_threshold(robot)
     contact = measure.contact_threshold(robot)
@@ -98,15 +104,20 @@ def walk_batch(
         run = (commands[row], engine.command[row], bodies.stand_height[row])
         conditions = _conditions(robot, variation, run, (frame, seconds, settle))
         results.append(measure.summarise(trace, conditions))
-    return results, log.recordings(variations) if record else []
+    if not record:
+        return results, []
+    return results, log.recordings(gaits, variations, loaded)
 
 
 class _FrameLog:
     """Each motion frame's torso poses, joints, targets, paws' lowest points and touch
-    readings of a batch run, (frames + 1, N, ...)."""
+    readings of a batch run, (frames + 1, N, ...); with `full` (a recorded run) also the
+    joint speeds and torques (the frame's last physics-step sample), the commanded and
+    applied walk commands, their scale, and the frame's compute time."""
 
-    def __init__(self, bodies: SimulatedBodies, frames: int) -> None:
+    def __init__(self, bodies: SimulatedBodies, frames: int, full: bool = False) -> None:
         self.bodies = bodies
+        self.full = full
         count = bodies.count
         self.paw_bottom = np.array([0.0, 0.0, bodies.robot.paw_radius])
         self.torso = np.empty((frames + 1, count, 7))
@@ -114,17 +125,39 @@ class _FrameLog:
         self.targets = np.empty((frames + 1, count, 12))
         self.paws = np.empty((frames + 1, count, 4, 3))
         self.touch = np.zeros((frames + 1, count, 4))
+        if full:
+            self.speeds = np.empty((frames + 1, count, 12))
+            self.torques = np.empty((frames + 1, count, 12))
+            self.commanded = np.empty((frames + 1, count, 3))
+            self.applied = np.empty((frames + 1, count, 3))
+            self.scale = np.empty((frames + 1, count))
+            self.compute = np.empty(frames + 1)
 
-    def recordings(self, variations: Sequence[Variation]) -> list[Recording]:
-        time = np.arange(len(self.torso)) * self.bodies.frame
+    def recordings(
+        self, gaits: Sequence[Gait], variations: Sequence[Variation], loaded: np.ndarray
+    ) -> list[Recording]:
+        robot, frame = self.bodies.robot, self.bodies.frame
+        times = np.arange(len(self.torso)) * frame
         return [
             Recording(
-                time,
+                times,
                 self.torso[:, row],
                 self.joints[:, row],
                 self.targets[:, row],
                 variation.timestep,
-                variation.floor_friction or self.bodies.robot.paw_friction,
+                variation.floor_friction or robot.paw_friction,
+                speeds=self.speeds[:, row],
+                torques=self.torques[:, row],
+                paws=self.paws[:, row],
+                contacts=loaded[:, row],
+                commanded=self.commanded[:, row],
+                applied=self.applied[:, row],
+                scale=self.scale[:, row],
+                compute=self.compute,
+                robot=robot.name,
+                frame=frame,
+                gait=gaits[row],
+                variation=variation,
             )
             for row, variation in enumerate(variations)
         ]
@@ -136,6 +169,17 @@ class _FrameLog:
         self.paws[index] = bodies.paws - self.paw_bottom
         if index > 0:  # at the start the sensors have not been read (as the old log: zeros)
             self.touch[index] = bodies.touch[:, :4]
+
+    def take_engine(
+        self, index: int, commanded: np.ndarray, engine: BatchEngine, compute: float
+    ) -> None:
+        if not self.full:
+            return
+        bodies = self.bodies
+        self.speeds[index], self.torques[index] = bodies.joint_speeds, bodies.joint_torques
+        self.commanded[index], self.applied[index] = commanded, engine.command
+        self.scale[index] = engine.scale
+        self.compute[index] = compute
 
 
 def _conditions(
@@ -218,6 +262,27 @@ class _PhysicsSamples:
         if swing_samples == 0:
             return 0.0
         return float((touching & swing[:, None, :]).sum() / swing_samples)
+
+
+def replay(
+    robot: Robot,
+    targets: np.ndarray,
+    variation: Variation | None = None,
+    frame: float | None = None,
+) -> np.ndarray:
+    """Re-simulate recorded joint targets (T, 12) rad, one row per motion frame: stand in the
+    first row's pose, as `walk_batch` does, then write each next row and step one frame. The
+    torso's path (T, 7: x y z, quaternion w x y z), as a run records it."""
+    targets = np.asarray(targets, dtype=float).reshape(-1, 12)
+    bodies = SimulatedBodies(robot, [variation or Variation()], frame, threads=1)
+    bodies.stand(targets[:1])
+    torso = np.empty((len(targets), 7))
+    torso[0] = bodies.torso[0]
+    for index in range(1, len(targets)):
+        bodies.write(targets[index : index + 1])
+        bodies.step()
+        torso[index] = bodies.torso[0]
+    return torso
 
 
 ROBUST_CONDITIONS: tuple[tuple[float, float], ...] = (

@@ -179,6 +179,19 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
             )
         except KeyboardInterrupt:
             print("verification stopped", file=sys.stderr)
+    recorded = None
+    if verification is not None:
+        path = settings.output.with_suffix("").with_name(
+            settings.output.with_suffix("").name + ".verification.mcap"
+        )
+        try:
+            _, described = report.record_verification(
+                settings.robot, best, settings.objective, settings.seed, path
+            )
+            recorded = {"path": str(path), "run": described}
+            print(f"wrote {path} (one verification run: {described})", file=sys.stderr)
+        except (KeyboardInterrupt, ValueError, OSError) as error:
+            print(f"verification recording not written: {error or 'stopped'}", file=sys.stderr)
     numbers, best_values = results.history(the_study)
     speeds = _honest_speeds(settings, the_study)
     summary = {
@@ -198,6 +211,7 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
         "interrupted": interrupted,
         "storage": settings.storage_url,
         "study": settings.study_name,
+        "verification_recording": recorded,
     }
     paths = report.write(
         settings.output,

@@ -11,7 +11,10 @@ frictions), and that figure is the one reported. `write` leaves beside the outpu
   measured speed, swing contact, tilt, joint speed and torque percentiles against the limits),
   the trials, the time, and how to reproduce each figure;
 * ``<name>.report.png`` — best score and best honest speed against trial number;
-* ``<name>.report.json`` — the same figures for scripts.
+* ``<name>.report.json`` — the same figures for scripts;
+* ``<name>.verification.mcap`` — one verification run, recorded (`record_verification`): the
+  first fresh robot at the first physics condition, walking the objective's first direction
+  at its largest command (docs/recordings.md: open it in Foxglove, `quadgait replay`).
 """
 
 from __future__ import annotations
@@ -27,9 +30,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from quadgait import feasibility
 from quadgait.files import write_atomically
 from quadgait.gait import Gait
+from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import Robot
+from quadgait.sim.recording import Recording
+from quadgait.sim.run import walk
 from quadgait.tune.objective import (
     OBJECTIVES,
     Conditions,
@@ -100,6 +107,31 @@ def verify(
     fresh = Conditions(conditions.variations[len(VERIFY_PHYSICS) :], seconds, conditions.settle)
     [score] = evaluate(robot, [gait], objective, fresh, swing_contact_limit, tilt_limit, threads)
     return Verification(score, robots, seconds, seed + VERIFY_SEED_OFFSET, swing_contact_limit)
+
+
+def record_verification(
+    robot: Robot, gait: Gait, objective: str, seed: int, path: Path, seconds: float = 8.0
+) -> tuple[Recording, str]:
+    """Walk again, and record at `path` (MCAP), the first of `verify`'s runs of its first
+    direction: the first fresh robot at the first `VERIFY_PHYSICS` condition, the largest
+    command the step limits allow. One run of the 4 × robots, to keep it cheap. The
+    recording, and what was recorded in words."""
+    # Drawing 2 robots from the verification's seed gives its first fresh one (the second).
+    conditions = Conditions.robust(
+        robot, 2, seed + VERIFY_SEED_OFFSET, seconds=seconds, physics=VERIFY_PHYSICS
+    )
+    variation = conditions.variations[len(VERIFY_PHYSICS)]
+    direction = OBJECTIVES[objective][0]
+    arrays = GaitArrays.of(robot, [gait])
+    command = feasibility.largest_command(arrays, feasibility.step_limits(robot, arrays), direction)
+    _, recording = walk(robot, gait, command[0], seconds, conditions.settle, variation, record=True)
+    recording.save_mcap(path, robot.joint_names, "quadgait tune (verification)")
+    timestep, friction = VERIFY_PHYSICS[0]
+    described = (
+        f"the first fresh robot, {timestep * 1000:g} ms / μ {friction:g}, {direction} at its "
+        f"largest command, {seconds:g} s"
+    )
+    return recording, described
 
 
 MARKS = {
@@ -230,6 +262,13 @@ def _markdown(
             )
         lines += ["", "Joints, 99th percentile over every physics step (worst direction):", ""]
         lines += _joint_table(robot, verification.score)
+        recorded = summary.get("verification_recording")
+        if recorded:
+            lines += [
+                "",
+                f"One run recorded: `{recorded['path']}` ({recorded['run']}); open it in "
+                "Foxglove (docs/recordings.md) or `quadgait replay --physics` it.",
+            ]
     lines += [
         "",
         "## Parameters",
