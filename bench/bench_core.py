@@ -70,18 +70,30 @@ def main() -> None:
     results["frame_us"] = frame * 1e6
     results["numpy_multiply_us"] = unit * 1e6
 
-    # A command that changes every frame (a joystick): the stroke vectors are recomputed.
-    commands = [Command(0.1 + 1e-4 * (k % 50), 0.0, 0.2) for k in range(400)]
-    iterator = iter(commands * 1000)
-    results["frame_new_command_us"] = (
-        median_time(lambda: engine.step(next(iterator)), 50, 400) * 1e6
+    # A command that changes every frame (a joystick), beyond the step limits so that it is
+    # scaled, against the same engine keeping one command: alternating blocks, one ratio.
+    rng = np.random.default_rng(1)
+    joystick = [
+        Command(*values) for values in rng.uniform([-0.3, -0.2, -1.5], [0.3, 0.2, 1.5], (400, 3))
+    ]
+    iterator = iter(joystick * 10_000)
+    changing, fixed = paired_times(
+        lambda: engine.step(next(iterator)), lambda: engine.step(command), 100, 200
     )
+    results["frame_new_command_us"] = changing * 1e6
+    results["frame_fixed_command_us"] = fixed * 1e6
+    results["new_over_fixed"] = changing / fixed
 
     batch = BatchEngine(robot, [trot] * 1024)
     batch_commands = np.tile([0.1, 0.02, 0.3], (1024, 1))
     for _ in range(20):
         batch.step(batch_commands)
     results["batch_1024_frame_ms"] = median_time(lambda: batch.step(batch_commands), 30, 10) * 1e3
+    sweeps = rng.uniform([-0.3, -0.2, -1.5], [0.3, 0.2, 1.5], (16, 1024, 3))
+    counter = iter(range(10**9))
+    results["batch_1024_new_commands_ms"] = (
+        median_time(lambda: batch.step(sweeps[next(counter) % 16]), 30, 10) * 1e3
+    )
 
     legs = kinematics.LegSet.of(list(robot.legs.values()))
     rng = np.random.default_rng(0)
@@ -93,7 +105,10 @@ def main() -> None:
 
     targets = {
         "frame_us": ("<=", 30.0),
+        "frame_new_command_us": ("<=", 30.0),
+        "new_over_fixed": ("<=", 1.3),
         "batch_1024_frame_ms": ("<=", 2.0),
+        "batch_1024_new_commands_ms": ("<=", 2.0),
         "ik_million_per_s": (">=", 5.0),
     }
     machine = platform.processor() or platform.machine()

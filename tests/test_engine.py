@@ -12,6 +12,7 @@ from quadgait.command import Command, CommandError
 from quadgait.engine import BatchEngine, Engine
 from quadgait.feasibility import step_limits
 from quadgait.gait_arrays import GaitArrays
+from quadgait.walk import stroke_vectors
 
 ERS210 = robots.load("ers210")
 GO1 = robots.load("go1")
@@ -213,3 +214,48 @@ def test_reach_limited_gaits_step_further_and_step_fraction_scales_the_limit():
     limits = step_limits(ERS210, arrays).length  # (3, 4, K)
     assert np.all(limits[1] >= limits[0] - 1e-9) and limits[1].mean() > 1.5 * limits[0].mean()
     np.testing.assert_allclose(limits[2], 0.5 * limits[1], rtol=1e-12)
+
+
+def test_a_nan_in_the_raw_angles_never_reaches_a_servo(monkeypatch):
+    engine = Engine(ERS210, TROT)
+    run(engine, Command(0.1), 20)
+    previous = engine.targets.copy()
+    batch = engine._batch
+    computed = batch._frame_targets
+
+    def broken() -> np.ndarray:
+        raw = computed().copy()
+        raw[0, [0, 4, 11]] = np.nan
+        raw[0, 7] = np.inf
+        return raw
+
+    monkeypatch.setattr(batch, "_frame_targets", broken)
+    targets = engine.step()
+    assert np.isfinite(targets).all()
+    window = batch._speed_step[0]  # each joint's max_speed × frame
+    assert np.all(np.abs(targets - previous) <= window + 1e-12)
+    lower, upper = batch._lower[0], batch._upper[0]
+    assert np.all((targets >= lower) & (targets <= upper))
+
+
+def test_a_new_command_every_frame_is_scaled_as_the_step_limits_say():
+    engine = Engine(ERS210, TROT)
+    limits, arrays = engine.step_limits, engine._batch.gaits
+    rng = np.random.default_rng(5)
+    for values in rng.uniform([-0.4, -0.3, -2.5], [0.4, 0.3, 2.5], (200, 3)):
+        engine.step(Command(*values))
+        vectors = stroke_vectors(values[None], arrays.centres, arrays.stance_time)
+        assert 0 < engine.scale <= limits.scale(vectors)[0] + 1e-12
+        np.testing.assert_allclose(engine.command, values * engine.scale, rtol=1e-12)
+        assert engine.clipped == (engine.scale < 1.0)
+
+
+def test_a_command_array_changed_in_place_takes_effect_at_the_next_frame():
+    batch = BatchEngine(ERS210, [TROT, TROT])
+    commands = np.zeros((2, 3))
+    batch.step(commands)
+    commands[1, 0] = 0.1
+    batch.step(commands)
+    np.testing.assert_allclose(batch.command, [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]])
+    commands[1, 0] = 0.2  # the engine keeps its own copy
+    np.testing.assert_allclose(batch.command[1], [0.1, 0.0, 0.0])

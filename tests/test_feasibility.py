@@ -7,9 +7,9 @@ import pytest
 
 from quadgait import gait, kinematics, robots
 from quadgait.command import DIRECTIONS
-from quadgait.feasibility import StepLimits, largest_command, step_limits
+from quadgait.feasibility import ScaleTable, StepLimits, largest_command, step_limits
 from quadgait.gait_arrays import GaitArrays
-from quadgait.walk import stroke_vectors
+from quadgait.walk import stroke_map, stroke_vectors
 
 ERS210 = robots.load("ers210")
 TROT = gait.preset("trot")
@@ -104,9 +104,13 @@ def test_an_impossible_posture_has_zero_step_limits():
 @pytest.mark.parametrize("direction", ["forward", "backward", "sideways", "turn"])
 def test_largest_command_sits_exactly_on_the_step_limits(trot, limits, direction):
     command = largest_command(trot, limits, direction)
-    vectors = stroke_vectors(command, trot.centres, trot.stance_time)
-    assert limits.scale(vectors)[0] == pytest.approx(1.0)
-    assert limits.scale(vectors * 1.05)[0] < 1.0
+    table = ScaleTable.of(limits)
+    vectors = (command[:, None] @ stroke_map(trot.centres, trot.stance_time))[:, 0]
+    assert table.scale(vectors)[0] == pytest.approx(1.0)
+    assert table.scale(vectors * 1.001)[0] < 1.0
+    # Never beyond what the limits interpolated in angle allow.
+    exact = stroke_vectors(command, trot.centres, trot.stance_time)
+    assert limits.scale(exact)[0] == pytest.approx(1.0)
     unit = np.array(DIRECTIONS[direction])
     assert np.allclose(command[0] / np.abs(command[0]).max(), unit)
 
@@ -114,3 +118,50 @@ def test_largest_command_sits_exactly_on_the_step_limits(trot, limits, direction
 def test_unknown_direction_names_the_choices(trot, limits):
     with pytest.raises(ValueError, match="choose from forward"):
         largest_command(trot, limits, "upward")
+
+
+def _table_and_exact(limits: StepLimits, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Scales of stroke vectors (M, 4, 2) for one gait's limits: the table's, the exact one."""
+    count = len(vectors)
+    many = StepLimits(limits.directions, np.broadcast_to(limits.length, (count, 4, 36)))
+    table = ScaleTable.of(many)
+    flat = np.concatenate((vectors[..., 0], vectors[..., 1]), axis=-1)  # x of 4 legs, then y
+    return table.scale(flat), many.scale(vectors)
+
+
+@pytest.mark.parametrize("name", ["trot", "ers210-fast", "ers210-trot"])
+def test_the_scale_table_is_never_looser_than_the_exact_scale_and_equal_at_its_samples(name):
+    chosen = gait.load(next(path for path in gait.gait_files() if path.stem == name))
+    arrays = GaitArrays.of(ERS210, [chosen])
+    limits = step_limits(ERS210, arrays)
+    rng = np.random.default_rng(7)
+    commands = rng.uniform([-0.4, -0.4, -3.0], [0.4, 0.4, 3.0], (20_000, 3))
+    vectors = stroke_vectors(commands, arrays.centres, arrays.stance_time)
+    table, exact = _table_and_exact(limits, vectors)
+    assert np.all(table <= exact + 1e-12)
+    assert np.all(table > 0)
+    assert np.mean(table / exact) > 0.95  # what the straight edges give away, on average
+    # Each leg at one of the sampled directions, at random lengths: equal.
+    sample = rng.integers(0, 36, (2000, 4))
+    angle = limits.directions[sample]
+    length = rng.uniform(0.0, 0.2, (2000, 4, 1))
+    at_samples = length * np.stack((np.cos(angle), np.sin(angle)), axis=-1)
+    table, exact = _table_and_exact(limits, at_samples)
+    np.testing.assert_allclose(table, exact, rtol=1e-9)
+
+
+def test_the_scale_table_one_robot_at_a_time_equals_its_arrays(trot, limits):
+    table = ScaleTable.of(limits)
+    rng = np.random.default_rng(3)
+    for vector in rng.normal(0.0, 0.05, (500, 1, 8)):
+        assert table.scale_one(vector[0].tolist()) == pytest.approx(table.scale(vector)[0], 1e-12)
+    assert table.scale_one([0.0] * 8) == 1.0
+
+
+def test_a_leg_that_cannot_step_admits_no_stroke_in_the_table():
+    crouch = TROT.replace(front_foot=(0.12, 0.0))
+    arrays = GaitArrays.of(ERS210, [crouch])
+    table = ScaleTable.of(step_limits(ERS210, arrays))
+    vectors = np.array([[0.01, 0.0, 0.0]])[:, None] @ stroke_map(arrays.centres, arrays.stance_time)
+    assert table.scale(vectors[:, 0])[0] < 1e-6
+    assert table.scale(np.zeros((1, 8)))[0] == 1.0

@@ -11,6 +11,7 @@ import pytest
 from quadgait import gait as gait_module
 from quadgait import plots, robots
 from quadgait.command import Command
+from quadgait.engine import Engine
 from quadgait.feasibility import StepLimits, largest_command, step_limits
 from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import LEG_NAMES
@@ -106,10 +107,10 @@ def test_stroke_paths_start_at_touchdown_and_run_along_the_floor_in_stance(robot
 
 
 def test_stroke_figure_shows_the_stroke_paths_with_the_rear_legs_in_the_right_panel(
-    robot, trot
+    robot, trot, limits
 ) -> None:
     vectors = np.tile([0.02, 0.0], (4, 1))
-    figure = figures.stroke(trot, robot, vectors)
+    figure = figures.stroke(trot, robot, vectors, limits=limits)
     paths = plots.stroke_paths(trot, robot, vectors)
     for name, path in paths.items():
         label = plots.LEG_LABELS[name]
@@ -133,10 +134,6 @@ def test_stroke_figure_by_default_steps_half_the_forward_step_limit(robot, trot,
         ends = _trace(figure, f"{plots.LEG_LABELS[name]}: landing, leaving")
         length = ends.x[0] - ends.x[1]
         assert length == pytest.approx(0.5 * limits.length[0, index, 0] * 1000)
-    # Without limits it computes the same ones.
-    computed = figures.stroke(trot, robot)
-    for one, other in zip(figure.data, computed.data, strict=True):
-        np.testing.assert_allclose(one.x, other.x)
 
 
 # --- Fig. 7, steps -----------------------------------------------------------------------------
@@ -175,7 +172,10 @@ def test_command_strokes_are_the_command_scaled_within_the_step_limits(
     command = np.array([vx, 0.2 * vx, 1.0 * vx])
     figure = figures.steps(trot, robot, limits, command)
     raw = stroke_vectors(command[None], arrays.centres, arrays.stance_time)
-    scale = limits.scale(raw)[0]
+    engine = Engine(robot, trot)  # the figure scales a command as the motion engine does
+    engine.step(Command(*command))
+    scale = engine.scale
+    assert scale <= limits.scale(raw)[0]
     assert (scale == 1.0) == (vx == 0.01)  # a small command fits; a large one is scaled down
     segments = [trace for trace in figure.data if trace.name == "command strokes"]
     assert len(segments) == 4
@@ -277,7 +277,8 @@ def test_at_a_small_command_the_commanded_path_is_the_designed_one(robot, trot) 
     np.testing.assert_allclose(commanded.lift, [trot.front_lift] * 2 + [trot.back_lift] * 2)
     np.testing.assert_array_equal(commanded.stance, commanded.phases < trot.power_ratio)
     # The figures draw no second path where there is nothing to see.
-    assert not _commanded_traces(figures.stroke(trot, robot, commanded=commanded))
+    limits = step_limits(robot, GaitArrays.of(robot, [trot]))
+    assert not _commanded_traces(figures.stroke(trot, robot, limits=limits, commanded=commanded))
     drawn = plots.stroke(trot, robot, command)
     assert not [line for axes in drawn.axes for line in axes.get_lines() if line.get_gid()]
 
@@ -301,8 +302,11 @@ def test_stroke_figures_draw_the_commanded_path_beside_the_designed_one(robot, r
     commanded = plots.commanded_stroke(robot, reach_gait, command)
     arrays = GaitArrays.of(robot, [reach_gait])
     origins = plots.shoulder_origins(robot, arrays)
-    vectors = plots.shown_vectors(robot, arrays, command)
-    traces = _commanded_traces(figures.stroke(reach_gait, robot, vectors, commanded=commanded))
+    limits = step_limits(robot, arrays)
+    vectors = plots.shown_vectors(robot, arrays, command, limits)
+    traces = _commanded_traces(
+        figures.stroke(reach_gait, robot, vectors, limits=limits, commanded=commanded)
+    )
     assert list(traces) == list(LEG_NAMES)
     assert [trace.showlegend for trace in traces.values()] == [True, False, False, False]
     for index, (name, trace) in enumerate(traces.items()):

@@ -12,7 +12,8 @@ One motion frame (8 ms on the ERS-210), following the paper from the walk comman
                  the target in the leg's frame directly
     kinematics   closed-form inverse kinematics (paper §3) -> 12 angles
     servo limits each target moves at most max_speed × frame from the last one and stays in
-                 its joint range; a non-finite result keeps the last target
+                 its joint range; a non-finite result gives a target inside that window (the
+                 window's edge), never a NaN
 
 A gait's `front_lead` and `back_lead` (s) make the targets lead the clock: each stroke is
 evaluated that much later in its period, to make up for the servos' lag behind their targets.
@@ -31,11 +32,11 @@ import numpy as np
 
 from quadgait import kinematics, stroke
 from quadgait.command import COMMAND_BOUNDS, Command, CommandError, check_field
-from quadgait.feasibility import StepLimits, check_gaits, step_limits
+from quadgait.feasibility import ScaleTable, StepLimits, check_gaits, step_limits
 from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import Robot
-from quadgait.walk import stroke_vectors
+from quadgait.walk import stroke_map, stroke_vectors
 
 _COMMAND_BOUND = np.array([bound.limit for bound in COMMAND_BOUNDS.values()])
 _ONE = np.array(1.0)
@@ -78,7 +79,6 @@ class BatchEngine:
         self._phase = np.zeros((self.size, 4))
         self._angles = np.empty((self.size, 4, 3))
         self._angles_flat = self._angles.reshape(self.size, 12)
-        self._command_seen: object = None
         self.requested = np.zeros((self.size, 3))
         self.set_gaits(gaits)
         # Start in the pose of the current phase, inside the joint ranges.
@@ -118,6 +118,7 @@ class BatchEngine:
     def update_step_limits(self, limits: StepLimits) -> None:
         """Replace the step limits of the running gaits (see `prepare_gaits`)."""
         self.step_limits = limits
+        self._table = ScaleTable.of(limits)
         self._apply_command(self.requested)
 
     def apply_gaits(self, prepared: PreparedGaits) -> None:
@@ -137,14 +138,28 @@ class BatchEngine:
         # the clock itself.
         lead = arrays.lead / arrays.period[:, None]
         self._lead = np.ascontiguousarray(lead) if lead.any() else None
-        # ẑ in each leg's frame, the map's third column, per axis as contiguous (N, 4) arrays.
-        # Only y's may be None, where it is zero (a pitch-only posture): two operations fewer
-        # a frame.
-        up = arrays.posture.to_leg[..., 2]
-        self._up = tuple(
-            None if axis == 1 and not up[..., axis].any() else np.ascontiguousarray(up[..., axis])
-            for axis in range(3)
+        self._table = ScaleTable.of(limits)
+        # The paw formula, landing + along·step + height·ẑ (`stroke.on_stroke`), is affine, and
+        # so are the landing and the step in the command: in each leg's frame the landing is
+        # the stroke centre's point plus s·D·command and the step −2·s·D·command, s the
+        # command's scale into the step limits. So a gait makes, once, the stroke centres and ẑ
+        # in the leg frames and one matrix taking a command to its stroke vectors (to scale
+        # them) and to D·command; a new command is then one product and a few operations.
+        # Per leg-frame axis and leg: (N, 3, 4) arrays, contiguous.
+        posture = arrays.posture
+        self._centre = np.ascontiguousarray(np.swapaxes(posture.leg_frame(posture.neutral), 1, 2))
+        self._up = np.ascontiguousarray(np.swapaxes(posture.to_leg[..., 2], 1, 2))
+        to_stroke = stroke_map(arrays.centres, arrays.stance_time)  # (N, 3, 8)
+        # Half the stroke vector (x, y, 0) mapped into the leg frame: (N, 3 commands, 3, 4).
+        to_leg = posture.to_leg  # (N, 4 legs, 3 axes, 3)
+        half = 0.5 * (
+            to_leg[:, None, :, :, 0] * to_stroke[:, :, :4, None]
+            + to_leg[:, None, :, :, 1] * to_stroke[:, :, 4:, None]
         )
+        half = np.swapaxes(half, 2, 3).reshape(self.size, 3, 12)
+        matrix = np.concatenate((to_stroke, half, -2.0 * half), axis=-1)  # (N, 3, 32)
+        self._matrix = np.ascontiguousarray(matrix[0] if self.size == 1 else matrix)
+        self._rectangle = any(shape is stroke.Shape.RECTANGLE for shape in arrays.shapes)
         self._apply_command(self.requested)
 
     def set_gait(self, row: int, gait: Gait) -> None:
@@ -154,33 +169,23 @@ class BatchEngine:
         self.set_gaits(gaits)
 
     def _apply_command(self, command: np.ndarray) -> None:
-        """New stroke vectors: scale them into the step limits, precompute the frame's terms."""
-        gaits = self.gaits
-        vectors = stroke_vectors(command, gaits.centres, gaits.stance_time)
-        self.scale = self.step_limits.scale(vectors)
+        """A new command (N, 3): its scale into the step limits, and the frame's terms."""
+        if self.size == 1:  # a joystick's frame: plain floats where NumPy costs more
+            terms = command @ self._matrix  # (1, 32)
+            factor = self._table.scale_one(terms[0, :8].tolist())
+            self._factor, self._scale = factor, None  # the (1,) array when asked for
+            terms = terms * factor
+        else:
+            terms = np.matmul(command[:, None], self._matrix)[:, 0]
+            self._scale = self._table.scale(terms[:, :8])
+            terms = terms * self._scale[:, None]
         self.requested = command
-        self.command = command * self.scale[:, None]
-        self.clipped = self.scale < 1.0
-        self._landing, leaving = gaits.stroke_ends(vectors * self.scale[:, None, None])
-        step = leaving - self._landing
-        self._step_length = np.ascontiguousarray(np.hypot(step[..., 0], step[..., 1]))
-        self._step = step
-        # The paw formula, landing + along·step + height·ẑ (`stroke.on_stroke`), is affine: in
-        # each leg's frame it is the same formula with its three terms mapped there. So the
-        # posture's map is applied to the terms once per command (ẑ's once per gait, in
-        # `apply_gaits`), not to the paws every frame.
-        posture = gaits.posture
-        origin = posture.leg_frame(self._landing)
-        chord = posture.leg_frame_direction(step)
-        # Per leg-frame axis: (origin, chord, up) as contiguous (N, 4) arrays.
-        self._terms = tuple(
-            (
-                np.ascontiguousarray(origin[..., axis]),
-                np.ascontiguousarray(chord[..., axis]),
-                self._up[axis],
-            )
-            for axis in range(3)
-        )
+        self._landing = self._centre + terms[:, 8:20].reshape(self.size, 3, 4)
+        self._chord = terms[:, 20:].reshape(self.size, 3, 4)
+        if self._rectangle:
+            self._step_length = np.hypot(terms[:, :4], terms[:, 4:8])
+        else:
+            self._step_length = None
 
     # -- the motion frame ----------------------------------------------------------------------
 
@@ -190,8 +195,8 @@ class BatchEngine:
         `commands` (N, 3) (vx, vy, wz) or a sequence of `Command`; None keeps the last ones.
         A command beyond the step limits is scaled down (see `scale`, `clipped`).
         """
-        if commands is not None and commands is not self._command_seen:
-            self._set_commands(commands)
+        if commands is not None:
+            self.set_commands(commands)
         phase = self._phase
         phase += self._phase_step
         np.remainder(phase, _ONE, out=phase)
@@ -200,9 +205,9 @@ class BatchEngine:
         # Servo limits: at most max_speed × frame from the last target, inside the joint range.
         low = np.maximum(previous - self._speed_step, self._lower)
         high = np.minimum(previous + self._speed_step, self._upper)
-        # No NaN can reach a servo: gaits and commands are validated finite and bounded, and the
-        # stroke and the kinematics give finite results for finite input (tests fuzz this).
-        targets = np.minimum(np.maximum(raw, low), high)
+        # fmax/fmin ignore a NaN: a non-finite angle (which validated gaits and commands never
+        # give: tests fuzz this) becomes a bound of its window, never a servo's target.
+        targets = np.fmin(np.fmax(raw, low), high)
         self.targets = targets
         self.frame_index += 1
         self.time += self.frame
@@ -215,13 +220,12 @@ class BatchEngine:
             phase = np.remainder(phase + self._lead, _ONE)
         along, height = self.gaits.progress(phase, self._step_length)
         self._along, self._height = along, height
-        # The paw target in each leg's frame, one coordinate at a time (see `_apply_command`).
-        (ox, cx, ux), (oy, cy, uy), (oz, cz, uz) = self._terms
-        x = stroke.on_stroke(along, height, ox, cx, ux)
-        y = stroke.on_stroke(along, height, oy, cy, uy)
-        z = stroke.on_stroke(along, height, oz, cz, uz)
+        # The paw target in each leg's frame, all three coordinates at once (see `apply_gaits`).
+        paw = stroke.on_stroke(
+            along[:, None], height[:, None], self._landing, self._chord, self._up
+        )
         theta1, theta2, theta3, _ = kinematics.solve_components(
-            self._legs, x, y, z, self._knee, check=False
+            self._legs, paw[:, 0], paw[:, 1], paw[:, 2], self._knee, check=False
         )
         angles = self._angles  # reused: the servo limits below make the targets a new array
         angles[..., 0] = theta1
@@ -229,11 +233,16 @@ class BatchEngine:
         angles[..., 2] = theta3
         return self._angles_flat
 
-    def _set_commands(self, commands: np.ndarray | Sequence[Command]) -> None:
+    def set_commands(self, commands: np.ndarray | Sequence[Command]) -> None:
+        """Use these commands (N, 3) (vx, vy, wz) or `Command`s from the next frame on.
+
+        Validated against `COMMAND_BOUNDS` (on error nothing changes): `CommandError` names the
+        row and the field.
+        """
         if len(commands) and isinstance(commands[0], Command):
             array = np.array([command.as_array() for command in commands])
         else:
-            array = np.asarray(commands, dtype=float)
+            array = np.array(commands, dtype=float)  # a copy: the caller may reuse its array
         if array.shape != (self.size, 3):
             raise CommandError(f"commands must have shape ({self.size}, 3), got {array.shape}")
         # COMMAND_BOUNDS's check for the whole batch at once; the first row it fails is then
@@ -246,9 +255,8 @@ class BatchEngine:
                     check_field(field, value)
             except CommandError as error:
                 raise CommandError(f"command {row}: {error}", error.field) from None
-        self._command_seen = commands
         if not np.array_equal(array, self.requested):
-            self._apply_command(array.copy())
+            self._apply_command(array)
 
     # -- state -----------------------------------------------------------------------------------
 
@@ -274,10 +282,30 @@ class BatchEngine:
         return kinematics.solve(self.legs, leg_frame)[1]
 
     @property
+    def scale(self) -> np.ndarray:
+        """(N,) how much each requested command was scaled into the step limits (1: not)."""
+        if self._scale is None:
+            self._scale = np.array((self._factor,))
+        return self._scale
+
+    @property
+    def command(self) -> np.ndarray:
+        """(N, 3) the commands applied: the requested ones scaled into the step limits."""
+        return self.requested * self.scale[:, None]
+
+    @property
+    def clipped(self) -> np.ndarray:
+        """(N,) True where the requested command was scaled down."""
+        return self.scale < 1.0
+
+    @property
     def paws(self) -> np.ndarray:
         """(N, 4, 3) this frame's paw targets in the level frame, m (before the servo limits)."""
+        gaits = self.gaits
+        vectors = stroke_vectors(self.command, gaits.centres, gaits.stance_time)
+        landing, leaving = gaits.stroke_ends(vectors)
         along, height = self._along[..., None], self._height[..., None]
-        return stroke.on_stroke(along, height, self._landing, self._step, stroke.UP)
+        return stroke.on_stroke(along, height, landing, leaving - landing, stroke.UP)
 
 
 class Engine:
@@ -291,8 +319,8 @@ class Engine:
         self.robot = robot
         self.joint_names = self._batch.joint_names
         self.frame = self._batch.frame
-        self._command_seen: object = None
-        self._commands = np.zeros((1, 3))
+        self._command_seen: Command | None = None
+        self._values = (0.0, 0.0, 0.0)
 
     @property
     def gait(self) -> Gait:
@@ -319,10 +347,19 @@ class Engine:
     def step(self, command: Command | Sequence[float] | np.ndarray | None = None) -> np.ndarray:
         """Advance one motion frame; return the 12 joint targets (rad)."""
         if command is not None and command is not self._command_seen:
-            vector = command.as_array() if isinstance(command, Command) else command
-            self._commands = np.asarray(vector, dtype=float).reshape(1, 3)
-            self._command_seen = command
-        return self._batch.step(self._commands)[0]
+            if isinstance(command, Command):  # checked when it was made, and immutable
+                values = (command.vx, command.vy, command.wz)
+                self._command_seen = command
+            else:
+                values = tuple(float(value) for value in np.ravel(command))
+                if len(values) != 3:
+                    raise CommandError(f"a command has 3 values (vx, vy, wz), got {len(values)}")
+                for field, value in zip(COMMAND_BOUNDS, values, strict=True):
+                    check_field(field, value)
+            if values != self._values:
+                self._values = values
+                self._batch._apply_command(np.array((values,)))
+        return self._batch.step()[0]
 
     @property
     def body_height(self) -> float:

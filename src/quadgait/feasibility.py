@@ -4,7 +4,10 @@ Each leg's maximum step is computed, not drawn: for each direction of travel, th
 stroke for which every sampled point of the leg's whole stroke (stance and swing, with the
 gait's shape and lift) is reachable, inside the joint ranges, and moves no joint faster than its
 speed limit. A command whose strokes exceed a limit is scaled down as a whole, keeping its
-direction (`StepLimits.scale`); the scale factor tells the caller by how much.
+direction; the scale factor tells the caller by how much. `StepLimits.scale` computes it from
+the limits between samples interpolated linearly in angle; `ScaleTable`, what the motion
+engine uses every frame, from straight edges between the samples: equal at the samples, never
+looser between them, and a few array operations a command.
 `can_step_in_place` is the cheap test of a gait's feasibility, and `why_stuck` names the first
 limit a leg that fails it breaks. `check_gaits` is what a robot checks before it walks a gait
 (the engine's validation); `walkable` says, computed and never declared, whether this robot can
@@ -13,8 +16,10 @@ walk a gait at all, and why not.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -23,7 +28,7 @@ from quadgait.command import DIRECTIONS, unit_command
 from quadgait.gait import Gait, GaitError, check
 from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import LEG_NAMES, Robot
-from quadgait.walk import stroke_vectors
+from quadgait.walk import stroke_map
 
 
 @dataclass(frozen=True)
@@ -57,21 +62,107 @@ class StepLimits:
         return ratio.min(axis=-1)
 
 
+# A gauge for a sector no stroke can enter (an end of its edge at zero length), per metre.
+_CLOSED = 1e9
+
+
+@dataclass(frozen=True)
+class ScaleTable:
+    """The step limits as the motion frame applies them: per leg, a polygon over its direction
+    of travel, held as one gauge per sector so that a new command costs a few array operations.
+
+    The polygon joins the sampled limits `StepLimits.length` with straight edges. At a sample it
+    is the limit itself; between two it lies inside the linear interpolation `StepLimits.along`
+    (never looser): for samples a, b at angles 0 and Δ ≤ π, the edge's radius r at angle θ
+    obeys 1/r = sin θ/(b sin Δ) + sin(Δ−θ)/(a sin Δ) ≥ s/b + (1−s)/a ≥ 1/((1−s)a + s b), with
+    s = θ/Δ (sin is concave, 1/x convex). The edge of sector k is n·v ≤ h, n its outward
+    normal and h = n·(sample k) ≥ 0; a stroke vector v in that sector needs the scale
+    h / (n·v) to reach it, so the table holds n/h per sector: its *gauge* g = (n/h)·v is
+    above 1 exactly where v is too long, and the command's scale is 1/max(1, g) over the legs.
+    A sector with an end at zero length admits no stroke (its gauge is huge).
+
+    Built with the gait (`of`); `gauge` takes the legs' stroke vectors as `walk.stroke_map`
+    gives them, (N, 8): x of fl, fr, rl, rr, then y.
+    """
+
+    gauge_x: np.ndarray  # (N·4·(2K+1),) per sector, twice round and one more: no modulo
+    gauge_y: np.ndarray
+    start: np.ndarray  # (N, 4) where each leg's sectors start in the gauges, plus K
+    per_radian: float  # K / 2π
+
+    @classmethod
+    def of(cls, limits: StepLimits) -> ScaleTable:
+        length = limits.length  # (N, 4, K)
+        count = length.shape[-1]
+        px, py = length * np.cos(limits.directions), length * np.sin(limits.directions)
+        qx, qy = np.roll(px, -1, axis=-1), np.roll(py, -1, axis=-1)
+        nx, ny = qy - py, px - qx  # outward: the samples run counter-clockwise
+        reach = nx * px + ny * py  # cross(sample k, sample k+1) ≥ 0
+        open_ = reach > 0
+        middle = limits.directions + np.pi / count
+        gauge_x = np.where(open_, nx / np.where(open_, reach, 1.0), _CLOSED * np.cos(middle))
+        gauge_y = np.where(open_, ny / np.where(open_, reach, 1.0), _CLOSED * np.sin(middle))
+        rows = length.shape[0] * 4
+        start = np.arange(rows, dtype=float).reshape(-1, 4) * (2 * count + 1) + count
+
+        def twice_round(gauge: np.ndarray) -> np.ndarray:
+            return np.concatenate((gauge, gauge, gauge[..., :1]), axis=-1).ravel()
+
+        return cls(twice_round(gauge_x), twice_round(gauge_y), start, count / (2 * np.pi))
+
+    def gauge(self, vectors: np.ndarray) -> np.ndarray:
+        """(N,) the largest gauge over the legs for stroke vectors (N, 8): above 1, too long."""
+        x, y = vectors[:, :4], vectors[:, 4:]
+        # arctan2 is in [−π, π]: with K added the sector number is in [K/2, 3K/2], floored
+        # by the cast (positive), inside the table without a modulo.
+        sector = (np.arctan2(y, x) * self.per_radian + self.start).astype(np.intp)
+        gauge = self.gauge_x.take(sector) * x + self.gauge_y.take(sector) * y
+        return gauge.max(axis=1)
+
+    def scale(self, vectors: np.ndarray) -> np.ndarray:
+        """The factor (N,) in (0, 1] that brings every leg's stroke vector (N, 8) onto or
+        inside its polygon."""
+        return np.reciprocal(np.maximum(self.gauge(vectors), 1.0))
+
+    def scale_one(self, vector: Sequence[float]) -> float:
+        """`scale` for the first robot's 8 stroke-vector numbers, in plain floats: a joystick's
+        frame, where each of `scale`'s dozen NumPy calls on 4 numbers costs more than all of
+        this (1 µs against 6). The same lookup, tested equal to `scale`."""
+        gauge_x, gauge_y, start = self._first_row
+        top = 1.0
+        for leg in range(4):
+            x, y = vector[leg], vector[leg + 4]
+            sector = int(math.atan2(y, x) * self.per_radian + start[leg])
+            gauge = gauge_x[sector] * x + gauge_y[sector] * y
+            if gauge > top:
+                top = gauge
+        return 1.0 / top
+
+    @cached_property
+    def _first_row(self) -> tuple[list[float], list[float], list[float]]:
+        size = len(self.gauge_x) // len(self.start)
+        return (
+            self.gauge_x[:size].tolist(),
+            self.gauge_y[:size].tolist(),
+            self.start[0].tolist(),
+        )
+
+
 def largest_command(
     gaits: GaitArrays, limits: StepLimits, direction: str | Sequence[float]
 ) -> np.ndarray:
-    """The largest command (N, 3) along a direction that every leg's step limit allows.
+    """The largest command (N, 3) along a direction that every leg's step limit allows, as the
+    motion engine applies the limits (`ScaleTable`): a larger command is scaled down.
 
     direction: a name from `quadgait.command.DIRECTIONS`, or a unit command (vx, vy, wz).
 
-    Stroke vectors grow linearly with the command, so the answer is the unit command times the
-    smallest ratio of a leg's limit to its stroke length per unit command.
+    Stroke vectors grow linearly with the command, so the answer is the unit command divided
+    by its gauge.
     """
     unit = np.broadcast_to(np.asarray(unit_command(direction), dtype=float), (len(gaits.gaits), 3))
-    vectors = stroke_vectors(unit, gaits.centres, gaits.stance_time)
-    size = np.hypot(vectors[..., 0], vectors[..., 1])
-    ratio = np.where(size > 0, limits.along(vectors) / np.maximum(size, 1e-12), np.inf)
-    return unit * ratio.min(axis=-1)[:, None]
+    vectors = (unit[:, None] @ stroke_map(gaits.centres, gaits.stance_time))[:, 0]
+    gauge = ScaleTable.of(limits).gauge(vectors)
+    return unit * np.where(gauge > 0, 1.0 / np.maximum(gauge, 1e-300), np.inf)[:, None]
 
 
 class _StrokeSampler:

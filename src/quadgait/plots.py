@@ -33,7 +33,7 @@ from quadgait import kinematics
 from quadgait import stroke as stroke_module
 from quadgait.command import Command
 from quadgait.engine import Engine
-from quadgait.feasibility import StepLimits, step_limits
+from quadgait.feasibility import ScaleTable, StepLimits, step_limits
 from quadgait.files import write_atomically
 from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
@@ -218,11 +218,14 @@ def scaled_strokes(
     arrays: GaitArrays, limits: StepLimits, command: np.ndarray
 ) -> tuple[np.ndarray, float]:
     """The command's (vx, vy, wz) stroke vectors (4, 2) m for the first gait of `arrays`,
-    scaled as a whole within the step limits, and the scale factor in [0, 1]."""
+    scaled as a whole within the step limits as the motion engine scales it (`ScaleTable`), and
+    the scale factor in [0, 1]."""
     vectors = stroke_vectors(
         np.asarray(command, dtype=float)[None], arrays.centres[:1], arrays.stance_time[:1]
     )
-    scale = float(limits.scale(vectors)[0])
+    flat = np.concatenate((vectors[..., 0], vectors[..., 1]), axis=-1)
+    limits = StepLimits(limits.directions, limits.length[:1])
+    scale = float(ScaleTable.of(limits).scale(flat)[0])
     return vectors[0] * scale, scale
 
 

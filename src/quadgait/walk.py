@@ -47,6 +47,19 @@ def stroke_vectors(command: np.ndarray, centres: np.ndarray, stance_time: np.nda
     return np.stack((x, y), axis=-1)
 
 
+def stroke_map(centres: np.ndarray, stance_time: np.ndarray) -> np.ndarray:
+    """The linear map from a command to the legs' stroke vectors, (..., 3, 8).
+
+    `command @ stroke_map(...)` (for one gait; batched, `command[:, None] @ map`) gives the x of
+    the stroke vectors of legs fl, fr, rl, rr, then their y: `stroke_vectors` as one product,
+    for a caller that changes the command every frame.
+    """
+    unit = np.eye(3).reshape(3, *(1,) * (np.ndim(stance_time)), 3)
+    vectors = stroke_vectors(unit, centres, stance_time)  # (3, ..., 4, 2)
+    rows = np.moveaxis(vectors, 0, -3)  # (..., 3, 4, 2)
+    return np.ascontiguousarray(np.swapaxes(rows, -1, -2).reshape(*rows.shape[:-2], 8))
+
+
 def body_velocity(vectors: np.ndarray, centres: np.ndarray, stance_time: np.ndarray) -> np.ndarray:
     """The command (..., 3) whose stroke vectors best match `vectors` (least squares).
 
