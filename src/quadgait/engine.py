@@ -4,7 +4,10 @@ One motion frame (8 ms on the ERS-210), following the paper from the walk comman
 
     clock        the gait clock advances by frame / period (so a new period keeps the phase)
     gait         each leg's phase = clock + its α/φ offset (paper §5)
-    walk         command -> per-leg stroke vectors, scaled into the step limits (paper §6)
+    walk         command -> per-leg stroke vectors, scaled into the step limits (paper §6):
+                 one product with a matrix made with the gait, and a table lookup per leg
+                 (`feasibility.ScaleTable`), so a new command every frame (a joystick) costs
+                 a few microseconds, not a recomputation
     stroke       where each paw is along its stroke at that phase (paper §4), by shape
                  (`GaitArrays.progress`), and the paw there (`stroke.on_stroke`)
     posture      ... in each leg's frame (FH/BH pitch, right side and rear mirrored): the
