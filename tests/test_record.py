@@ -1,6 +1,7 @@
 """MCAP recordings (quadgait.record): what they hold, that Foxglove can read them, that they
 survive a killed recorder, and that the reader and `quadgait replay` say what is wrong."""
 
+import functools
 import json
 import os
 import signal
@@ -174,6 +175,24 @@ def test_the_tuners_verification_recording_holds_that_runs_own_values(tmp_path, 
         arrays, feasibility.step_limits(ers210, arrays), "forward"
     )
     np.testing.assert_allclose(run.commanded[-1], largest[0], atol=1e-12)
+
+
+def test_quadgait_tune_writes_its_verification_recording_beside_the_report(tmp_path, monkeypatch):
+    verify, record_verification = report.verify, report.record_verification
+    # Verification as the command runs it, on one robot and short runs, to stay quick.
+    monkeypatch.setattr(report, "verify", functools.partial(verify, robots=1, seconds=1.5))
+    monkeypatch.setattr(
+        report, "record_verification", functools.partial(record_verification, seconds=1.5)
+    )
+    output = tmp_path / "best.yaml"
+    tune = ["tune", "--quiet", "--batch", "2", "--robots", "1", "--seconds", "1.5"]
+    assert main([*tune, "--trials", "2", "--finalists", "1", "-o", str(output)]) == 0
+    recording = tmp_path / "best.verification.mcap"
+    run = record.read(recording)
+    assert run.gaits[0].parameters == gait_module.load(output).model_dump(mode="json")
+    written = json.loads((tmp_path / "best.report.json").read_text())
+    assert written["verification_recording"]["path"] == str(recording)
+    assert "best.verification.mcap" in (tmp_path / "best.report.md").read_text()
 
 
 def test_replay_physics_of_a_walk_departs_from_the_recorded_path_by_almost_nothing(walked, capsys):
@@ -440,3 +459,25 @@ def test_replay_without_physics_says_the_studio_replay_is_not_there_yet(walked, 
     path, _ = walked
     assert main(["replay", str(path)]) == 2
     assert "--physics" in capsys.readouterr().err
+
+
+def test_the_foxglove_layout_plots_only_topics_and_fields_the_recordings_have():
+    layout = json.loads((Path(__file__).parents[1] / "docs" / "foxglove-layout.json").read_text())
+    paths = []
+    for panel, config in layout["configById"].items():
+        paths += [entry["value"] for entry in config.get("paths", [])]
+        if panel.startswith("RawMessages"):
+            paths.append(config["topicPath"])
+    assert len(paths) > 10
+    for path in paths:
+        topic, *fields = path.split(".")
+        assert topic in TOPICS, path
+        node = SCHEMAS[TOPICS[topic]]
+        for field in fields:
+            node = node["properties"][field.split("[")[0]]
+            if "[" in field:
+                node = node["items"]
+        assert (
+            node.get("type") in ("number", "boolean", "integer", ["number", "null"]) or not fields
+        )
+    assert layout["configById"]["3D!robot"]["followTf"] == "body"
