@@ -1,14 +1,23 @@
 """Benchmark of the robot link: gait-change latency, frame overruns, server memory.
 
-Run:  .venv/bin/python bench/bench_link.py [--changes 1000] [--seconds 60]
+Run:  .venv/bin/python bench/bench_link.py [--changes 1000] [--seconds 60] [--isolated 100]
 
 Starts `quadgait robot` (the simulated ERS-210) as its own process on a loopback port, then:
-* latency: `set_gait` sent -> its reply, which the robot sends at the start of the first frame
-  that uses the change (so this bounds "sent -> first frame using it" from above);
+* latency: `set_gait` sent -> its reply, `--changes` times, each sent right after the previous
+  reply. The robot handles a request between frames as soon as it arrives and replies when the
+  change is *committed*, before the frame that uses it starts (docs/protocol.md). That frame
+  starts `frame_starts_in_s` later (the reply says, measured on the robot: the frame's deadline
+  minus the moment of the commit), plus its start lag (how late after its deadline a frame
+  starts, `start_lag_*` of the robot's timing). So "sent -> start of the frame using it" is at
+  most reply latency + `frame_starts_in_s` (the reply's trip back is in both), reported as
+  `to_frame_start`, and the start lag on top is reported for the same frames.
+  Changes this fast supersede each other before the robot computes each gait's own step limits
+  (it waits 16 ms of quiet for that, `link.robot.REFINE_AFTER`): the `isolated` figures are
+  `--isolated` changes 100 ms apart, each followed by that 45 ms computation in the background.
 * overruns: 10 clients subscribed to telemetry at 60 Hz for `--seconds`, the robot's own count
   of late frames;
 * memory: the robot process's resident set size sampled every second over that time.
-Targets (issue 4): latency p99 <= 8 ms; overruns < 0.1% of frames; memory flat.
+Targets (issues 4, 13): latency p99 <= 8 ms; overruns < 0.1% of frames; memory flat.
 """
 
 from __future__ import annotations
@@ -42,6 +51,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--changes", type=int, default=1000)
     parser.add_argument("--seconds", type=float, default=60.0)
+    parser.add_argument("--isolated", type=int, default=100)
     arguments = parser.parse_args()
     executable = Path(sys.executable).with_name("quadgait")
     robot = subprocess.Popen(
@@ -55,11 +65,19 @@ def main() -> None:
         port = int(re.search(r":(\d+)$", line.strip()).group(1))
         with RobotClient(port=port) as client:
             client.set_command(vx=0.1)
-            latencies = []
+            latencies, starts_in = [], []
             for index in range(arguments.changes):
                 started = time.perf_counter()
-                client.set_gait(beta=0.40 if index % 2 else 0.42)
+                result = client.set_gait(beta=0.40 if index % 2 else 0.42)
                 latencies.append(time.perf_counter() - started)
+                starts_in.append(result["frame_starts_in_s"])
+            during_changes = client.get_state()["timing"]
+            isolated = []
+            for index in range(arguments.isolated):
+                time.sleep(0.1)
+                started = time.perf_counter()
+                client.set_gait(beta=0.40 if index % 2 else 0.42)
+                isolated.append(time.perf_counter() - started)
             before = client.get_state()["timing"]
 
             stop = threading.Event()
@@ -95,10 +113,18 @@ def main() -> None:
     frames = after["frames"] - before["frames"]
     overruns = after["overruns"] - before["overruns"]
     latency = np.array(latencies) * 1000
+    to_start = latency + np.array(starts_in) * 1000
+    alone = np.array(isolated) * 1000 if isolated else np.zeros(1)
     results = {
         "set_gait_latency_p50_ms": float(np.percentile(latency, 50)),
         "set_gait_latency_p99_ms": float(np.percentile(latency, 99)),
         "set_gait_latency_max_ms": float(latency.max()),
+        "set_gait_to_frame_start_p50_ms": float(np.percentile(to_start, 50)),
+        "set_gait_to_frame_start_p99_ms": float(np.percentile(to_start, 99)),
+        "frame_start_lag_mean_ms": 1000 * during_changes["start_lag_mean_s"],
+        "frame_start_lag_max_ms": 1000 * during_changes["start_lag_max_s"],
+        "set_gait_isolated_p50_ms": float(np.percentile(alone, 50)),
+        "set_gait_isolated_p99_ms": float(np.percentile(alone, 99)),
         "frames_with_10_subscribers": frames,
         "overruns": overruns,
         "overrun_percent": 100.0 * overruns / max(frames, 1),

@@ -406,3 +406,152 @@ def test_a_calibration_is_saved_and_loaded_with_its_gait(robot, tmp_path):
         client.load_gait("calibrated-trot")
         assert client.get_calibration()["calibration"]["coefficients"][0][0] == 0.5
         assert client.get_calibration()["calibration"]["gait"] == "calibrated-trot"
+
+
+def replies_of(controller: Controller, requests, timeout: float = 2.0) -> list[dict]:
+    """Submit requests straight to a controller's queue; each reply with when it came, in which
+    thread and at which engine frame."""
+    answers: list[dict] = []
+    done = threading.Event()
+
+    def reply(message: dict) -> None:
+        answers.append(
+            {
+                "message": message,
+                "at": time.monotonic(),
+                "thread": threading.current_thread().name,
+                "frames_run": controller.engine.frame_index,
+            }
+        )
+        if len(answers) == len(requests):
+            done.set()
+
+    for request in requests:
+        controller.submit(request, reply)
+    if controller.realtime and controller._thread is None:
+        raise AssertionError("start the controller first")
+    done.wait(timeout)
+    return answers
+
+
+def test_a_gait_change_is_committed_between_frames_and_answered_before_the_frame_using_it():
+    from quadgait.link import protocol
+
+    controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210))
+    controller.start()
+    try:
+        latencies = []
+        for number in range(10):
+            # Just after a frame starts: the old loop would answer only at the next one.
+            frames = controller.engine.frame_index
+            while controller.engine.frame_index == frames:
+                time.sleep(0.0002)
+            beta = 0.44 if number % 2 else 0.45
+            request = controller.prepare(
+                protocol.Request("set_gait", number, {"gait": {"beta": beta}})
+            )
+            sent = time.monotonic()
+            (answer,) = replies_of(controller, [request])
+            result = answer["message"]["result"]
+            # Answered in the loop's thread, before the frame it names has run.
+            assert answer["thread"] == "control-loop"
+            assert answer["frames_run"] == result["frame"] - 1
+            assert 0 <= result["frame_starts_in_s"] <= controller.engine.frame
+            latencies.append(answer["at"] - sent)
+            time.sleep(0.001)
+            assert controller.engine.gait.power_ratio == beta  # committed: the next frame uses it
+        # Well within the frame, not at the next frame's start (8 ms after the last one).
+        assert np.median(latencies) < 0.5 * controller.engine.frame
+    finally:
+        controller.stop()
+
+
+def test_stepping_frames_by_hand_answers_the_queued_requests_at_the_frame():
+    from quadgait.link import protocol
+
+    controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210), realtime=False)
+    answers: list[dict] = []
+    # Not prepared: the loop prepares it itself.
+    controller.submit(protocol.Request("set_gait", 1, {"gait": {"beta": 0.45}}), answers.append)
+    controller.submit(protocol.Request("set_gait", 2, {"gait": {"FH": 0.3}}), answers.append)
+    assert answers == []  # nothing happens between frames without a loop
+    controller.step_frame()
+    accepted, refused = answers
+    assert accepted["result"]["frame"] == 1 and accepted["result"]["frame_starts_in_s"] == 0.0
+    assert refused["ok"] is False and refused["error"]["field"] == "front_height"
+    assert controller.engine.gait.power_ratio == 0.45  # the last valid gait stays
+    assert controller.engine.frame_index == 1
+
+
+def expected_step_limits(gait_to_walk, limits_of=None) -> dict:
+    """What `get_step_limits` must say for a gait running with the step limits of `limits_of`
+    (default: its own), computed here with `quadgait.feasibility`."""
+    from quadgait.command import DIRECTIONS
+    from quadgait.feasibility import largest_command, step_limits
+    from quadgait.gait_arrays import GaitArrays
+
+    arrays = GaitArrays.of(ERS210, [gait_to_walk])
+    limits = step_limits(ERS210, GaitArrays.of(ERS210, [limits_of or gait_to_walk]))
+    return {
+        "directions": limits.directions,
+        "length": dict(zip(robots.LEG_NAMES, limits.length[0], strict=True)),
+        "largest": {name: largest_command(arrays, limits, name)[0] for name in DIRECTIONS},
+    }
+
+
+def assert_step_limits(reply: dict, expected: dict) -> None:
+    np.testing.assert_allclose(reply["directions"], expected["directions"], rtol=1e-12)
+    assert set(reply["length"]) == set(robots.LEG_NAMES)
+    for leg, length in expected["length"].items():
+        np.testing.assert_allclose(reply["length"][leg], length, rtol=1e-12)
+    assert set(reply["largest"]) == set(expected["largest"])
+    for name, command in expected["largest"].items():
+        np.testing.assert_allclose(reply["largest"][name], command, rtol=1e-12, atol=1e-15)
+
+
+def test_the_robot_sends_the_step_limits_it_walks_with_and_counts_each_change(robot, monkeypatch):
+    from quadgait.link import robot as robot_module
+
+    # Time enough to see the provisional limits before the gait's own are computed.
+    monkeypatch.setattr(robot_module, "REFINE_AFTER", 0.3)
+    trot = gait.preset("trot")
+    with RobotClient(port=robot.port) as client:
+        first = client.get_step_limits()
+        assert first["step_limits_id"] == client.info["step_limits_id"]
+        assert first["step_limits_id"] == client.get_state()["step_limits_id"]
+        assert first["gait"] == "trot" and first["final"] is True
+        assert len(first["directions"]) == 36
+        assert_step_limits(first, expected_step_limits(trot))
+
+        client.set_gait(beta=0.45)
+        provisional = client.get_step_limits()
+        assert provisional["step_limits_id"] == first["step_limits_id"] + 1
+        assert provisional["final"] is False
+        # The old gait's limits, with the new gait's strokes: what the engine runs now.
+        changed = trot.replace(beta=0.45)
+        assert_step_limits(provisional, expected_step_limits(changed, limits_of=trot))
+
+        deadline = time.time() + 5
+        final = provisional
+        while not final["final"] and time.time() < deadline:
+            time.sleep(0.05)
+            final = client.get_step_limits()
+        assert final["final"] is True
+        assert final["step_limits_id"] == provisional["step_limits_id"] + 1
+        assert_step_limits(final, expected_step_limits(changed))
+        assert client.get_state()["step_limits_id"] == final["step_limits_id"]
+        client.subscribe(50)
+        (message,) = client.telemetry(limit=1, timeout=2)
+        assert message["step_limits_id"] == final["step_limits_id"]
+
+
+def test_a_refused_gait_change_leaves_the_step_limits_as_they_were(robot):
+    with RobotClient(port=robot.port) as client:
+        before = client.get_step_limits()
+        with pytest.raises(RobotError):
+            client.set_gait(FH=0.3)
+        after = client.get_step_limits()
+    moments = ("frame", "frame_starts_in_s")  # of the reply, not of the limits
+    assert {k: v for k, v in after.items() if k not in moments} == {
+        k: v for k, v in before.items() if k not in moments
+    }

@@ -36,6 +36,7 @@ def test_a_command_request_decodes_with_defaults():
         ({"type": "set_calibration", "matrix": {}}, "bad_field", "matrix"),
         ({"type": "hello", "version": 2}, "unsupported_version", "version"),
         ({"type": "get_state", "id": {"a": 1}}, "bad_field", "id"),
+        ({"type": "get_step_limits", "gait": "trot"}, "bad_field", "gait"),
     ],
 )
 def test_bad_requests_name_the_field(message, code, field):
@@ -43,6 +44,11 @@ def test_bad_requests_name_the_field(message, code, field):
         protocol.decode(line(message))
     assert caught.value.code == code
     assert caught.value.field == field
+
+
+def test_the_step_limits_are_asked_for_with_no_fields():
+    request = protocol.decode(line({"type": "get_step_limits", "id": 3}))
+    assert request == protocol.Request("get_step_limits", 3, {})
 
 
 def test_the_error_reply_echoes_the_request_id():

@@ -135,6 +135,12 @@ class RobotClient:
     def get_calibration(self) -> dict[str, Any]:
         return self.request("get_calibration")
 
+    def get_step_limits(self) -> dict[str, Any]:
+        """The step limits the robot walks with now (docs/protocol.md): each leg's longest step
+        by direction of travel, the largest command in each named direction, the gait they
+        run with, whether they are its own (`final`) and their `step_limits_id`."""
+        return self.request("get_step_limits")
+
     def list_gaits(self) -> dict[str, Any]:
         """Names of the gaits saved on the robot (`saved`) and shipped with it (`shipped`)."""
         return self.request("list_gaits")

@@ -52,6 +52,7 @@ TYPES = (
     "reset",
     "set_calibration",
     "get_calibration",
+    "get_step_limits",
 )
 
 
@@ -250,6 +251,7 @@ _VALIDATORS = {
     "reset": _nothing("reset"),
     "set_calibration": _set_calibration,
     "get_calibration": _nothing("get_calibration"),
+    "get_step_limits": _nothing("get_step_limits"),
 }
 
 

@@ -1,24 +1,33 @@
 """What does the robot do every 8 ms? The real-time control loop behind the TCP link.
 
 `Controller` owns the motion engine and a `Backend`. Its loop runs in its own thread at the
-motion frame: at the start of each frame it applies the requests that arrived since the last
-one (so a change takes effect at the next frame, and its reply names that frame), computes the
-twelve targets, drives the backend, and hands a state snapshot to each telemetry subscriber
-that is due. Nothing in the loop waits for a client: requests arrive through a queue, replies
-and telemetry leave through callbacks that must not block (the server's queue them).
+motion frame: each frame computes the twelve targets, drives the backend, and hands a state
+snapshot to each telemetry subscriber that is due. Between frames the loop waits on its request
+queue until the next frame's deadline, and handles each request the moment it arrives: a change
+is committed then, the next frame uses it, and the reply goes at once, naming that frame and
+how long it was until that frame was due (`frame`, `frame_starts_in_s`). Requests are only ever
+handled in the loop's thread and never during a frame, so one thread alone touches the engine.
+Nothing in the loop waits for a client: requests arrive through a queue, replies and telemetry
+leave through callbacks that must not block (the server's queue them).
 
-A gait change is validated off the loop (a few ms) and applied at the next frame with the old
-step limits; its own step limits (tens of ms to compute) follow a few frames later, also
-computed off the loop. So is a `list_gaits`: whether this robot can walk each gait it keeps
-(`link.gaits`). Frame timing is measured: each frame's compute time, and an overrun
-whenever a frame starts later than one frame after its deadline. In simulation a fall is
-detected (the robot reports it and its physics stop stepping) and `reset` stands it back up.
+A gait change is validated off the loop (`prepare`, under a millisecond) and committed with the
+step limits running then (provisional); its own step limits (45 ms to compute) follow once it
+has run for `REFINE_AFTER` unchanged, computed off the loop. Each time the limits the engine
+runs with change, the robot counts one more `step_limits_id`, and `get_step_limits` hands out
+what they are (described off the loop too). A `list_gaits` is also computed off the loop:
+whether this robot can walk each gait it keeps (`link.gaits`). Frame timing is measured: each
+frame's compute time, how late it started after its deadline, and an overrun whenever a frame
+starts later than one frame after its deadline. In simulation a fall is detected (the robot
+reports it and its physics stop stepping) and `reset` stands it back up.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
 import queue
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -32,26 +41,62 @@ import numpy as np
 from quadgait import calibration as calibration_module
 from quadgait import measure
 from quadgait.backend import Backend, BodyState
-from quadgait.command import Command
-from quadgait.engine import Engine
-from quadgait.feasibility import StepLimits, step_limits
+from quadgait.command import DIRECTIONS, Command
+from quadgait.engine import Engine, PreparedGaits
+from quadgait.feasibility import StepLimits, largest_command, step_limits
 from quadgait.gait import Gait, GaitError
+from quadgait.gait_arrays import GaitArrays
 from quadgait.link import protocol
 from quadgait.link.gaits import GaitShelf
 from quadgait.odometry import Odometry
-from quadgait.robots import Robot
+from quadgait.robots import LEG_NAMES, Robot
 
 log = logging.getLogger("quadgait.robot")
 
 Reply = Callable[[dict[str, Any]], None]
 
+PREPARED = ("set_gait", "load_gait", "set_calibration", "list_gaits")
+"""Requests with a costly part that `Controller.prepare` does off the loop; the others it
+passes through unchanged."""
+
+
+REFINE_AFTER = 0.016
+"""s a new gait must have run before its own step limits are computed (45 ms of CPU): changes
+that come faster (a slider dragged, a sweep) would each pay for limits nobody uses."""
+
 
 @dataclass(frozen=True)
-class _LimitsReady:
-    """The step limits of a gait, computed off the loop after the gait was switched to."""
+class _Change:
+    """A gait change prepared off the loop: the gait it changes, and the engine's part."""
 
-    gait: Gait
-    limits: StepLimits
+    base: Gait
+    prepared: PreparedGaits
+
+
+@dataclass(frozen=True)
+class _LimitsReply:
+    """The `get_step_limits` fields for the limits of gait switch number `switch`, computed
+    off the loop; with `limits`: that gait's own limits, for the engine."""
+
+    switch: int
+    reply: dict[str, Any]
+    limits: StepLimits | None = None
+
+
+def step_limits_reply(arrays: GaitArrays, limits: StepLimits, final: bool) -> dict[str, Any]:
+    """The fields of a `get_step_limits` reply but its id: limits running with one gait.
+
+    `final`: whether they are that gait's own limits (False: a previous gait's, provisionally).
+    About 0.2 ms: computed off the loop, with the limits.
+    """
+    length = limits.length[0]
+    return {
+        "gait": arrays.gaits[0].name,
+        "final": final,
+        "directions": limits.directions.tolist(),
+        "length": {name: length[leg].tolist() for leg, name in enumerate(LEG_NAMES)},
+        "largest": {name: largest_command(arrays, limits, name)[0].tolist() for name in DIRECTIONS},
+    }
 
 
 @dataclass
@@ -71,24 +116,32 @@ class FrameTiming:
     overruns: int = 0
     worst_compute: float = 0.0
     total_compute: float = 0.0
+    worst_start_lag: float = 0.0
+    total_start_lag: float = 0.0
     recent: list[float] = field(default_factory=list)
 
-    def add(self, compute: float, late: bool) -> None:
+    def add(self, compute: float, late: bool, start_lag: float = 0.0) -> None:
+        """One frame: its compute time (s), whether it overran, how late after its deadline it
+        started (s)."""
         self.frames += 1
         self.overruns += late
         self.total_compute += compute
         self.worst_compute = max(self.worst_compute, compute)
+        self.total_start_lag += start_lag
+        self.worst_start_lag = max(self.worst_start_lag, start_lag)
         self.recent.append(compute)
         if len(self.recent) > 1000:
             del self.recent[:500]
 
     def as_dict(self) -> dict[str, float]:
-        mean = self.total_compute / self.frames if self.frames else 0.0
+        frames = max(self.frames, 1)
         return {
             "frames": self.frames,
             "overruns": self.overruns,
-            "compute_mean_s": mean,
+            "compute_mean_s": self.total_compute / frames,
             "compute_max_s": self.worst_compute,
+            "start_lag_mean_s": self.total_start_lag / frames,
+            "start_lag_max_s": self.worst_start_lag,
         }
 
 
@@ -123,7 +176,20 @@ class Controller:
         self._subscribers: dict[int, Subscriber] = {}
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self._refiner = ThreadPoolExecutor(max_workers=1, thread_name_prefix="step-limits")
+        # Off the loop: each new gait's own step limits (45 ms, at a lower priority), and the
+        # `get_step_limits` fields of the provisional ones it runs with until then (0.5 ms).
+        self._refiner = ThreadPoolExecutor(1, "step-limits", initializer=_lower_priority)
+        self._describer = ThreadPoolExecutor(1, "step-limits-reply")
+        # When the loop waits between frames: the next frame's deadline (time.monotonic()).
+        self._next_frame_at: float | None = None
+        # The step limits the engine runs with: how many times they changed, and what they are
+        # (None while being described: a `get_step_limits` then waits, a millisecond or so).
+        self.step_limits_id = 0
+        self._switches = 0  # gait switches: work for a superseded one is skipped
+        self._limits_reply: dict[str, Any] | None = step_limits_reply(
+            GaitArrays.of(robot, [gait]), self.engine.step_limits, final=True
+        )
+        self._limits_waiting: list[tuple[protocol.Request, Reply, int]] = []
         self.backend.start(self.engine.targets)
         self.state = self.backend.read()
 
@@ -138,10 +204,12 @@ class Controller:
         if self._thread is not None:
             self._thread.join(timeout=2.0)
         self._refiner.shutdown(wait=False, cancel_futures=True)
+        self._describer.shutdown(wait=False, cancel_futures=True)
         self.backend.close()
 
     def submit(self, request: protocol.Request, reply: Reply, client: int = 0) -> None:
-        """Queue a request for the next frame; `reply` gets the reply (it must not block).
+        """Queue a request for the loop, which handles it between frames, as soon as it can;
+        `reply` gets the reply (it must not block).
 
         `client` identifies the connection, for its telemetry subscription.
         """
@@ -168,20 +236,20 @@ class Controller:
             return protocol.Request(
                 request.type, request.id, {**request.fields, "_listing": self.gaits.listing()}
             )
-        if request.type not in ("set_gait", "load_gait"):
+        if request.type not in PREPARED:
             return request
-        base = self.engine.gait
+        base, running = self.engine.gait, self.engine.step_limits
         try:
             if request.type == "set_gait":
                 wanted = base.replace(**request.fields["gait"])
             else:
                 wanted = self.gaits.load(request.fields["name"])
                 calibration = self.gaits.calibration(request.fields["name"])
-            # Validate now (a few ms); the step limits follow from `_refine` a few frames later.
-            prepared = self.engine.prepare_gait(wanted, provisional=self.engine.step_limits)
+            # Validate now (under a ms); the gait's own step limits follow once it runs.
+            prepared = self.engine.prepare_gait(wanted, provisional=running)
         except GaitError as error:
             raise protocol.gait_error(error) from None
-        extra = {"_prepared": (base, prepared)}
+        extra = {"_prepared": _Change(base, prepared)}
         if request.type == "load_gait":
             extra["_calibration"] = calibration
         return protocol.Request(request.type, request.id, {**request.fields, **extra})
@@ -196,34 +264,39 @@ class Controller:
         while not self._stop.is_set():
             started = time.monotonic()
             late = started > deadline + frame
+            lag = max(started - deadline, 0.0)
             if late:
                 deadline = started  # don't try to catch up a backlog of frames
             self.step_frame()
-            self.timing.add(time.monotonic() - started, late)
+            self.timing.add(time.monotonic() - started, late, lag)
             deadline += frame
             if self.realtime:
-                pause = deadline - time.monotonic()
-                if pause > 0:
-                    time.sleep(pause)
+                self._serve_until(deadline)
+
+    def _serve_until(self, deadline: float) -> None:
+        """Between frames: handle each request the moment it arrives, until `deadline`.
+
+        Where the loop used to sleep. A request that arrives during a frame waits for its end.
+        """
+        self._next_frame_at = deadline
+        try:
+            while (pause := deadline - time.monotonic()) > 0:
+                try:
+                    item = self._requests.get(timeout=pause)
+                except queue.Empty:
+                    return
+                self._take(*item)
+        finally:
+            self._next_frame_at = None
 
     def step_frame(self) -> None:
-        """One motion frame: requests, engine, backend, telemetry."""
+        """One motion frame: the requests still queued, then engine, backend, telemetry."""
         while True:
             try:
-                request, reply, client = self._requests.get_nowait()
+                item = self._requests.get_nowait()
             except queue.Empty:
                 break
-            if request is None:
-                self._subscribers.pop(client, None)
-                continue
-            if isinstance(request, _LimitsReady):
-                if request.gait == self.engine.gait:
-                    self.engine.update_step_limits(request.limits)
-                continue
-            try:
-                self._handle(request, reply, client)
-            except Exception:  # a failing reply callback must not stop the robot
-                log.exception("could not answer %s", request.type)
+            self._take(*item)
         if not self.fallen:
             targets = self.engine.step(self.command)
             self.odometry.step(self.engine.command, self.engine.frame)
@@ -238,6 +311,23 @@ class Controller:
         self._publish()
 
     # -- requests ----------------------------------------------------------------------------------
+
+    def _take(self, request, reply: Reply | None, client: int) -> None:
+        """One item of the request queue, in the loop's thread, between frames."""
+        if request is None:
+            self._subscribers.pop(client, None)
+        elif isinstance(request, _LimitsReply):
+            self._limits_described(request)
+        elif request.type == "get_step_limits" and self._limits_reply is None:
+            self._limits_waiting.append((request, reply, client))
+        else:
+            self._answer(request, reply, client)
+
+    def _answer(self, request: protocol.Request, reply: Reply, client: int) -> None:
+        try:
+            self._handle(request, reply, client)
+        except Exception:  # a failing reply callback must not stop the robot
+            log.exception("could not answer %s", request.type)
 
     def _handle(self, request: protocol.Request, reply: Reply, client: int) -> None:
         try:
@@ -255,8 +345,14 @@ class Controller:
                 request.id,
             )
         else:
-            # The frame that first uses the change (a state snapshot names its own frame).
-            message = protocol.reply(request, **{"frame": self.engine.frame_index + 1, **result})
+            # The frame that first uses the change (a state snapshot names its own frame), and
+            # how long until it is due: 0 when it starts now (in `step_frame`).
+            starts_at = self._next_frame_at
+            starts_in = max(starts_at - time.monotonic(), 0.0) if starts_at is not None else 0.0
+            message = protocol.reply(
+                request,
+                **{"frame": self.engine.frame_index + 1, "frame_starts_in_s": starts_in, **result},
+            )
         reply(message)
 
     def _on_hello(self, request) -> dict[str, Any]:
@@ -267,30 +363,69 @@ class Controller:
             "gait": self.engine.gait.model_dump(mode="json"),
             "limits": self.robot.gait_limits.model_dump(mode="json"),
             "frame_s": self.engine.frame,
+            "step_limits_id": self.step_limits_id,
         }
 
     def _on_set_gait(self, request) -> dict[str, Any]:
-        if "_prepared" not in request.fields or request.fields["_prepared"][0] != self.engine.gait:
+        # A change is relative to the gait it was prepared against: against another, again.
+        if (
+            "_prepared" not in request.fields
+            or request.fields["_prepared"].base != self.engine.gait
+        ):
             request = self.prepare(request)
-        return self._switch(request.fields["_prepared"][1])
+        return self._switch(request.fields["_prepared"])
 
     def _on_set_command(self, request) -> dict[str, Any]:
         fields = request.fields
         self.command = Command(fields["vx"], fields["vy"], fields["wz"])
         return {"command": [fields["vx"], fields["vy"], fields["wz"]]}
 
-    def _switch(self, prepared) -> dict[str, Any]:
-        """Apply a prepared gait now; compute its real step limits in the background."""
+    def _switch(self, change: _Change) -> dict[str, Any]:
+        """Commit a prepared gait for the next frame, with the step limits it was prepared with
+        (provisional); describe them, then compute its own, off the loop."""
+        prepared = change.prepared
         self.engine.apply_gait(prepared)
         gait, arrays = prepared.gaits[0], prepared.arrays
         self.track.fit_to_period(gait.period)
+        self._switches += 1
+        self.step_limits_id += 1
+        self._limits_reply = None
+        switch = self._switches
+
+        def describe() -> None:
+            if self._switches == switch:
+                reply = step_limits_reply(arrays, prepared.limits, final=False)
+                self._requests.put((_LimitsReply(switch, reply), None, 0))
 
         def refine() -> None:
+            for wait in (0.0, REFINE_AFTER):
+                time.sleep(wait)
+                if self._switches != switch:
+                    return  # another gait runs already: its own refinement is queued
             limits = step_limits(self.robot, arrays)
-            self._requests.put((_LimitsReady(gait, limits), None, 0))
+            reply = step_limits_reply(arrays, limits, final=True)
+            self._requests.put((_LimitsReply(switch, reply, limits), None, 0))
 
+        self._describer.submit(describe)
         self._refiner.submit(refine)
         return {"gait": gait.model_dump(mode="json")}
+
+    def _limits_described(self, described: _LimitsReply) -> None:
+        """In the loop: a gait's own step limits are ready, or the provisional ones described."""
+        if described.switch != self._switches:
+            return  # for a gait that no longer runs
+        if described.limits is not None:
+            self.engine.update_step_limits(described.limits)
+            self.step_limits_id += 1
+        elif self._limits_reply is not None:
+            return  # described after its own limits came: those stand
+        self._limits_reply = described.reply
+        waiting, self._limits_waiting = self._limits_waiting, []
+        for item in waiting:
+            self._answer(*item)
+
+    def _on_get_step_limits(self, request) -> dict[str, Any]:
+        return {"step_limits_id": self.step_limits_id, **self._limits_reply}
 
     def _on_get_state(self, request) -> dict[str, Any]:
         return {**self._snapshot(), "gait_parameters": self.engine.gait.model_dump(mode="json")}
@@ -325,7 +460,7 @@ class Controller:
     def _on_load_gait(self, request) -> dict[str, Any]:
         if "_prepared" not in request.fields:
             request = self.prepare(request)
-        result = self._switch(request.fields["_prepared"][1])
+        result = self._switch(request.fields["_prepared"])
         # A gait's calibration travels with it: the one beside its file, else none.
         self.odometry.calibration = request.fields.get("_calibration") or self.gaits.calibration(
             request.fields["name"]
@@ -377,6 +512,7 @@ class Controller:
             "scale": engine.scale,
             "fallen": self.fallen,
             "gait": engine.gait.name,
+            "step_limits_id": self.step_limits_id,
             "timing": self.timing.as_dict(),
         }
         return data
@@ -392,6 +528,14 @@ class Controller:
         for subscriber in due:
             subscriber.next_due = max(subscriber.next_due + 1.0 / subscriber.rate, now - 1.0)
             subscriber.send(message)
+
+
+def _lower_priority() -> None:
+    """Run this thread (the step limits' computation) below the control loop and the link,
+    so that on a busy machine they get the cores first (Linux: a thread has its own nice)."""
+    if sys.platform == "linux":
+        with contextlib.suppress(OSError):
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 10)
 
 
 def _finite(values: np.ndarray) -> list[float]:

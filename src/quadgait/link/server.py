@@ -1,8 +1,10 @@
 """Who may talk to the robot, and how? The TCP server in front of the control loop.
 
-An asyncio server reads each client's lines, decodes them (`quadgait.link.protocol`), and
-queues valid requests for the control loop's next frame; replies and telemetry come back into
-a bounded outbox per client, written by that client's own task. A slow or stalled client only
+An asyncio server reads each client's lines, decodes them (`quadgait.link.protocol`), does a
+change's costly part in a worker thread (`Controller.prepare`, for `robot.PREPARED` requests
+only), and queues valid requests for the control loop, which handles each between frames as
+soon as it arrives; replies and telemetry come back into a bounded outbox per client, written
+by that client's own task. A slow or stalled client only
 loses its own telemetry (the oldest is dropped first); it never stalls the loop or the others.
 A client that sends too many requests without reading its replies, a line over 64 KiB, or
 nothing valid within `idle_timeout` seconds of connecting, is told why and disconnected.
@@ -24,7 +26,7 @@ from collections import deque
 from typing import Any
 
 from quadgait.link import protocol
-from quadgait.link.robot import Controller
+from quadgait.link.robot import PREPARED, Controller
 
 log = logging.getLogger("quadgait.server")
 
@@ -144,12 +146,13 @@ class RobotServer:
                 if len(outbox.replies) > REPLY_BACKLOG:
                     log.warning("disconnecting %s: %d replies unread", peer, len(outbox.replies))
                     break
-                try:  # a gait change's costly part runs here, off the control loop
-                    request = await loop.run_in_executor(None, self.controller.prepare, request)
-                except protocol.ProtocolError as error:
-                    error.request_id = request.id
-                    outbox.put(protocol.failure(error))
-                    continue
+                if request.type in PREPARED:  # a change's costly part, off the control loop
+                    try:
+                        request = await loop.run_in_executor(None, self.controller.prepare, request)
+                    except protocol.ProtocolError as error:
+                        error.request_id = request.id
+                        outbox.put(protocol.failure(error))
+                        continue
                 spoke = True
                 self.controller.submit(request, deliver, client)
         finally:
