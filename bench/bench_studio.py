@@ -8,7 +8,8 @@ Starts the simulated ERS-210 (its own process) and the studio, then in headless 
   TCP, the robot's validation and its next 8 ms frame; split into key -> the studio's callback
   (browser and viser), callback -> the robot's reply (sent at the frame that uses the change);
 * the studio's cost: the time it spends on each telemetry message (3D pose, traces, plots),
-  and the telemetry rate it keeps up with;
+  and the telemetry rate it keeps up with; and the time its figures take to redraw after each
+  β change (only what the change alters is rebuilt, from the step limits the robot sent);
 * the robot's frame overruns over `--seconds` without a page open and then with one open,
   measured in the same run (the machine's two cores are shared by all of it).
 """
@@ -62,6 +63,15 @@ def main() -> None:
             handling.append(time.perf_counter() - started)
 
         session._on_telemetry = timed
+        redraws: list[float] = []
+        draw = studio.figures.draw
+
+        def timed_draw():
+            started = time.perf_counter()
+            draw()
+            redraws.append(time.perf_counter() - started)
+
+        studio.figures.draw = timed_draw
         # Where a change's time goes: the page's callback (browser + viser), the reply.
         marks: dict[str, list[float]] = {"callback": [], "reply": []}
         put, send = session.outbox.put, session.client.set_gait
@@ -101,6 +111,7 @@ def main() -> None:
                     '/ancestor::div[contains(@class, "mantine-Flex-root")][1]//*[@role="slider"]'
                 )
                 thumb.focus()
+                redraws.clear()
                 latencies, callbacks, replies = [], [], []
                 for index in range(arguments.changes):
                     for kind in marks.values():
@@ -150,6 +161,7 @@ def main() -> None:
             "p99": round(float(np.percentile(costs, 99)) * 1000, 2),
         },
         "telemetry_handled_hz": round(rate, 1),
+        "figure_redraw_ms": {**spread(redraws), "n": len(redraws)} if redraws else None,
         "robot_overruns_without_page": {"late": alone[0], "frames": alone[1]},
         "robot_overruns_with_page": {"late": watched[0], "frames": watched[1]},
     }

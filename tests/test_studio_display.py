@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from types import SimpleNamespace
 
 import numpy as np
@@ -136,7 +137,7 @@ class _Lines:
         self.lines: dict[str, SimpleNamespace] = {}
 
     def add_line_segments(self, name: str, **settings) -> SimpleNamespace:
-        self.lines[name] = SimpleNamespace(**settings)
+        self.lines[name] = SimpleNamespace(**settings, remove=lambda: self.lines.pop(name))
         return self.lines[name]
 
 
@@ -150,7 +151,7 @@ def test_the_body_path_and_the_odometry_path_are_drawn_side_by_side_with_their_g
     for k in range(101):  # the body walks 0.5 m along x; the odometry believes 0.55 m
         paths.add(np.array([0.005 * k, 0.0, 0.1, 1, 0, 0, 0]), np.array([0.0055 * k, 0.0, 0.0]))
     paths.draw()
-    body, odometry = scene.lines["/paths/body"].points, scene.lines["/paths/odometry"].points
+    body, odometry = scene.lines["/paths/body-1"].points, scene.lines["/paths/odometry-1"].points
     assert body.shape == odometry.shape == (100, 2, 3)  # one segment between each two poses
     assert body[-1, 1, 0] == pytest.approx(0.5) and odometry[-1, 1, 0] == pytest.approx(0.55)
     assert paths.error() == pytest.approx(0.05)
@@ -163,3 +164,35 @@ def test_the_body_path_and_the_odometry_path_are_drawn_side_by_side_with_their_g
     assert odometry_text({"walked": None}, 0.05) == ""  # a robot that does not know its pose
     paths.clear()
     assert paths.error() is None
+
+
+def test_a_long_path_is_drawn_in_pieces_and_a_redraw_sends_only_the_newest() -> None:
+    from quadgait.studio.scene import OdometryPaths
+
+    scene = _Lines()
+    paths = OdometryPaths(SimpleNamespace(scene=scene))
+    piece, kept = OdometryPaths.PIECE, OdometryPaths.POINTS
+    walked = kept + 3 * piece  # more than is kept
+    for k in range(walked):
+        paths.add(np.array([0.001 * k, 0.0, 0.1, 1, 0, 0, 0]), np.array([0.001 * k, 0.0, 0.0]))
+        if k % 30 == 0:  # once a second
+            sent = {name: line.points for name, line in scene.lines.items()}
+            paths.draw()
+            changed = [
+                name for name, line in scene.lines.items() if line.points is not sent.get(name)
+            ]
+            assert len(changed) <= 4  # the newest piece of each path (and a new one begun)
+            assert all(len(scene.lines[name].points) <= piece + 1 for name in changed)
+    paths.draw()
+    body = sorted(
+        (line for name, line in scene.lines.items() if name.startswith("/paths/body")),
+        key=lambda line: line.points[0, 0, 0],
+    )
+    segments = np.concatenate([line.points for line in body])
+    assert kept - piece <= len(segments) <= kept + piece  # about as much as is kept
+    # One unbroken path: each piece starts where the one before ends, up to the newest point.
+    for before, after in itertools.pairwise(body):
+        np.testing.assert_array_equal(before.points[-1, 1], after.points[0, 0])
+    assert segments[-1, 1, 0] == pytest.approx(0.001 * (walked - 1))
+    paths.clear()
+    assert len([name for name in scene.lines if name.startswith("/paths/body")]) == 1

@@ -85,6 +85,7 @@ class Studio:
         session.on_gait = self._on_gait
         session.on_rejection = self._on_rejection
         session.on_telemetry = self._on_telemetry
+        session.on_step_limits = lambda _: self.figures.request()
         session.on_connection = lambda _: self._show_status()
         session.on_done = self._on_done
         session.on_notice = self._notify
@@ -134,7 +135,11 @@ class Studio:
         gui.main_panel.dock_right()
         side = gui.add_panel()
         self.figures = FigurePanel(
-            gui, side, self.robot, self.scene.regions, lambda: (session.gait, session.command)
+            gui,
+            side,
+            self.robot,
+            self.scene.regions,
+            lambda: (session.gait, session.command, session.settled_step_limits()),
         )
         with side.add_tab("Live", viser.Icon.ACTIVITY):
             self.live_plots = LivePlots(gui, self.live)

@@ -18,7 +18,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from quadgait import plots
-from quadgait.feasibility import StepLimits, step_limits
+from quadgait.feasibility import StepLimits
 from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import LEG_NAMES, Robot
@@ -82,42 +82,43 @@ def mark_phase(figure: go.Figure, phase: float | None) -> go.Figure:
     Cheap (under a millisecond), unlike building the figure anew (tens of ms, mostly plotly
     validating its template): the studio can move the clock several times a second.
     """
-    lines = []
-    if phase is not None:
-        lines = [
-            {
-                "type": "line",
-                "x0": phase % 1.0 + k,
-                "x1": phase % 1.0 + k,
-                "y0": 0,
-                "y1": 1,
-                "yref": "paper",
-                "line": {"color": MARKER_COLOUR, "width": 2},
-            }
-            for k in range(TIMING_PERIODS)
-        ]
-    figure.layout.shapes = lines  # assigned, not updated: much faster
+    figure.layout.shapes = [] if phase is None else phase_marks(phase)  # assigned: much faster
     return figure
+
+
+def phase_marks(phase: float) -> list[dict[str, Any]]:
+    """The timing figure's clock mark at `phase` (periods) in each period, as layout shapes."""
+    return [
+        {
+            "type": "line",
+            "x0": phase % 1.0 + k,
+            "x1": phase % 1.0 + k,
+            "y0": 0,
+            "y1": 1,
+            "yref": "paper",
+            "line": {"color": MARKER_COLOUR, "width": 2},
+        }
+        for k in range(TIMING_PERIODS)
+    ]
 
 
 def stroke(
     gait: Gait,
     robot: Robot,
     vectors: np.ndarray | None = None,
-    limits: StepLimits | None = None,
+    *,
+    limits: StepLimits,
     commanded: plots.CommandedStroke | None = None,
 ) -> go.Figure:
     """The paper's Fig. 2: each leg's paw path from the side (mm), shoulder at x = 0.
 
     `vectors` (4, 2) m are the legs' stroke vectors, already scaled; with none, each leg takes a
-    forward stroke of half its forward step limit, from `limits` when given (computing them
-    costs tens of ms). `commanded` (`plots.commanded_stroke` for the command of `vectors`) adds,
-    dashed, each leg's commanded path that departs from the designed one by more than
-    `plots.COMMANDED_SHOWN_FROM`.
+    forward stroke of half its forward step limit. `limits` are the gait's step limits (the
+    robot's: the studio does not compute them); they fix the axes. `commanded`
+    (`plots.commanded_stroke` for the command of `vectors`) adds, dashed, each leg's commanded
+    path that departs from the designed one by more than `plots.COMMANDED_SHOWN_FROM`.
     """
     arrays = GaitArrays.of(robot, [gait])
-    if limits is None:
-        limits = step_limits(robot, arrays)
     example = vectors is None
     if example:
         vectors = plots.shown_vectors(robot, arrays, limits=limits)

@@ -89,6 +89,7 @@ class LiveData:
         self.history = history
         self.track = measure.BodyTrack(window)
         self.samples: deque[Sample] = deque()
+        self._cached: tuple[tuple, np.ndarray] = ((), np.zeros((0, len(COLUMNS))))
 
     def clear(self) -> None:
         self.samples.clear()
@@ -141,18 +142,33 @@ class LiveData:
         Names: applied_vx, applied_vy, applied_wz, measured_vx, ..., roll, pitch,
         speed_use, torque_use.
         """
-        if not self.samples:
+        table = self._table()
+        if not len(table):
             return (np.zeros(0),) * (len(names) + 1)
-        newest = self.samples[-1].time
-        columns = [np.array([s.time - newest for s in self.samples])]
-        axes = {"vx": 0, "vy": 1, "wz": 2}
-        for name in names:
-            if name.startswith(("applied_", "measured_")):
-                kind, axis = name.split("_")
-                columns.append(np.array([getattr(s, kind)[axes[axis]] for s in self.samples]))
-            else:
-                columns.append(np.array([getattr(s, name) for s in self.samples]))
-        return tuple(columns)
+        time = table[:, 0] - table[-1, 0]
+        return (time, *(table[:, COLUMNS.index(name)] for name in names))
+
+    def _table(self) -> np.ndarray:
+        """The samples as one array (n, len(COLUMNS)), made once for each new sample: the
+        live plots take a few columns each, several times a second."""
+        key = (len(self.samples), self.samples[-1].time if self.samples else None)
+        if self._cached[0] != key:
+            rows = [(s.time, *s.applied, *s.measured, s.roll, s.pitch, s.speed_use, s.torque_use)
+                    for s in self.samples]  # fmt: skip
+            self._cached = (key, np.array(rows, dtype=float).reshape(-1, len(COLUMNS)))
+        return self._cached[1]
+
+
+COLUMNS = (
+    "time",
+    *(f"applied_{axis}" for axis in ("vx", "vy", "wz")),
+    *(f"measured_{axis}" for axis in ("vx", "vy", "wz")),
+    "roll",
+    "pitch",
+    "speed_use",
+    "torque_use",
+)
+"""The columns of `LiveData`'s table, in the order of `Sample`'s fields."""
 
 
 def _array(values) -> np.ndarray:

@@ -116,32 +116,48 @@ class PawTraces:
 class OdometryPaths:
     """Where the body went (its torso, measured) and where the robot's odometry says it went
     (dead reckoning of the applied command through the gait's calibration), side by side on the
-    floor: both in the frame the robot started in, which is the simulated world's."""
+    floor: both in the frame the robot started in, which is the simulated world's.
+
+    Each path is drawn in pieces of `PIECE` points: a redraw sends only the newest piece, and a
+    full piece stays drawn as it is (a path minutes long is never sent again as a whole).
+    """
 
     BODY_COLOUR = (40, 40, 40)
     ODOMETRY_COLOUR = (230, 120, 0)
     POINTS = 3000
-    """The most points kept of each path (4 minutes at the studio's telemetry rate)."""
+    """The most points kept of each path (about 4 minutes at the studio's telemetry rate)."""
+    PIECE = 300
+    """Points in one piece of a drawn path (10 s at the studio's telemetry rate)."""
 
     def __init__(self, server: viser.ViserServer, root: str = "/paths") -> None:
+        self._scene, self._root = server.scene, root
+        self._colours = {"body": self.BODY_COLOUR, "odometry": self.ODOMETRY_COLOUR}
         self.body: deque[np.ndarray] = deque(maxlen=self.POINTS)
         self.odometry: deque[np.ndarray] = deque(maxlen=self.POINTS)
-        self._lines = {
-            name: server.scene.add_line_segments(
-                f"{root}/{name}",
-                points=np.zeros((1, 2, 3), np.float32),
-                colors=np.array(colour, np.uint8),
-                thickness=3.0,
-                thickness_units="screen",
-            )
-            for name, colour in (("body", self.BODY_COLOUR), ("odometry", self.ODOMETRY_COLOUR))
-        }
+        # The piece being drawn (its first point is the last of the piece before), and the
+        # finished pieces' line sets, oldest first.
+        self._recent: dict[str, list[np.ndarray]] = {name: [] for name in self._colours}
+        self._finished: dict[str, deque] = {name: deque() for name in self._colours}
+        self._pieces = dict.fromkeys(self._colours, 0)  # pieces made of each path
+        self._lines = {name: self._new_piece(name) for name in self._colours}
+
+    def _new_piece(self, name: str):
+        self._pieces[name] += 1
+        return self._scene.add_line_segments(
+            f"{self._root}/{name}-{self._pieces[name]}",
+            points=np.zeros((1, 2, 3), np.float32),
+            colors=np.array(self._colours[name], np.uint8),
+            thickness=3.0,
+            thickness_units="screen",
+        )
 
     def add(self, torso: np.ndarray, odometry: np.ndarray) -> None:
         """One telemetry message's torso pose and odometry pose (x, y, yaw)."""
         lift = 0.002  # a little above the floor, so the lines are not hidden in it
-        self.body.append(np.array([torso[0], torso[1], lift], np.float32))
-        self.odometry.append(np.array([odometry[0], odometry[1], lift], np.float32))
+        for name, pose in (("body", torso), ("odometry", odometry)):
+            point = np.array([pose[0], pose[1], lift], np.float32)
+            getattr(self, name).append(point)
+            self._recent[name].append(point)
 
     def error(self) -> float | None:
         """How far the odometry is from the body now, m."""
@@ -150,16 +166,28 @@ class OdometryPaths:
         return float(np.hypot(*(self.odometry[-1][:2] - self.body[-1][:2])))
 
     def draw(self) -> None:
-        for name, path in (("body", self.body), ("odometry", self.odometry)):
-            if len(path) >= 2:
-                points = np.stack(path)
-                self._lines[name].points = np.stack((points[:-1], points[1:]), axis=1)
+        """Send the newest piece of each path (and start a new piece where it is full)."""
+        for name, recent in self._recent.items():
+            if len(recent) < 2:
+                continue
+            points = np.stack(recent)
+            self._lines[name].points = np.stack((points[:-1], points[1:]), axis=1)
+            if len(recent) > self.PIECE:
+                finished = self._finished[name]
+                finished.append(self._lines[name])
+                self._lines[name] = self._new_piece(name)
+                self._recent[name] = [recent[-1]]
+                while len(finished) * self.PIECE > self.POINTS:  # as long as the path kept
+                    finished.popleft().remove()
 
     def clear(self) -> None:
         self.body.clear()
         self.odometry.clear()
-        for line in self._lines.values():
-            line.points = np.zeros((1, 2, 3), np.float32)
+        for name in self._colours:
+            while self._finished[name]:
+                self._finished[name].popleft().remove()
+            self._recent[name] = []
+            self._lines[name].points = np.zeros((1, 2, 3), np.float32)
 
 
 class StepRegions:
@@ -348,20 +376,23 @@ class Scene:
         self.aim_initial_camera(None)
 
     def show(self, torso: np.ndarray, joints: np.ndarray) -> None:
-        """The robot in this pose (torso x y z, w x y z; twelve joint angles), followed."""
-        paws = self.view.show(torso, joints)
-        if self.show_traces:
-            self.traces.add(paws)
-            now = time.monotonic()
-            if now - self._traced >= self.TRACE_PERIOD:
-                self._traced = now
-                self.traces.draw()
+        """The robot in this pose (torso x y z, w x y z; twelve joint angles), followed.
+
+        One atomic update: a page applies it whole, and renders once for it.
+        """
         now = time.monotonic()
-        if now - self._pathed >= self.PATH_PERIOD:
-            self._pathed = now
-            self.paths.draw()
-        self.regions.follow(torso)
-        self.floor.follow(torso)
+        with self.server.atomic():
+            paws = self.view.show(torso, joints)
+            if self.show_traces:
+                self.traces.add(paws)
+                if now - self._traced >= self.TRACE_PERIOD:
+                    self._traced = now
+                    self.traces.draw()
+            if now - self._pathed >= self.PATH_PERIOD:
+                self._pathed = now
+                self.paths.draw()
+            self.regions.follow(torso)
+            self.floor.follow(torso)
         self.camera.follow(torso[:3])
         self.loading.posed.set()
 

@@ -7,6 +7,7 @@ the robot really did through callbacks, each called from one of its threads:
 * `on_gait(gait, changed)` — the robot's gait (a reply, a load, a reconnection, a sync);
 * `on_rejection(refusal)` — the robot refused a change (`Refusal`) and keeps its last valid gait;
 * `on_telemetry(message)` — one telemetry message (about `TELEMETRY_RATE` Hz);
+* `on_step_limits(limits)` — the step limits the robot walks with now (`RobotStepLimits`);
 * `on_connection(connected)` — the connection was lost or is back;
 * `on_done(kind, argument)` — an action ("save", "reset") the robot carried out;
 * `on_notice(title, body, colour, seconds)` — something to tell the person at the page.
@@ -14,7 +15,11 @@ the robot really did through callbacks, each called from one of its threads:
 Threads: viser calls the control callbacks from its own threads; they only record the newest
 wish (`Outbox`). The sender thread sends those wishes in order, newest value wins, so a slider
 dragged fast costs one request per frame at most. The listener thread reads telemetry and,
-when the connection is gone, reconnects.
+when the connection is gone, reconnects; it never waits on a request, so each telemetry
+message costs the page only its drawing. The fetcher thread asks the robot what telemetry says
+has changed: the step limits whenever telemetry carries a new `step_limits_id` (the robot
+computed them; the studio never computes them again), and the robot's gait then and every
+`SYNC_PERIOD` seconds, to follow changes made by anyone else.
 
 Besides the robot's gait the session keeps what the page needs to say about it: the gait as
 last loaded or saved (`loaded`, so the page can say "modified"), the last refusal until a later
@@ -31,8 +36,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
+from quadgait.feasibility import StepLimits
 from quadgait.gait import Gait
 from quadgait.link.client import RobotClient, RobotError
+from quadgait.robots import LEG_NAMES
 
 log = logging.getLogger("quadgait.studio")
 
@@ -56,6 +65,31 @@ class Refusal:
     error: RobotError
     asked: dict[str, Any]
     at: float  # time.monotonic()
+
+
+@dataclass(frozen=True)
+class RobotStepLimits:
+    """The step limits a robot walks with (its `get_step_limits` reply): `limits` for its gait
+    named `gait`, `final` once they are that gait's own (just after a switch the robot runs on
+    the previous gait's for a few frames), the largest command (vx, vy, wz) in each direction
+    of `quadgait.command.DIRECTIONS`, and the robot's `id` of them."""
+
+    id: int
+    gait: str
+    final: bool
+    limits: StepLimits
+    largest: dict[str, tuple[float, float, float]]
+
+    @classmethod
+    def from_reply(cls, reply: dict[str, Any]) -> RobotStepLimits:
+        length = np.array([reply["length"][name] for name in LEG_NAMES], dtype=float)[None]
+        return cls(
+            id=int(reply["step_limits_id"]),
+            gait=str(reply["gait"]),
+            final=bool(reply["final"]),
+            limits=StepLimits(np.asarray(reply["directions"], dtype=float), length),
+            largest={name: tuple(map(float, value)) for name, value in reply["largest"].items()},
+        )
 
 
 def same_gait(one: Gait, other: Gait) -> bool:
@@ -112,6 +146,9 @@ class Session:
         self.command = (0.0, 0.0, 0.0)
         self.driven = False  # whether this studio has sent a walk command other than a stop
         self.state: dict[str, Any] = {}  # the last telemetry message
+        self.step_limits: RobotStepLimits | None = None  # the robot's, as last fetched
+        # The newest `step_limits_id` the robot announced (None: a robot that announces none).
+        self._limits_announced: int | None = self.info.get("step_limits_id")
         self.connected = True
         self.fallen = False
         self.refusal: Refusal | None = None  # the last refused change, until a later one passes
@@ -119,14 +156,18 @@ class Session:
         self.on_gait: Callable[[Gait, bool], None] = _ignore
         self.on_rejection: Callable[[Refusal], None] = _ignore
         self.on_telemetry: Callable[[dict[str, Any]], None] = _ignore
+        self.on_step_limits: Callable[[RobotStepLimits], None] = _ignore
         self.on_connection: Callable[[bool], None] = _ignore
         self.on_done: Callable[[str, Any], None] = _ignore
         self.on_notice: Callable[..., None] = _ignore
         self._closing = threading.Event()
+        self._fetch = threading.Event()  # the fetcher has something to ask (or is closing)
+        self._fetch.set()  # the step limits, at once
         self._synced = 0.0
         self._threads = [
             threading.Thread(target=self._send_loop, name="studio-sender", daemon=True),
             threading.Thread(target=self._listen_loop, name="studio-listener", daemon=True),
+            threading.Thread(target=self._fetch_loop, name="studio-fetcher", daemon=True),
         ]
 
     def start(self) -> None:
@@ -135,6 +176,7 @@ class Session:
 
     def close(self) -> None:
         self._closing.set()
+        self._fetch.set()
         with self.outbox.condition:
             self.outbox.condition.notify_all()
         for thread in self._threads:
@@ -161,6 +203,16 @@ class Session:
         if refusal is None or now - refusal.at > REFUSAL_SHOWN:
             return None
         return refusal
+
+    def settled_step_limits(self) -> StepLimits | None:
+        """The robot's step limits for its gait, once they are that gait's own and no newer
+        ones are announced; None until then (right after a gait switch, for a few frames)."""
+        shown = self.step_limits
+        if shown is None or not shown.final:
+            return None
+        if self._limits_announced is not None and self._limits_announced != shown.id:
+            return None
+        return shown.limits
 
     def gait_names(self) -> dict[str, Any] | None:
         """The robot's `list_gaits` reply: {"shipped": [...], "saved": [...]} and, from robots
@@ -208,6 +260,9 @@ class Session:
         if old is not None:
             old.close()
         self.connected = True
+        self._limits_announced = client.info.get("step_limits_id")
+        self.step_limits = None  # a restarted robot counts its limits afresh
+        self._fetch.set()
         self._accepted(Gait.model_validate(client.info["gait"]), loaded=True)
         self.on_notice("Robot connected", "The robot is back; its gait is shown.", "green", 4.0)
         self.on_connection(True)
@@ -295,10 +350,13 @@ class Session:
                     log.exception("could not show telemetry frame %s", message.get("frame"))
                 if self._closing.is_set():
                     return
-            self._periodic_sync(time.monotonic())
 
     def _on_telemetry(self, message: dict[str, Any]) -> None:
         self.state = message
+        announced = message.get("step_limits_id")
+        if announced is not None and announced != self._limits_announced:
+            self._limits_announced = announced
+            self._fetch.set()  # the fetcher asks; this thread never waits on the robot
         if not message.get("fallen"):
             self.fallen = False  # stood up again (a reset from here or from anyone)
         elif not self.fallen:
@@ -309,16 +367,40 @@ class Session:
                 "orange",
             )
         self.on_telemetry(message)
-        self._periodic_sync(time.monotonic())
 
-    def _periodic_sync(self, now: float) -> None:
-        """Follow gait changes made by anyone else (another studio, a script)."""
-        if now - self._synced < SYNC_PERIOD:
+    # -- what telemetry says has changed ----------------------------------------------------------
+
+    def _fetch_loop(self) -> None:
+        while not self._closing.is_set():
+            self._fetch.wait(SYNC_PERIOD)
+            self._fetch.clear()
+            if self._closing.is_set():
+                return
+            try:
+                self.fetch()
+            except Exception:  # a reply the studio cannot read: say so, keep following
+                log.exception("could not follow the robot's gait and step limits")
+
+    def fetch(self) -> None:
+        """Ask the robot for the step limits it announced, if they are new, and for its gait
+        (when the limits changed, as at a gait switch, or `SYNC_PERIOD` after the last time)."""
+        client = self.client
+        if client is None or not self.connected:
             return
-        self._synced = now
-        if self.client is None or not self.connected:
-            return
+        announced = self._limits_announced
+        known = self.step_limits.id if self.step_limits is not None else None
+        new_limits = known is None or (announced is not None and announced != known)
+        now = time.monotonic()
         with contextlib.suppress(RobotError, ConnectionError, TimeoutError, OSError):
-            gait = Gait.model_validate(self.client.get_state()["gait_parameters"])
-            if gait != self.gait:
-                self._accepted(gait)
+            if new_limits or now - self._synced >= SYNC_PERIOD:
+                self._synced = now
+                self._sync(client)
+            if new_limits:
+                self.step_limits = RobotStepLimits.from_reply(client.get_step_limits())
+                self.on_step_limits(self.step_limits)
+
+    def _sync(self, client: RobotClient) -> None:
+        """Follow gait changes made by anyone else (another studio, a script)."""
+        gait = Gait.model_validate(client.get_state()["gait_parameters"])
+        if gait != self.gait:
+            self._accepted(gait)
