@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -60,3 +61,8 @@ class Backend(abc.ABC):
 
     def close(self) -> None:  # noqa: B027 - optional: not every backend holds resources
         """Release the hardware or the simulation."""
+
+    def recording_settings(self) -> dict[str, Any]:
+        """What a recording of this body needs to replay it (JSON-ready): a simulation's time
+        step, floor friction and robot variation; nothing for hardware."""
+        return {"source": type(self).__name__}

@@ -16,6 +16,7 @@ from quadgait import gait as gait_module
 from quadgait import robots
 from quadgait.cli.options import gait_option, robot_option
 from quadgait.link.protocol import DEFAULT_PORT
+from quadgait.record import RecordingError
 
 
 def add_robot(commands: argparse._SubParsersAction) -> None:
@@ -31,6 +32,16 @@ def add_robot(commands: argparse._SubParsersAction) -> None:
     robot_parser.add_argument("--token", help="required of clients; needed to bind beyond loopback")
     robot_parser.add_argument(
         "--gaits-dir", default="robot-gaits", help="where save_gait keeps named gaits"
+    )
+    robot_parser.add_argument(
+        "--record",
+        metavar="RUN.mcap",
+        help="record every frame from the start to this MCAP file (docs/recordings.md)",
+    )
+    robot_parser.add_argument(
+        "--recordings-dir",
+        default="robot-recordings",
+        help="where recordings that clients start (the studio's Record button) go",
     )
     robot_parser.set_defaults(run=_robot)
 
@@ -78,7 +89,18 @@ def _robot(arguments: argparse.Namespace) -> None:
     robot = robots.load(arguments.robot)
     gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
     body = SimulatedBackend(robot)  # the one body there is without hardware: docs/hardware.md
-    controller = Controller(robot, gait, body, gait_store=Path(arguments.gaits_dir))
+    controller = Controller(
+        robot,
+        gait,
+        body,
+        gait_store=Path(arguments.gaits_dir),
+        recordings=Path(arguments.recordings_dir),
+    )
+    if arguments.record:
+        try:
+            controller.start_recording(Path(arguments.record))
+        except RecordingError as error:
+            raise SystemExit(f"quadgait robot: {error}") from None
     serve(controller, arguments.host, arguments.port, arguments.token)
 
 

@@ -135,6 +135,15 @@ class RobotClient:
     def get_calibration(self) -> dict[str, Any]:
         return self.request("get_calibration")
 
+    def start_recording(self, name: str | None = None) -> dict[str, Any]:
+        """Record every frame to the robot's recordings directory (`name`.mcap; by default
+        the date and time); the reply's `recording` gives the file."""
+        return self.request("start_recording", **({"name": name} if name else {}))
+
+    def stop_recording(self) -> dict[str, Any]:
+        """Finish the recording; the reply's `recording` says frames written and dropped."""
+        return self.request("stop_recording")
+
     def get_step_limits(self) -> dict[str, Any]:
         """The step limits the robot walks with now (docs/protocol.md): each leg's longest step
         by direction of travel, the largest command in each named direction, the gait they

@@ -53,6 +53,8 @@ TYPES = (
     "set_calibration",
     "get_calibration",
     "get_step_limits",
+    "start_recording",
+    "stop_recording",
 )
 
 
@@ -214,10 +216,14 @@ def _subscribe(fields: dict[str, Any]) -> dict[str, Any]:
     return {"rate": _number(fields, "rate", 0.0, MAX_TELEMETRY_RATE, 10.0)}
 
 
-def _named(kind: str):
+def _named(kind: str, required: bool = True):
+    """A request whose one field is a name safe as a file name (optional if not `required`)."""
+
     def validate(fields: dict[str, Any]) -> dict[str, Any]:
         _only(fields, ("name",), kind)
         name = fields.get("name")
+        if name is None and not required:
+            return {}
         if not isinstance(name, str) or not GAIT_NAME.match(name):
             raise ProtocolError(
                 "bad_field",
@@ -252,6 +258,8 @@ _VALIDATORS = {
     "set_calibration": _set_calibration,
     "get_calibration": _nothing("get_calibration"),
     "get_step_limits": _nothing("get_step_limits"),
+    "start_recording": _named("start_recording", required=False),
+    "stop_recording": _nothing("stop_recording"),
 }
 
 

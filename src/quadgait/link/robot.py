@@ -48,7 +48,9 @@ from quadgait.gait import Gait, GaitError
 from quadgait.gait_arrays import GaitArrays
 from quadgait.link import protocol
 from quadgait.link.gaits import GaitShelf
+from quadgait.link.recording import RecordingShelf, RobotRecording
 from quadgait.odometry import Odometry
+from quadgait.record import RecordingError
 from quadgait.robots import LEG_NAMES, Robot
 
 log = logging.getLogger("quadgait.robot")
@@ -155,6 +157,7 @@ class Controller:
         backend: Backend,
         gait_store: Path | None = None,
         realtime: bool = True,
+        recordings: Path | None = None,
     ) -> None:
         self.robot = robot
         self.engine = Engine(robot, gait)
@@ -190,6 +193,13 @@ class Controller:
             GaitArrays.of(robot, [gait]), self.engine.step_limits, final=True
         )
         self._limits_waiting: list[tuple[protocol.Request, Reply, int]] = []
+        # A recording of the frames (`start_recording`), where clients' recordings go, and who
+        # each client is (its hello's name: a recorded gait change says who made it).
+        self.recording: RobotRecording | None = None
+        self.recordings = RecordingShelf(recordings)
+        self._client_names: dict[int, str] = {}
+        self._client = 0  # the client whose request is being handled
+        self._late = False  # whether the frame being run started late
         self.backend.start(self.engine.targets)
         self.state = self.backend.read()
 
@@ -203,6 +213,8 @@ class Controller:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
+        if self.recording is not None:
+            self.stop_recording()
         self._refiner.shutdown(wait=False, cancel_futures=True)
         self._describer.shutdown(wait=False, cancel_futures=True)
         self.backend.close()
@@ -267,6 +279,7 @@ class Controller:
             lag = max(started - deadline, 0.0)
             if late:
                 deadline = started  # don't try to catch up a backlog of frames
+            self._late = late
             self.step_frame()
             self.timing.add(time.monotonic() - started, late, lag)
             deadline += frame
@@ -290,7 +303,9 @@ class Controller:
             self._next_frame_at = None
 
     def step_frame(self) -> None:
-        """One motion frame: the requests still queued, then engine, backend, telemetry."""
+        """One motion frame: the requests still queued, then engine, backend, recording,
+        telemetry."""
+        started = time.monotonic()
         while True:
             try:
                 item = self._requests.get_nowait()
@@ -308,7 +323,29 @@ class Controller:
             if self.state.fallen:
                 self.fallen = True
                 log.warning("robot fell at frame %d; send reset", self.engine.frame_index)
+            if self.recording is not None:
+                self.recording.frame(self, targets, time.monotonic() - started, self._late)
         self._publish()
+
+    # -- recording ---------------------------------------------------------------------------------
+
+    def start_recording(self, path: Path) -> dict[str, Any]:
+        """Record every frame from the next one on to an MCAP file at `path` (see
+        `link.recording`); raises `RecordingError` if it cannot be written or one runs."""
+        if self.recording is not None:
+            raise RecordingError(f"already recording to {self.recording.path}")
+        self.recording = RobotRecording(path, self, self.backend.recording_settings())
+        log.info("recording to %s", path)
+        return self.recording.status()
+
+    def stop_recording(self) -> dict[str, Any]:
+        """Finish the recording; its summary (frames written and dropped, an error)."""
+        if self.recording is None:
+            raise RecordingError("not recording")
+        recording, self.recording = self.recording, None
+        summary = recording.close()
+        log.info("recorded %d frames to %s", summary["frames"], summary["path"])
+        return summary
 
     # -- requests ----------------------------------------------------------------------------------
 
@@ -316,6 +353,7 @@ class Controller:
         """One item of the request queue, in the loop's thread, between frames."""
         if request is None:
             self._subscribers.pop(client, None)
+            self._client_names.pop(client, None)
         elif isinstance(request, _LimitsReply):
             self._limits_described(request)
         elif request.type == "get_step_limits" and self._limits_reply is None:
@@ -330,6 +368,9 @@ class Controller:
             log.exception("could not answer %s", request.type)
 
     def _handle(self, request: protocol.Request, reply: Reply, client: int) -> None:
+        self._client = client
+        if request.type == "hello":
+            self._client_names[client] = request.fields.get("client") or f"client {client}"
         try:
             if request.type == "subscribe":
                 result = self._on_subscribe(request, reply, client)
@@ -386,6 +427,9 @@ class Controller:
         prepared = change.prepared
         self.engine.apply_gait(prepared)
         gait, arrays = prepared.gaits[0], prepared.arrays
+        if self.recording is not None:
+            source = self._client_names.get(self._client, f"client {self._client}")
+            self.recording.gait(self, gait, source)
         self.track.fit_to_period(gait.period)
         self._switches += 1
         self.step_limits_id += 1
@@ -476,6 +520,19 @@ class Controller:
     def _on_get_calibration(self, request) -> dict[str, Any]:
         return {"calibration": self.odometry.calibration.model_dump(mode="json")}
 
+    def _on_start_recording(self, request) -> dict[str, Any]:
+        try:
+            path = self.recordings.path(request.fields.get("name"))
+            return {"recording": self.start_recording(path)}
+        except RecordingError as error:
+            raise protocol.ProtocolError("recording_failed", str(error)) from None
+
+    def _on_stop_recording(self, request) -> dict[str, Any]:
+        try:
+            return {"recording": self.stop_recording()}
+        except RecordingError as error:
+            raise protocol.ProtocolError("recording_failed", str(error)) from None
+
     def _on_list_gaits(self, request) -> dict[str, Any]:
         return request.fields.get("_listing") or self.gaits.listing()
 
@@ -513,6 +570,7 @@ class Controller:
             "fallen": self.fallen,
             "gait": engine.gait.name,
             "step_limits_id": self.step_limits_id,
+            "recording": self.recording.status() if self.recording is not None else None,
             "timing": self.timing.as_dict(),
         }
         return data

@@ -22,6 +22,8 @@ import hmac
 import ipaddress
 import itertools
 import logging
+import signal
+import threading
 from collections import deque
 from typing import Any
 
@@ -216,8 +218,11 @@ def serve(
     token: str | None = None,
     announce=print,
 ) -> None:  # announce(message, flush=...) prints by default
-    """Run the control loop and the server until interrupted (Ctrl-C)."""
+    """Run the control loop and the server until interrupted (Ctrl-C, or SIGTERM: either way
+    the loop stops and a recording is finished)."""
     server = RobotServer(controller, host, port, token)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _interrupt)
 
     async def main() -> None:
         bound = await server.start()
@@ -236,3 +241,7 @@ def serve(
         controller.stop()
         timing = controller.timing.as_dict()
         announce(f"stopped after {timing['frames']} frames, {timing['overruns']} overruns")
+
+
+def _interrupt(number: int, frame: object) -> None:
+    raise KeyboardInterrupt

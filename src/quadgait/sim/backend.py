@@ -10,6 +10,8 @@ step.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from quadgait import measure
@@ -17,6 +19,7 @@ from quadgait.backend import Backend, BodyState
 from quadgait.robots import Robot
 from quadgait.sim.body import SimulatedBodies
 from quadgait.sim.model import Variation
+from quadgait.sim.recording import variation_settings
 
 
 class SimulatedBackend(Backend):
@@ -30,7 +33,8 @@ class SimulatedBackend(Backend):
         self, robot: Robot, variation: Variation | None = None, frame: float | None = None
     ) -> None:
         self.robot = robot
-        self.body = SimulatedBodies(robot, [variation or Variation()], frame, threads=1)
+        self.variation = variation or Variation()
+        self.body = SimulatedBodies(robot, [self.variation], frame, threads=1)
         self.model = self.body.models[0]
         self._load = measure.load_threshold(robot)
 
@@ -57,3 +61,15 @@ class SimulatedBackend(Backend):
             speeds=body.joint_speeds[0].copy(),
             torques=body.joint_torques[0].copy(),
         )
+
+    def recording_settings(self) -> dict[str, Any]:
+        """The physics a replay needs: time step, floor friction, variation."""
+        variation = self.variation
+        return {
+            "source": "simulated robot",
+            "timestep": variation.timestep,
+            "floor_friction": variation.floor_friction
+            if variation.floor_friction is not None
+            else self.robot.paw_friction,
+            "variation": variation_settings(variation),
+        }

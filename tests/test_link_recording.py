@@ -1,0 +1,149 @@
+"""The robot records its frames: `start_recording`/`stop_recording`, `quadgait robot --record`."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quadgait import gait, record, robots
+from quadgait.command import Command
+from quadgait.link import RobotClient, RobotError
+from quadgait.link.robot import Controller
+from quadgait.record import RecordingError
+from quadgait.sim.backend import SimulatedBackend
+
+from test_link import RunningRobot
+
+ERS210 = robots.load("ers210")
+
+
+def test_every_frame_the_loop_ran_is_in_the_recording_as_it_was(tmp_path):
+    controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210), realtime=False)
+    controller.command = Command(0.1, 0.0, 0.2)
+    controller.start_recording(tmp_path / "run.mcap")
+    joints, targets, torso, odometry, applied = [], [], [], [], []
+    for _ in range(150):
+        controller.step_frame()
+        joints.append(controller.state.joints.copy())
+        targets.append(controller.engine.targets.copy())
+        torso.append(controller.state.torso.copy())
+        odometry.append(np.array(controller.odometry.pose))
+        applied.append(controller.engine.command.copy())
+    summary = controller.stop_recording()
+    assert summary["frames"] == 150 and summary["dropped"] == 0 and summary["error"] is None
+    run = record.read(tmp_path / "run.mcap")
+    assert run.complete and len(run) == 150
+    np.testing.assert_allclose(run.joints, joints, atol=1e-9)
+    np.testing.assert_allclose(run.targets, targets, atol=1e-9)
+    np.testing.assert_allclose(run.torso, torso, atol=1e-9)
+    np.testing.assert_allclose(run.odometry, odometry, atol=1e-9)
+    np.testing.assert_allclose(run.applied, applied, atol=1e-9)
+    np.testing.assert_allclose(np.diff(run.time), controller.engine.frame, atol=1e-9)
+    assert run.settings["robot"] == "ers210" and run.settings["timestep"] > 0
+    assert run.settings["floor_friction"] == ERS210.paw_friction
+    assert run.paw_frame == "body"
+    assert [change.source for change in run.gaits] == ["start"]
+    assert run.gaits[0].parameters == gait.preset("trot").model_dump(mode="json")
+
+
+def test_a_client_records_and_its_gait_changes_are_signed(tmp_path):
+    running = RunningRobot(tmp_path)
+    running.controller.recordings.directory = tmp_path / "recordings"
+    try:
+        with RobotClient(port=running.port, name="tester") as client:
+            started = client.start_recording("walk-1")["recording"]
+            assert started["path"].endswith("recordings/walk-1.mcap")
+            client.set_command(vx=0.1)
+            time.sleep(0.3)
+            client.set_gait(beta=0.45)
+            time.sleep(0.3)
+            assert client.get_state()["recording"]["frames"] > 0
+            summary = client.stop_recording()["recording"]
+            assert client.get_state()["recording"] is None
+        run = record.read(summary["path"])
+        assert len(run) == summary["frames"] > 50
+        sources = [change.source for change in run.gaits]
+        assert sources == ["start", "tester"]
+        assert run.gaits[1].parameters["power_ratio"] == 0.45
+        assert run.gait_at(run.time[-1]).parameters["power_ratio"] == 0.45
+    finally:
+        running.close()
+
+
+def test_recording_requests_the_robot_refuses_leave_it_walking(tmp_path):
+    running = RunningRobot(tmp_path)
+    blocker = tmp_path / "not-a-directory"
+    blocker.write_text("a file where the recordings directory should be")
+    try:
+        with RobotClient(port=running.port) as client:
+            with pytest.raises(RobotError) as refused:
+                client.stop_recording()
+            assert refused.value.code == "recording_failed" and "not recording" in str(refused.value)
+            with pytest.raises(RobotError) as refused:
+                client.request("start_recording", name="../escape")
+            assert refused.value.code == "bad_field" and refused.value.field == "name"
+            running.controller.recordings.directory = blocker / "recordings"
+            with pytest.raises(RobotError) as refused:
+                client.start_recording("x")
+            assert refused.value.code == "recording_failed"
+            assert "cannot make the recordings directory" in str(refused.value)
+            running.controller.recordings.directory = tmp_path / "recordings"
+            client.start_recording("once")
+            with pytest.raises(RobotError, match="already recording"):
+                client.start_recording("twice")
+            with pytest.raises(RobotError, match="exists already"):
+                client.stop_recording()
+                client.start_recording("once")
+            before = client.get_state()["frame"]
+            time.sleep(0.1)
+            assert client.get_state()["frame"] > before
+    finally:
+        running.close()
+
+
+def test_a_robot_with_no_recordings_directory_says_so():
+    controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210), realtime=False)
+    with pytest.raises(RecordingError, match="--recordings-dir"):
+        controller.recordings.path(None)
+
+
+def test_quadgait_robot_record_writes_a_complete_file_when_terminated(tmp_path):
+    path = tmp_path / "robot.mcap"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "quadgait", "robot", "--port", "0", "--record", str(path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        cwd=tmp_path,
+    )
+    try:
+        port = int(re.search(r":(\d+)$", process.stdout.readline().strip()).group(1))
+        with RobotClient(port=port) as client:
+            client.set_command(vx=0.1)
+            time.sleep(0.5)
+            frames = client.get_state()["recording"]["frames"]
+    finally:
+        process.terminate()
+        process.wait(10)
+    run = record.read(path)  # complete: the robot finished the file on SIGTERM
+    assert run.complete and len(run) >= frames > 10
+    assert run.commanded[-1, 0] == pytest.approx(0.1)
+
+
+def test_an_unwritable_record_path_stops_quadgait_robot_with_a_clear_error(tmp_path):
+    result = subprocess.run(
+        [sys.executable, "-m", "quadgait", "robot", "--port", "0", "--record", "/proc/x.mcap"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tmp_path,
+    )
+    assert result.returncode != 0
+    assert "cannot record to /proc/x.mcap" in result.stderr
+    assert not Path(tmp_path, "robot-recordings").exists()
