@@ -97,7 +97,13 @@ def step_limits_reply(arrays: GaitArrays, limits: StepLimits, final: bool) -> di
         "final": final,
         "directions": limits.directions.tolist(),
         "length": {name: length[leg].tolist() for leg, name in enumerate(LEG_NAMES)},
-        "largest": {name: largest_command(arrays, limits, name)[0].tolist() for name in DIRECTIONS},
+        # No limit at all (no leg's stroke grows along that direction): null, not Infinity.
+        "largest": {
+            name: [value if np.isfinite(value) else None for value in command.tolist()]
+            for name, command in (
+                (name, largest_command(arrays, limits, name)[0]) for name in DIRECTIONS
+            )
+        },
     }
 
 
