@@ -43,6 +43,11 @@ def add_robot(commands: argparse._SubParsersAction) -> None:
         default="robot-recordings",
         help="where recordings that clients start (the studio's Record button) go",
     )
+    robot_parser.add_argument(
+        "--no-realtime-priority",
+        action="store_true",
+        help="don't ask for real-time scheduling of the control loop (SCHED_FIFO where allowed)",
+    )
     robot_parser.set_defaults(run=_robot)
 
 
@@ -95,6 +100,7 @@ def _robot(arguments: argparse.Namespace) -> None:
         body,
         gait_store=Path(arguments.gaits_dir),
         recordings=Path(arguments.recordings_dir),
+        priority=not arguments.no_realtime_priority,
     )
     if arguments.record:
         try:

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from quadgait.gait import Gait
+from quadgait.link import scheduling
 from quadgait.record import Recorder, RecordingError, channels
 
 if TYPE_CHECKING:
@@ -46,6 +47,7 @@ class RobotRecording:
             controller.robot.joint_names,
             {"robot": controller.robot.name, "frame": engine.frame, **settings},
             paw_frame=channels.BODY,
+            writer_setup=scheduling.background,  # below the loop, if that runs in real time
         )
         self.recorder.gait(0.0, engine.gait, "start")
 

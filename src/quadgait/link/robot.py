@@ -23,11 +23,8 @@ reports it and its physics stop stepping) and `reset` stands it back up.
 
 from __future__ import annotations
 
-import contextlib
 import logging
-import os
 import queue
-import sys
 import threading
 import time
 from collections.abc import Callable
@@ -46,7 +43,7 @@ from quadgait.engine import Engine, PreparedGaits
 from quadgait.feasibility import StepLimits, largest_command, step_limits
 from quadgait.gait import Gait, GaitError
 from quadgait.gait_arrays import GaitArrays
-from quadgait.link import protocol
+from quadgait.link import protocol, scheduling
 from quadgait.link.gaits import GaitShelf
 from quadgait.link.recording import RecordingShelf, RobotRecording
 from quadgait.odometry import Odometry
@@ -164,12 +161,14 @@ class Controller:
         gait_store: Path | None = None,
         realtime: bool = True,
         recordings: Path | None = None,
+        priority: bool = False,
     ) -> None:
         self.robot = robot
         self.engine = Engine(robot, gait)
         self.backend = backend
         self.gaits = GaitShelf(robot, gait_store)
         self.realtime = realtime
+        self.priority = priority  # ask for real-time scheduling of the loop (`link.scheduling`)
         self.command = Command()
         # Dead reckoning of the applied walk command through the gait's calibration (paper §8):
         # x, y (m), yaw (rad) in the frame the robot started in.
@@ -187,8 +186,10 @@ class Controller:
         self._thread: threading.Thread | None = None
         # Off the loop: each new gait's own step limits (45 ms, at a lower priority), and the
         # `get_step_limits` fields of the provisional ones it runs with until then (0.5 ms).
-        self._refiner = ThreadPoolExecutor(1, "step-limits", initializer=_lower_priority)
-        self._describer = ThreadPoolExecutor(1, "step-limits-reply")
+        self._refiner = ThreadPoolExecutor(1, "step-limits", initializer=scheduling.background)
+        self._describer = ThreadPoolExecutor(
+            1, "step-limits-reply", initializer=scheduling.background, initargs=(0,)
+        )
         # When the loop waits between frames: the next frame's deadline (time.monotonic()).
         self._next_frame_at: float | None = None
         # The step limits the engine runs with: how many times they changed, and what they are
@@ -277,6 +278,8 @@ class Controller:
         self._requests.put((None, None, client))
 
     def _run(self) -> None:
+        if self.priority:
+            scheduling.raise_priority("the control loop")
         frame = self.engine.frame
         deadline = time.monotonic()
         while not self._stop.is_set():
@@ -592,14 +595,6 @@ class Controller:
         for subscriber in due:
             subscriber.next_due = max(subscriber.next_due + 1.0 / subscriber.rate, now - 1.0)
             subscriber.send(message)
-
-
-def _lower_priority() -> None:
-    """Run this thread (the step limits' computation) below the control loop and the link,
-    so that on a busy machine they get the cores first (Linux: a thread has its own nice)."""
-    if sys.platform == "linux":
-        with contextlib.suppress(OSError):
-            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 10)
 
 
 def _finite(values: np.ndarray) -> list[float]:

@@ -25,9 +25,10 @@ import logging
 import signal
 import threading
 from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-from quadgait.link import protocol
+from quadgait.link import protocol, scheduling
 from quadgait.link.robot import PREPARED, Controller
 
 log = logging.getLogger("quadgait.server")
@@ -96,6 +97,9 @@ class RobotServer:
         self.clients = 0
         self._ids = itertools.count(1)
         self._server: asyncio.Server | None = None
+        # `list_gaits` (tens of ms a gait) runs as an ordinary thread, below a real-time link;
+        # the quick preparations (a gait change: under a millisecond) on the event loop's pool.
+        self._listing = ThreadPoolExecutor(1, "list-gaits", initializer=scheduling.background)
 
     async def start(self) -> int:
         """Start listening; returns the port (useful with port 0)."""
@@ -109,6 +113,7 @@ class RobotServer:
         if self._server is not None:
             self._server.close()
             await self._server.wait_closed()
+        self._listing.shutdown(wait=False, cancel_futures=True)
 
     async def _serve_client(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter):
         client = next(self._ids)
@@ -150,7 +155,8 @@ class RobotServer:
                     break
                 if request.type in PREPARED:  # a change's costly part, off the control loop
                     try:
-                        request = await loop.run_in_executor(None, self.controller.prepare, request)
+                        pool = self._listing if request.type == "list_gaits" else None
+                        request = await loop.run_in_executor(pool, self.controller.prepare, request)
                     except protocol.ProtocolError as error:
                         error.request_id = request.id
                         outbox.put(protocol.failure(error))
@@ -219,10 +225,13 @@ def serve(
     announce=print,
 ) -> None:  # announce(message, flush=...) prints by default
     """Run the control loop and the server until interrupted (Ctrl-C, or SIGTERM: either way
-    the loop stops and a recording is finished)."""
+    the loop stops and a recording is finished). With `controller.priority` the server's
+    thread, which hands requests to the loop, asks for real-time scheduling too."""
     server = RobotServer(controller, host, port, token)
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)
+    if controller.priority:
+        scheduling.raise_priority("the robot link")
 
     async def main() -> None:
         bound = await server.start()

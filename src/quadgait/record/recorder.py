@@ -23,7 +23,7 @@ import json
 import os
 import threading
 import time as clock
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -75,6 +75,8 @@ class Recorder:
     `timestep`, `floor_friction` and `variation`. `paw_frame`: the frame the paw positions are
     given in (`world`, or `body`). `start_ns`: the log time of time 0 (ns since the Unix
     epoch; now by default). `buffer_frames`: frames the buffer holds before dropping.
+    `writer_setup`: called first in the writer thread (a real-time caller makes it an ordinary
+    thread there: `quadgait.link.scheduling.background`).
     """
 
     def __init__(
@@ -88,6 +90,7 @@ class Recorder:
         buffer_frames: int = 1000,
         chunk_seconds: float = 1.0,
         blocking: bool = False,
+        writer_setup: Callable[[], None] | None = None,
     ) -> None:
         self.path = os.fspath(path)
         self.joint_names = [str(name) for name in joint_names]
@@ -101,6 +104,7 @@ class Recorder:
         self.start_ns = clock.time_ns() if start_ns is None else int(start_ns)
         self.chunk_seconds = chunk_seconds
         self.blocking = blocking
+        self._writer_setup = writer_setup
         self._capacity = buffer_frames
         self._buffer: collections.deque = collections.deque()
         self._room = threading.Condition()
@@ -195,6 +199,8 @@ class Recorder:
     # -- the writer thread ----------------------------------------------------------------------
 
     def _write_all(self) -> None:
+        if self._writer_setup is not None:
+            self._writer_setup()
         buffer = self._buffer
         last_chunk = (0.0, clock.monotonic())  # (recorded time, wall time) of the last chunk
         while True:
