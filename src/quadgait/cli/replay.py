@@ -1,13 +1,19 @@
-"""The recordings' command: re-simulate one and say how far the body strays from it.
+"""The recordings' command: watch one in the studio, or re-simulate it and say how far the
+body strays from it.
 
+    quadgait replay run.mcap                    the studio on the recording, with a scrubber
     quadgait replay --physics run.mcap          re-simulate the recorded targets
+
+The first serves the studio (`quadgait.studio`) on the recording instead of a robot: the 3D
+view, paw traces, live plots and figures at any moment, a time scrubber (play, pause, one
+frame back or forward, speed), the gait in force in the controls, read only. No robot starts.
 
 `--physics` stands the robot in the first recorded pose, writes the recorded joint targets
 frame by frame into a MuJoCo robot built from the recorded model settings (robot, physics time
 step, floor friction, variation), and compares its torso path with the recorded one. A frame
 the recorder dropped holds the targets before it. A recording that began mid-walk starts
 from a standing robot: its path is aligned at the start (position and heading), and departs
-more. (Opening a recording in the studio, `quadgait replay run.mcap`, is not there yet.)
+more.
 """
 
 from __future__ import annotations
@@ -15,6 +21,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import signal
+import threading
+import time
 
 import numpy as np
 
@@ -24,13 +33,29 @@ from quadgait.posture import yaw_roll_pitch
 
 def add_replay(commands: argparse._SubParsersAction) -> None:
     replay = commands.add_parser(
-        "replay", help="re-simulate an MCAP recording (--physics) and compare the torso's path"
+        "replay",
+        help="open an MCAP recording in the studio, or re-simulate it (--physics)",
+        description="Without --physics: serve the studio on the recording (no robot runs) and "
+        "print its URL; scrub through it with the time slider, play, pause, step one frame, "
+        "choose the speed; the controls show the gait in force, read only. With --physics: "
+        "re-simulate the recorded joint targets and report how far the torso's path departs "
+        "from the recorded one.",
     )
-    replay.add_argument("recording", help="a quadgait MCAP recording (quadgait walk --record)")
+    replay.add_argument(
+        "recording",
+        help="a quadgait MCAP recording (quadgait walk --record, quadgait robot --record, "
+        "the studio's Record button)",
+    )
     replay.add_argument(
         "--physics",
         action="store_true",
         help="re-simulate the recorded joint targets with the recorded model settings",
+    )
+    replay.add_argument("--port", type=int, default=8080, help="studio: web page port (8080)")
+    replay.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="studio: web page address to bind (127.0.0.1: this machine only)",
     )
     replay.add_argument(
         "--allow-truncated",
@@ -42,12 +67,12 @@ def add_replay(commands: argparse._SubParsersAction) -> None:
 
 
 def _replay(arguments: argparse.Namespace) -> None:
-    if not arguments.physics:
-        raise ValueError(
-            "the studio's replay of a recording is not there yet; "
-            "`quadgait replay --physics RECORDING` re-simulates it"
-        )
     run = record.read(arguments.recording, allow_truncated=arguments.allow_truncated)
+    if not arguments.physics:
+        if arguments.json:
+            raise ValueError("--json goes with --physics (the studio prints its URL)")
+        studio_replay(run, arguments.port, arguments.host)
+        return
     report = physics_replay(run)
     if arguments.json:
         print(json.dumps(report))
@@ -63,6 +88,34 @@ def _replay(arguments: argparse.Namespace) -> None:
         f"torso path departs from the recorded one by at most {report['max_departure']:.3g} m, "
         f"{report['final_departure']:.3g} m at the end"
     )
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def studio_replay(run: record.RecordedRun, port: int = 8080, host: str = "127.0.0.1") -> None:
+    """`quadgait replay RUN.mcap`: the studio on a recording until Ctrl-C."""
+    from quadgait.studio.app import Studio
+    from quadgait.studio.launch import ensure_free
+    from quadgait.studio.replay import ReplaySession
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _interrupt)
+    ensure_free(host, port, "--port")
+    studio = Studio(host=host, port=port, session=ReplaySession(run))
+    try:
+        print(
+            f"quadgait replay: {run.path} ({len(run)} frames, {run.time[-1] - run.time[0]:.2f} s)"
+            f" — open {studio.url} in a browser (Ctrl-C stops)",
+            flush=True,
+        )
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        studio.close()
 
 
 def physics_replay(run: record.RecordedRun) -> dict:

@@ -6,9 +6,14 @@ it, applies it at its next 8 ms frame and keeps its last valid gait if it refuse
 then shows what the robot really has — its reply, its telemetry — never what was merely asked.
 
 The parts: `Session` (the connection, its threads, reconnection), `ControlPanel` (the Gait,
-Drive and View tabs), `Scene` (the 3D view), `FigurePanel` (the paper's figures), `LivePlots`
-(what the robot measures) and `KinematicPreview` (the engine alone, no physics). `Studio`
-wires them: the session's reports go to the page, the page's wishes to the session.
+Drive and View tabs), `RecordButton` (the robot's recording), `Scene` (the 3D view),
+`FigurePanel` (the paper's figures), `LivePlots` (what the robot measures) and
+`KinematicPreview` (the engine alone, no physics). `Studio` wires them: the session's reports
+go to the page, the page's wishes to the session.
+
+Given a `ReplaySession` instead (`quadgait replay run.mcap`), the same page shows a recording:
+the session plays it back as telemetry, the controls show the gait in force read only, and a
+`Timeline` (the scrubber) takes the Record button's place at the top of the controls.
 """
 
 from __future__ import annotations
@@ -28,19 +33,27 @@ from quadgait.studio.figure_panel import FigurePanel
 from quadgait.studio.kinematic import KinematicPreview
 from quadgait.studio.live import LiveData, LivePlots
 from quadgait.studio.panel import ControlPanel
+from quadgait.studio.recording import RecordButton
+from quadgait.studio.replay import ReplaySession
 from quadgait.studio.scene import Scene
 from quadgait.studio.session import TELEMETRY_RATE, Refusal, Session
+from quadgait.studio.timeline import Timeline
 
 PERIODS = {"status": 0.5, "live": 0.25, "timing": 0.25}
 """Seconds between refreshes of the slower parts of the page."""
 FIGURES_WIDTH = 420
 """px: the figures' panel, at the left edge (the controls' panel takes 384 at the right)."""
+READ_ONLY = (
+    "🔒 **A recording, read only**: these controls show the gait in force at the time shown; "
+    "no robot runs."
+)
 
 
 class Studio:
     """The studio for the robot at `robot_host:robot_port`, served on http://host:port.
 
-    `model` is the robot's file (name or path) when it is not one quadgait ships.
+    `model` is the robot's file (name or path) when it is not one quadgait ships. `session`:
+    one to use instead of connecting (a `ReplaySession` shows a recording).
     """
 
     def __init__(
@@ -51,8 +64,10 @@ class Studio:
         port: int = 8080,
         token: str | None = None,
         model: str | None = None,
+        session: Session | ReplaySession | None = None,
     ) -> None:
-        self.session = session = Session(robot_host, robot_port, token)
+        self.session = session = session or Session(robot_host, robot_port, token)
+        self.replay = session if isinstance(session, ReplaySession) else None
         robot_name = session.info["robot"]
         # The robot's file: given (a name or a path), or the shipped one the robot names.
         self.robot = robots.load(model or robot_name)
@@ -89,6 +104,8 @@ class Studio:
         session.on_connection = lambda _: self._show_status()
         session.on_done = self._on_done
         session.on_notice = self._notify
+        if self.replay is not None:
+            self.replay.on_seek = self._on_seek
         self.server.on_client_connect(self._on_page_opened)
         session.start()
         self.figures.request()
@@ -116,9 +133,10 @@ class Studio:
         )
         # The browser tab's title: viser's page says "Viser"; React moves a <title> into <head>.
         gui.add_markdown(f"<title>quadgait studio — {self.robot.title}</title>")
+        session = self.session
+        self.timeline = Timeline(gui, self.replay) if self.replay is not None else None
         self.status = gui.add_markdown("connecting…")
         self.message = gui.add_markdown("")
-        session = self.session
         self.panel = ControlPanel(
             gui,
             self.robot,
@@ -129,7 +147,12 @@ class Studio:
             drive=self._drive,
             preview=self._set_preview,
             notify=self._notify,
+            read_only=READ_ONLY if self.replay is not None else None,
         )
+        self.recording = None
+        if self.replay is None:
+            with self.panel.drive_tab, gui.add_folder("Record"):
+                self.recording = RecordButton(gui, session.outbox)
         # Both panels docked, one at each edge: the 3D view is the space between them, so no
         # panel covers the robot at any window size (the camera aims at its middle).
         gui.main_panel.dock_right()
@@ -189,6 +212,8 @@ class Studio:
             self.live.clear()
             self.scene.traces.clear()
             self.scene.paths.clear()
+        elif kind in ("start_recording", "stop_recording") and self.recording is not None:
+            self.recording.done(kind, argument)
 
     def _on_telemetry(self, message: dict[str, Any]) -> None:
         now = time.monotonic()
@@ -204,6 +229,25 @@ class Studio:
         if self._due("status", now):
             self._show_status()
             self.scene.aim_initial_camera(message.get("torso"))
+            if self.recording is not None:
+                self.recording.show(message.get("recording"))
+        if self.timeline is not None:
+            self.timeline.show()
+
+    def _on_seek(self, history: list[dict[str, Any]]) -> None:
+        """The replay jumped: the plots, traces and paths as telemetry would have left them."""
+        self.live.clear()
+        self.scene.traces.clear()
+        self.scene.paths.clear()
+        for message in history:
+            self.live.add(message)
+            torso, joints = np.asarray(message["torso"]), np.asarray(message["joints"])
+            self.scene.traces.add(self.scene.view.paws(torso, joints))
+            if message.get("odometry") is not None:
+                self.scene.paths.add(torso, message["odometry"])
+        self.scene.traces.draw()
+        self.scene.paths.draw()
+        self._last = dict.fromkeys(PERIODS, 0.0)  # the message at the jump redraws everything
 
     def _due(self, name: str, now: float) -> bool:
         if now - self._last[name] < PERIODS[name]:
@@ -215,6 +259,12 @@ class Studio:
 
     def _show_status(self) -> None:
         session = self.session
+        if self.replay is not None:
+            self.status.content = (
+                f"**{self.robot.title}**, replayed from `{self.replay.path}` · "
+                f"gait **{session.gait.name}**"
+            )
+            return
         state = session.state
         host, port = session.address
         robot = f"**{self.robot.title}** at `{host}:{port}`"

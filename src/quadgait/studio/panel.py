@@ -59,6 +59,10 @@ class ControlPanel:
 
     `drive(vx, vy, wz)` is called with each new walk command, `preview(on)` when the kinematic
     preview is switched, `notify(title, body, colour, seconds)` to tell the person something.
+
+    `read_only` (a note, for a recording replayed): every control only shows, none sends, the
+    note says why at the top of the Gait tab, and the drive keys are not taken. `drive_tab` is
+    the Drive tab, for what the studio adds there (the Record button).
     """
 
     def __init__(
@@ -72,20 +76,43 @@ class ControlPanel:
         drive: Callable[[float, float, float], None],
         preview: Callable[[bool], None],
         notify: Callable[..., None],
+        read_only: str | None = None,
     ) -> None:
         self.robot, self.gait, self.outbox, self.scene = robot, gait, outbox, scene
+        self.read_only = read_only is not None
         self._drive, self._preview, self._notify = drive, preview, notify
         self._shown_name = gait.name
         self._driving = threading.RLock()  # the Drive sliders and the command sent from them
         tabs = gui.add_tab_group()
         with tabs.add_tab("Gait", viser.Icon.WALK):
+            if read_only is not None:
+                gui.add_markdown(read_only)
             self._build_gait_controls(gui, gait_names)
             self._build_files(gui)
-        with tabs.add_tab("Drive", viser.Icon.STEERING_WHEEL):
+        with tabs.add_tab("Drive", viser.Icon.STEERING_WHEEL) as self.drive_tab:
             self._build_drive_controls(gui)
         with tabs.add_tab("View", viser.Icon.EYE):
             self._build_view_controls(gui)
         self.show(gait)
+        if self.read_only:
+            for control in self._sending():
+                control.disabled = True
+
+    def _sending(self) -> list:
+        """The controls that send something to the robot (disabled on a recording)."""
+        return [
+            *self.sliders.values(),
+            self.preset,
+            self.stroke_shape,
+            self.step_limit,
+            self.gait_name,
+            self.save,
+            self.upload,
+            *self.drive.values(),
+            self.stop,
+            self.reset,
+            self.preview,
+        ]
 
     def show(self, gait: Gait) -> None:
         """Show the robot's gait on every control (without sending anything back)."""
@@ -188,9 +215,9 @@ class ControlPanel:
     def _build_files(self, gui: viser.GuiApi) -> None:
         with gui.add_folder("Files"):
             self.gait_name = gui.add_text("name", initial_value=self.gait.name)
-            save = gui.add_button("Save on the robot", icon=viser.Icon.DEVICE_FLOPPY)
+            self.save = save = gui.add_button("Save on the robot", icon=viser.Icon.DEVICE_FLOPPY)
             download = gui.add_button("Download gait file", icon=viser.Icon.DOWNLOAD)
-            upload = gui.add_upload_button(
+            self.upload = upload = gui.add_upload_button(
                 "Load gait file", icon=viser.Icon.UPLOAD, mime_type=".yaml,.yml"
             )
 
@@ -248,8 +275,10 @@ class ControlPanel:
             slider = gui.add_slider(labels[axis], min=low, max=high, step=step, initial_value=0.0)
             slider.on_update(self._drive_callback)
             self.drive[axis] = slider
-        stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, color="red", hint="space")
-        reset = gui.add_button("Reset after a fall", icon=viser.Icon.REFRESH, hint="R")
+        self.stop = stop = gui.add_button(
+            "Stop", icon=viser.Icon.PLAYER_STOP, color="red", hint="space"
+        )
+        self.reset = reset = gui.add_button("Reset after a fall", icon=viser.Icon.REFRESH, hint="R")
         gui.add_markdown(
             "**Keys**: W/S or Shift+↑/↓ forward/back, A/D or Shift+←/→ sideways, Q/E turn, "
             "space stop, "
@@ -258,6 +287,8 @@ class ControlPanel:
         )
         stop.on_click(lambda _: self.drive_to(0.0, 0.0, 0.0))
         reset.on_click(lambda _: self.outbox.put(action=("reset", None)))
+        if self.read_only:  # the keys are the replay's (space: play or pause)
+            return
         for (key, modifier), (axis, sign) in KEYS.items():
             name = f"{modifier}+{key}" if modifier else key
             command = gui.add_command(
@@ -305,7 +336,7 @@ class ControlPanel:
         follow = gui.add_checkbox("camera follows the body", initial_value=True)
         traces = gui.add_checkbox("paw traces", initial_value=True)
         regions = gui.add_checkbox("step-limit regions", initial_value=True)
-        preview = gui.add_checkbox(
+        self.preview = preview = gui.add_checkbox(
             "kinematic preview (no physics)",
             initial_value=False,
             hint="show the motion engine's targets on the commanded path, without the simulation",

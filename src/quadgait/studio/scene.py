@@ -45,6 +45,7 @@ class RobotView:
         self.robot = robot
         self.model = compile_model(robot)
         self.data = mujoco.MjData(self.model)
+        self._reckoning = mujoco.MjData(self.model)  # for `paws`, on another thread than `show`
         self._paws = [self.model.site(f"{name}_paw").id for name in LEG_NAMES]
         self._frames: list[tuple[int, viser.FrameHandle]] = []
         scene = server.scene
@@ -71,6 +72,14 @@ class RobotView:
             for body, frame in self._frames:
                 frame.position = data.xpos[body]
                 frame.wxyz = data.xquat[body]
+        return data.site_xpos[self._paws].copy()
+
+    def paws(self, torso: np.ndarray, joints: np.ndarray) -> np.ndarray:
+        """The paws' world positions (4, 3) at this pose, drawing nothing (a replay's traces)."""
+        data = self._reckoning
+        data.qpos[:7] = torso
+        data.qpos[7:] = joints
+        mujoco.mj_kinematics(self.model, data)
         return data.site_xpos[self._paws].copy()
 
 

@@ -9,7 +9,8 @@ the robot really did through callbacks, each called from one of its threads:
 * `on_telemetry(message)` — one telemetry message (about `TELEMETRY_RATE` Hz);
 * `on_step_limits(limits)` — the step limits the robot walks with now (`RobotStepLimits`);
 * `on_connection(connected)` — the connection was lost or is back;
-* `on_done(kind, argument)` — an action ("save", "reset") the robot carried out;
+* `on_done(kind, argument)` — an action ("save", "reset") the robot carried out, or its
+  answer to "start_recording" / "stop_recording" (its `recording`, or {"error": why not});
 * `on_notice(title, body, colour, seconds)` — something to tell the person at the page.
 
 Threads: viser calls the control callbacks from its own threads; they only record the newest
@@ -104,7 +105,8 @@ class Outbox:
         self.condition = threading.Condition()
         self.gait: dict[str, Any] = {}
         self.command: tuple[float, float, float] | None = None
-        # ("load", name), ("save", name), ("reset", None), ("file", gait fields read from a file)
+        # ("load", name), ("save", name), ("reset", None), ("file", gait fields read from a file),
+        # ("start_recording", {"name": ...} or {}), ("stop_recording", {})
         self.actions: list[tuple[str, Any]] = []
 
     def pending(self, field: str, default: Any) -> Any:
@@ -317,6 +319,12 @@ class Session:
                 client.reset()
                 self.fallen = False
                 self.on_done(kind, argument)
+            elif kind in ("start_recording", "stop_recording"):
+                try:
+                    status = getattr(client, kind)(**argument)["recording"]
+                except RobotError as error:  # e.g. one runs already: not a gait's refusal
+                    status = {"error": error.message}
+                self.on_done(kind, status)
         except RobotError as error:
             self._rejected(error, {})
 
