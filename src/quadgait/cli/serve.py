@@ -79,6 +79,11 @@ def add_studio(commands: argparse._SubParsersAction) -> None:
         "--robot-port", type=int, default=DEFAULT_PORT, help="simulated robot's TCP port"
     )
     studio.add_argument("--gaits-dir", default="robot-gaits", help="where the robot saves gaits")
+    studio.add_argument(
+        "--recordings-dir",
+        default="robot-recordings",
+        help="where the simulated robot keeps what the Record button records",
+    )
     studio.add_argument("--token", help="the robot's token, if it asks for one")
     studio.set_defaults(run=_studio)
 
@@ -128,4 +133,5 @@ def _studio(arguments: argparse.Namespace) -> None:
         arguments.robot_port,
         arguments.gaits_dir,
         arguments.token,
+        arguments.recordings_dir,
     )

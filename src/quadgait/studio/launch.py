@@ -79,10 +79,11 @@ class SimulatedRobot:
         gait: str | None = None,  # None: the robot's own (its file's default_gait)
         port: int = DEFAULT_PORT,
         gaits_dir: str = "robot-gaits",
+        recordings_dir: str = "robot-recordings",
     ) -> None:
         self.output: list[str] = []
         ensure_free("127.0.0.1", port, "--robot-port")
-        self.process, self.port = self._start(model, gait, port, gaits_dir)
+        self.process, self.port = self._start(model, gait, port, gaits_dir, recordings_dir)
         if self.process is None:
             output = "".join(self.output[-20:])
             if "address already in use" in output:  # taken between the check and the start
@@ -91,10 +92,11 @@ class SimulatedRobot:
         self.host = "127.0.0.1"
         threading.Thread(target=self._drain, name="robot-output", daemon=True).start()
 
-    def _start(self, model: str, gait: str | None, port: int, gaits_dir: str):
+    def _start(self, model: str, gait: str | None, port: int, gaits_dir: str, recordings: str):
         command = [
             sys.executable, "-m", "quadgait", "robot", "--robot", model,
             "--host", "127.0.0.1", "--port", str(port), "--gaits-dir", str(Path(gaits_dir)),
+            "--recordings-dir", str(Path(recordings)),
         ]  # fmt: skip
         if gait is not None:
             command += ["--gait", gait]
@@ -149,6 +151,7 @@ def run(
     robot_port: int = DEFAULT_PORT,
     gaits_dir: str = "robot-gaits",
     token: str | None = None,
+    recordings_dir: str = "robot-recordings",
 ) -> None:
     """`quadgait studio`: serve the studio until Ctrl-C (and end the robot it started)."""
     from quadgait.studio.app import Studio
@@ -160,7 +163,7 @@ def run(
     if robot is None:
         model = model or "ers210"
         print(f"starting the simulated {model} …", flush=True)
-        simulated = SimulatedRobot(model, gait, robot_port, gaits_dir)
+        simulated = SimulatedRobot(model, gait, robot_port, gaits_dir, recordings_dir)
         address = (simulated.host, simulated.port)
         print(f"simulated robot listening on {address[0]}:{address[1]}", flush=True)
     else:
