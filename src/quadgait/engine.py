@@ -82,7 +82,8 @@ class BatchEngine:
         self._phase = np.zeros((self.size, 4))
         self._angles = np.empty((self.size, 4, 3))
         self._angles_flat = self._angles.reshape(self.size, 12)
-        self.requested = np.zeros((self.size, 3))
+        self._requested: np.ndarray | None = np.zeros((self.size, 3))
+        self._requested_values = (0.0, 0.0, 0.0)  # one robot's, when that array is not made
         self.set_gaits(gaits)
         # Start in the pose of the current phase, inside the joint ranges.
         self.targets = np.empty((self.size, 12))
@@ -173,20 +174,32 @@ class BatchEngine:
 
     def _apply_command(self, command: np.ndarray) -> None:
         """A new command (N, 3): its scale into the step limits, and the frame's terms."""
-        if self.size == 1:  # a joystick's frame: plain floats where NumPy costs more
-            terms = command @ self._matrix  # (1, 32)
-            factor = self._table.scale_one(terms[0, :8].tolist())
-            self._factor, self._scale = factor, None  # the (1,) array when asked for
-            terms = terms * factor
-        else:
-            terms = np.matmul(command[:, None], self._matrix)[:, 0]
-            self._scale = self._table.scale(terms[:, :8])
-            terms = terms * self._scale[:, None]
-        self.requested = command
-        self._landing = self._centre + terms[:, 8:20].reshape(self.size, 3, 4)
-        self._chord = terms[:, 20:].reshape(self.size, 3, 4)
+        if self.size == 1:
+            self._apply_one(tuple(command[0].tolist()), command)
+            return
+        terms = np.matmul(command[:, None], self._matrix)[:, 0]
+        self._scale = self._table.scale(terms[:, :8])
+        self._requested = command
+        self._use_terms(terms * self._scale[:, None])
+
+    def _apply_one(self, values: tuple[float, float, float], array=None) -> None:
+        """`_apply_command` for one robot's checked (vx, vy, wz): a joystick's frame, in plain
+        floats where NumPy on a few numbers costs more (`ScaleTable.scale_one`)."""
+        terms = np.dot(values, self._matrix)  # (32,)
+        factor = self._table.scale_one(terms[:8].tolist())
+        self._factor, self._scale = factor, None  # the (1,) arrays are made when asked for
+        self._requested_values, self._requested = values, array
+        self._use_terms(terms * factor if factor != 1.0 else terms)
+
+    def _use_terms(self, terms: np.ndarray) -> None:
+        """The frame's terms from a command's scaled product with the gait's matrix."""
+        # Rows: stroke vectors x, y (legs fl fr rl rr); the landing's offset from the stroke
+        # centre in each leg frame's x, y, z; the step in x, y, z.
+        rows = terms.reshape(self.size, 8, 4)
+        self._landing = self._centre + rows[:, 2:5]
+        self._chord = rows[:, 5:]
         if self._rectangle:
-            self._step_length = np.hypot(terms[:, :4], terms[:, 4:8])
+            self._step_length = np.hypot(rows[:, 0], rows[:, 1])
         else:
             self._step_length = None
 
@@ -285,6 +298,13 @@ class BatchEngine:
         return kinematics.solve(self.legs, leg_frame)[1]
 
     @property
+    def requested(self) -> np.ndarray:
+        """(N, 3) the commands asked for (vx, vy, wz), before scaling."""
+        if self._requested is None:
+            self._requested = np.array((self._requested_values,))
+        return self._requested
+
+    @property
     def scale(self) -> np.ndarray:
         """(N,) how much each requested command was scaled into the step limits (1: not)."""
         if self._scale is None:
@@ -361,7 +381,7 @@ class Engine:
                     check_field(field, value)
             if values != self._values:
                 self._values = values
-                self._batch._apply_command(np.array((values,)))
+                self._batch._apply_one(values)
         return self._batch.step()[0]
 
     @property
