@@ -115,8 +115,8 @@ def test_the_replay_studio_shows_the_gait_read_only_and_no_record_button(recordi
         assert all(control.disabled for control in panel._sending())
         studio.replay.seek(change + 0.3)
         eventually(lambda: panel.preset.value == "pace", 5, "the pace shown")
-        phi = next(s for p, s in panel.sliders.items() if p.field == "left_right_phase")
-        assert phi.value == pytest.approx(0.5)
+        phi = next(s for p, s in panel.sliders.items() if p.field == "diagonal_phase")
+        assert phi.value == pytest.approx(0.5)  # the trot's is 0
         eventually(lambda: len(studio.live.samples) > 30, 5, "the plots' history")
         assert "pace" in studio.timeline.readout.content
         assert studio.timeline.slider.value == pytest.approx(change + 0.3, abs=0.01)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -44,7 +45,7 @@ PERIODS = {"status": 0.5, "live": 0.25, "timing": 0.25}
 FIGURES_WIDTH = 420
 """px: the figures' panel, at the left edge (the controls' panel takes 384 at the right)."""
 READ_ONLY = (
-    "🔒 **A recording, read only**: these controls show the gait in force at the time shown; "
+    "**A recording, read only**: these controls show the gait in force at the time shown; "
     "no robot runs."
 )
 
@@ -106,6 +107,7 @@ class Studio:
         session.on_notice = self._notify
         if self.replay is not None:
             self.replay.on_seek = self._on_seek
+            self.replay.on_playback = self.timeline.show
         self.server.on_client_connect(self._on_page_opened)
         session.start()
         self.figures.request()
@@ -261,7 +263,7 @@ class Studio:
         session = self.session
         if self.replay is not None:
             self.status.content = (
-                f"**{self.robot.title}**, replayed from `{self.replay.path}` · "
+                f"**{self.robot.title}**, replayed from `{Path(self.replay.path).name}` · "
                 f"gait **{session.gait.name}**"
             )
             return

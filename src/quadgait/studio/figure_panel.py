@@ -128,6 +128,7 @@ class FigurePanel:
         timing = figures.timing(gait)
         self._drawn["timing"] = figure_inputs(gait, (0.0, 0.0, 0.0), None)["timing"]
         self._mark = TimingMark(timing)
+        self._phase = 0.0  # the clock mark's last place
         # viser's aspect is height / width here (the figure's own height is ignored).
         with panel.add_tab("Figures", viser.Icon.CHART_LINE):
             self.timing_plot = gui.add_plotly(timing, aspect=0.5)
@@ -138,6 +139,7 @@ class FigurePanel:
     def mark_phase(self, phase: float) -> None:
         """Move the timing figure's clock mark to the gait clock's `phase` (periods)."""
         # The figure's JSON is what viser sends; its `figure` stays the unmarked one.
+        self._phase = phase
         self.timing_plot._plotly_json_str = self._mark.json(phase)
 
     def request(self) -> None:
@@ -170,6 +172,7 @@ class FigurePanel:
                 timing = figures.timing(gait)
                 self._mark = TimingMark(timing)
                 self.timing_plot.figure = timing
+                self.mark_phase(self._phase)  # where it was (a paused replay sends no more)
             if changed & {"stroke", "steps", "regions"}:
                 self._draw_limits(gait, np.array(command), limits, changed)
             self._drawn.update((name, keys[name]) for name in changed)

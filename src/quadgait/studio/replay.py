@@ -141,6 +141,7 @@ class ReplaySession:
         self.on_done: Callable[[str, Any], None] = _ignore
         self.on_notice: Callable[..., None] = _ignore
         self.on_seek: Callable[[list[dict[str, Any]]], None] = _ignore
+        self.on_playback: Callable[[], None] = _ignore  # played, paused, or a new speed
         self.time = float(run.time[0])
         self.playing = False
         self.speed = 1.0
@@ -235,6 +236,7 @@ class ReplaySession:
 
     def set_speed(self, speed: float) -> None:
         self.speed = float(speed)
+        self._wake.set()
 
     def seek(self, at: float) -> None:
         """Show the moment `at` (s): the playback jumps there (and keeps playing if it was)."""
@@ -254,6 +256,7 @@ class ReplaySession:
     def _loop(self) -> None:
         tick = 1.0 / self.rate
         last = time.monotonic()
+        told = (self.playing, self.speed)
         while not self._closing.is_set():
             self._wake.wait(tick)
             self._wake.clear()
@@ -263,17 +266,21 @@ class ReplaySession:
             elapsed, last = now - last, now
             with self._lock:
                 jump, self._jump = self._jump, None
-                if jump is None and not self.playing:
-                    continue
-                if jump is None:
-                    self.time = min(self.time + elapsed * self.speed, self.end_time)
-                    if self.time >= self.end_time:
-                        self.playing = False
-                else:
+                playback, told = told != (self.playing, self.speed), (self.playing, self.speed)
+                moving = jump is not None or self.playing
+                if jump is not None:
                     self.time = jump
+                elif self.playing:
+                    self.time = min(self.time + elapsed * self.speed, self.end_time)
+                    if self.time >= self.end_time:  # the end: stop there (said next tick)
+                        self.playing = False
+                        self._wake.set()
                 shown = self.time
             try:
-                self._show(shown, jumped=jump is not None)
+                if playback:
+                    self.on_playback()
+                if moving:
+                    self._show(shown, jumped=jump is not None)
             except Exception:  # one bad frame must not end the playback
                 log.exception("could not replay %.3f s", shown)
 

@@ -27,7 +27,7 @@ class Timeline:
         source = run.settings.get("source") or "an unknown recorder"
         with gui.add_folder("Replay of a recording", expand_by_default=True):
             gui.add_markdown(
-                f"⏺ **Recording** `{run.path}` — recorded by {source}: "
+                f"**Recording** `{run.path}` — recorded by {source}: "
                 f"{len(run)} frames, {session.end_time - session.start_time:.2f} s. "
                 "Drag the **time** slider, or play it."
             )
@@ -89,7 +89,7 @@ class Timeline:
         session = self.session
         at, playing = session.time, session.playing
         row = session.row()
-        shown = (round(at, 4), playing, row)
+        shown = (round(at, 4), playing, session.speed, row)
         if shown == self._shown:
             return
         self._shown = shown
@@ -103,7 +103,7 @@ def readout(session: ReplaySession, at: float, row: int, playing: bool) -> str:
     """The line under the scrubber: time, frame, gait in force and since when."""
     run = session.run
     change = session.change_at(at)
-    state = f"▶ playing at {speed_label(session.speed)}" if playing else "⏸ paused"
+    state = f"playing at {speed_label(session.speed)}" if playing else "paused"
     gait = ""
     if change is not None:
         gait = f" · gait **{change.name}** since {change.time:.2f} s ({change.source})"
