@@ -8,7 +8,10 @@ records reads back with `quadgait.record.read`.
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
+import urllib.request
 from pathlib import Path
 
 import numpy as np
@@ -139,6 +142,26 @@ def test_replay_help_explains_both_forms(capsys) -> None:
         main(["replay", "--help"])
     out = " ".join(capsys.readouterr().out.split())
     assert "studio" in out and "--physics" in out and "--port" in out
+
+
+def test_quadgait_replay_serves_the_studio_on_a_recording_and_prints_its_url(recording) -> None:
+    port = free_port()
+    command = [sys.executable, "-m", "quadgait", "replay", str(recording[0]), "--port", str(port)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        assert process.stdout is not None
+        line = ""
+        deadline = time.monotonic() + 60
+        while "open http" not in line and time.monotonic() < deadline:
+            line = process.stdout.readline()
+            assert line, "quadgait replay ended early"
+        url = f"http://127.0.0.1:{port}"
+        assert url in line and "378 frames" in line
+        with urllib.request.urlopen(url, timeout=10) as page:
+            assert page.status == 200
+    finally:
+        process.terminate()
+        assert process.wait(timeout=10) == 0  # SIGTERM: a clean stop
 
 
 # -- the Record button -----------------------------------------------------------------------------
