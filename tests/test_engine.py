@@ -259,3 +259,15 @@ def test_a_command_array_changed_in_place_takes_effect_at_the_next_frame():
     np.testing.assert_allclose(batch.command, [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]])
     commands[1, 0] = 0.2  # the engine keeps its own copy
     np.testing.assert_allclose(batch.command[1], [0.1, 0.0, 0.0])
+
+
+def test_an_engine_given_its_step_limits_does_not_compute_them(monkeypatch):
+    limits = step_limits(ERS210, GaitArrays.of(ERS210, [TROT]))
+
+    def computed(*arguments, **keywords):
+        raise AssertionError("step limits computed again")
+
+    monkeypatch.setattr("quadgait.engine.step_limits", computed)
+    engine = Engine(ERS210, TROT, limits=limits)
+    assert engine.step_limits is limits
+    assert np.isfinite(engine.step(Command(0.1))).all()

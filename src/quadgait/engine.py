@@ -60,7 +60,15 @@ class PreparedGaits:
 class BatchEngine:
     """The motion engine for N robots of one kind, each with its own gait and command."""
 
-    def __init__(self, robot: Robot, gaits: Sequence[Gait], frame: float | None = None) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        gaits: Sequence[Gait],
+        frame: float | None = None,
+        limits: StepLimits | None = None,
+    ) -> None:
+        """`limits`: the gaits' step limits where the caller has them (a robot sent them, a
+        figure already computed them); computed here otherwise (tens of ms)."""
         if not gaits:
             raise ValueError("a BatchEngine needs at least one gait")
         self.robot = robot
@@ -84,7 +92,7 @@ class BatchEngine:
         self._angles_flat = self._angles.reshape(self.size, 12)
         self._requested: np.ndarray | None = np.zeros((self.size, 3))
         self._requested_values = (0.0, 0.0, 0.0)  # one robot's, when that array is not made
-        self.set_gaits(gaits)
+        self.apply_gaits(self.prepare_gaits(gaits, limits))
         # Start in the pose of the current phase, inside the joint ranges.
         self.targets = np.empty((self.size, 12))
         self.targets[:] = self._frame_targets()
@@ -337,8 +345,14 @@ class Engine:
     `step` returns the 12 joint targets (rad) in the order of `joint_names` (the robot file's).
     """
 
-    def __init__(self, robot: Robot, gait: Gait, frame: float | None = None) -> None:
-        self._batch = BatchEngine(robot, [gait], frame)
+    def __init__(
+        self,
+        robot: Robot,
+        gait: Gait,
+        frame: float | None = None,
+        limits: StepLimits | None = None,
+    ) -> None:
+        self._batch = BatchEngine(robot, [gait], frame, limits)
         self.robot = robot
         self.joint_names = self._batch.joint_names
         self.frame = self._batch.frame

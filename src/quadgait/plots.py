@@ -167,9 +167,11 @@ def commanded_stroke(
     gait: Gait,
     command: Command | np.ndarray,
     periods: int = 3,
+    limits: StepLimits | None = None,
 ) -> CommandedStroke:
     """Run the motion engine on `command` (vx, vy, wz) for `periods` gait periods from a
     standstill; the last period's joint targets, with their paw positions and the designed ones.
+    `limits`: the gait's step limits if the caller has them (else computed, tens of ms).
 
     The first periods let the rate-limited targets settle into their steady cycle. A period
     that is not a whole number of frames is sampled over the nearest whole number.
@@ -177,7 +179,7 @@ def commanded_stroke(
     if periods < 1:
         raise ValueError(f"periods must be at least 1, got {periods!r}")
     vector = command.as_array() if isinstance(command, Command) else np.asarray(command)
-    engine = Engine(robot, gait)
+    engine = Engine(robot, gait, limits=limits)
     count = max(1, round(gait.period / engine.frame))
     targets = np.empty((count, 12))
     designed = np.empty((count, 4, 3))

@@ -184,9 +184,9 @@ class FigurePanel:
         arrays = GaitArrays.of(self.robot, [gait])
         vectors, commanded = None, None
         if np.any(command) and changed & {"stroke", "steps"}:
-            # The engine's own path for this command (a few tens of ms), for both figures.
+            # The engine's own path for this command, with the robot's limits, for both figures.
             vectors = plots.scaled_strokes(arrays, limits, command)[0]
-            commanded = plots.commanded_stroke(self.robot, gait, command)
+            commanded = plots.commanded_stroke(self.robot, gait, command, limits=limits)
         if "stroke" in changed:
             self.stroke_plot.figure = figures.stroke(
                 gait, self.robot, vectors, limits=limits, commanded=commanded
