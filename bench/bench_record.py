@@ -8,7 +8,10 @@ Run:  .venv/bin/python bench/bench_record.py [--seconds 20]
   pause makes the paced figure the larger);
 * the same copy-and-queue with no recorder behind it, to show what is the copying itself;
 * the writer thread's throughput (frames/s it encodes and writes), its headroom over 125/s;
-* file size per minute of walking (a `--seconds` walk of the default gait, scaled to 60 s).
+* file size per minute of walking (a `--seconds` walk of the default gait, scaled to 60 s);
+* the robot link (`quadgait robot`, its own process, walking at 0.1 m/s): frame overruns and
+  frame compute time with recording off and on, in alternating `--robot-seconds` blocks of
+  one run, and the robot's own file per minute (`--robot-seconds 0` skips it).
 
 `time_frames` is for others to reuse (the robot link's loop with recording on and off).
 Figures are printed, never asserted.
@@ -18,6 +21,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
+import subprocess
 import sys
 import tempfile
 import time
@@ -30,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from quadgait import gait as gait_module
 from quadgait import record, robots
+from quadgait.link import RobotClient
 from quadgait.sim import run as sim_run
 
 
@@ -118,6 +124,9 @@ def copy_only(recording) -> Callable[[int], object]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0, help="walk to record (20 s)")
+    parser.add_argument(
+        "--robot-seconds", type=float, default=30.0, help="each robot block, off and on (30 s)"
+    )
     arguments = parser.parse_args()
     robot, recording = walk_frames(arguments.seconds)
     folder = Path(tempfile.mkdtemp())
@@ -157,6 +166,57 @@ def main() -> None:
         f"{size / seconds * 60 / 1e6:.1f} MB per minute ({size / frames:.0f} B per frame)"
     )
     print(f"read back: {read:.2f} s ({frames / read:.0f} frames/s)")
+    if arguments.robot_seconds > 0:
+        robot_blocks(arguments.robot_seconds, folder)
+
+
+def robot_blocks(seconds: float, folder: Path) -> None:
+    """The robot link with recording off, on, off, on: overruns and compute per block."""
+    executable = Path(sys.executable).with_name("quadgait")
+    process = subprocess.Popen(
+        [str(executable), "robot", "--port", "0", "--recordings-dir", str(folder / "robot")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
+    blocks = []
+    try:
+        port = int(re.search(r":(\d+)$", process.stdout.readline().strip()).group(1))
+        with RobotClient(port=port) as client:
+            client.set_command(vx=0.1)
+            time.sleep(2.0)
+            for index, recording in enumerate((False, True, False, True)):
+                if recording:
+                    client.start_recording(f"block-{index}")
+                before = client.get_state()["timing"]
+                time.sleep(seconds)
+                after = client.get_state()["timing"]
+                summary = client.stop_recording()["recording"] if recording else None
+                frames = after["frames"] - before["frames"]
+                compute = (
+                    after["compute_mean_s"] * after["frames"]
+                    - before["compute_mean_s"] * before["frames"]
+                ) / max(frames, 1)
+                blocks.append(
+                    (recording, after["overruns"] - before["overruns"], frames, compute, summary)
+                )
+    finally:
+        process.terminate()
+        process.wait(10)
+    print(f"robot link, {seconds:g} s blocks (quadgait robot, 0.1 m/s):")
+    for recording, late, frames, compute, summary in blocks:
+        line = (
+            f"  recording {'on ' if recording else 'off'}: {late} overruns in {frames} frames, "
+            f"frame compute mean {compute * 1e3:.3f} ms"
+        )
+        if summary is not None:
+            size = os.path.getsize(summary["path"])
+            line += (
+                f"; {summary['frames']} frames written, {summary['dropped']} dropped, "
+                f"{size / 1e6:.2f} MB = {size / (summary['frames'] * 0.008) * 60 / 1e6:.1f} "
+                "MB per minute"
+            )
+        print(line)
 
 
 def _line(figures: dict) -> str:
