@@ -455,9 +455,10 @@ def test_a_foreign_mcap_file_is_a_clear_error_naming_its_channels(tmp_path, caps
     assert "not a quadgait recording" in capsys.readouterr().err
 
 
-def test_replay_without_physics_says_the_studio_replay_is_not_there_yet(walked, capsys):
+def test_replay_json_without_physics_is_refused_naming_physics(walked, capsys):
+    # Without --physics, `quadgait replay` serves the studio (tests/test_studio_replay.py).
     path, _ = walked
-    assert main(["replay", str(path)]) == 2
+    assert main(["replay", "--json", str(path)]) == 2
     assert "--physics" in capsys.readouterr().err
 
 

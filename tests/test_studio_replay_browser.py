@@ -1,4 +1,5 @@
-"""The studio on a recording in a real browser: scrub, play, pause, step (`quadgait replay`).
+"""The studio's recordings in a real browser: replay one (scrub, play, pause, step: `quadgait
+replay`), and record one with the Record button.
 
 A recording of a trot and then a pace (`replay_recording`) opened in Debian's Chromium: the
 time slider moved by a click on its track to two moments, one in each gait, must move the
@@ -14,12 +15,14 @@ import pytest
 
 from quadgait import record
 from quadgait.studio import Studio
+from quadgait.studio.launch import SimulatedRobot
 from quadgait.studio.replay import ReplaySession
 from replay_recording import trot_then_pace
 from studio_browser import (
     PAGE_TIMEOUT,
     eventually,
     free_port,
+    open_studio,
     robot_pixels,
     screenshot,
     slider_row,
@@ -124,3 +127,27 @@ def test_scrubbing_a_recording_moves_the_robot_and_shows_the_gait_then(browser, 
         eventually(lambda: session.row() == row, 10, "one frame back")
     finally:
         page.close()
+
+
+def test_the_record_button_records_the_robot_and_says_so(browser, tmp_path):
+    robot = SimulatedRobot(
+        port=0, gaits_dir=str(tmp_path / "gaits"), recordings_dir=str(tmp_path / "runs")
+    )
+    studio = Studio("127.0.0.1", robot.port, port=free_port())
+    try:
+        page = open_studio(browser, studio)
+        page.get_by_role("tab", name="Drive").click()
+        page.get_by_role("button", name="Record").click()
+        page.get_by_role("button", name="Stop recording").wait_for(timeout=15_000)
+        page.get_by_text("recording to", exact=False).first.wait_for()
+        eventually(lambda: studio.recording.status["frames"] > 100, 15, "frames recorded")
+        screenshot(page, "recording")
+        page.get_by_role("button", name="Stop recording").click()
+        page.get_by_text("last recording", exact=False).first.wait_for(timeout=15_000)
+        files = list((tmp_path / "runs").glob("*.mcap"))
+        assert len(files) == 1 and len(record.read(files[0])) > 100
+        screenshot(page, "recorded")
+        page.close()
+    finally:
+        studio.close()
+        robot.close()

@@ -10,6 +10,7 @@ the error that stopped it), the robot's reply when it stopped, its refusal in re
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import viser
@@ -17,6 +18,8 @@ import viser
 from quadgait.studio.session import Outbox
 
 RED = "#c92a2a"
+SETTLE = 1.0
+"""s after the robot's answer during which telemetry sent before it is not believed."""
 
 
 def recording_text(
@@ -58,6 +61,7 @@ class RecordButton:
         self.status: dict[str, Any] | None = None  # telemetry's: a recording runs
         self.last: dict[str, Any] | None = None  # the last one stopped, as the robot said
         self.error: str | None = None  # the robot's last refusal
+        self._answered = -SETTLE  # time.monotonic() of the robot's last answer
         self.button = gui.add_button(
             "Record",
             icon=viser.Icon.PLAYER_RECORD,
@@ -74,11 +78,14 @@ class RecordButton:
 
     def show(self, status: dict[str, Any] | None) -> None:
         """Telemetry's `recording`: the one running, or None."""
+        if time.monotonic() - self._answered < SETTLE:  # it may predate the answer
+            return
         self.status = status
         self._draw()
 
     def done(self, kind: str, reply: dict[str, Any]) -> None:
         """The robot's answer to a start or stop: its `recording`, or {"error": refusal}."""
+        self._answered = time.monotonic()
         if "path" not in reply:
             self.error = reply.get("error")
         elif kind == "start_recording":
