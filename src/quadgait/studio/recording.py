@@ -30,15 +30,15 @@ def recording_text(
     lines = []
     if status is not None:
         lines.append(
-            f"⏺ **recording** to `{status['path']}`: {status['frames']} frames, "
+            f"**recording** to `{status['path']}`: {status['frames']} frames, "
             f"{status['dropped']} dropped"
         )
         if status.get("error"):
             lines.append(_red(f"the recording stopped: {status['error']}"))
     elif last is not None:
         lines.append(
-            f"last recording `{last['path']}`: {last['frames']} frames, {last['dropped']} "
-            f"dropped — open it with `quadgait replay {last['path']}`"
+            f"last recording: {last['frames']} frames, {last['dropped']} dropped; "
+            f"watch it with `quadgait replay {last['path']}`"
         )
         if last.get("error"):
             lines.append(_red(f"it stopped early: {last['error']}"))
