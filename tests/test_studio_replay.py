@@ -123,6 +123,9 @@ def test_the_replay_studio_shows_the_gait_read_only_and_no_record_button(recordi
         eventually(lambda: len(studio.live.samples) > 30, 5, "the plots' history")
         assert "pace" in studio.timeline.readout.content
         assert studio.timeline.slider.value == pytest.approx(change + 0.3, abs=0.01)
+        # The command asked for then, on the Drive sliders (read only) and in the figures.
+        assert studio.replay.command == pytest.approx((0.05, 0.0, 0.3))
+        eventually(lambda: panel.drive["wz"].value == pytest.approx(0.3), 5, "wz shown")
         studio.figures.draw()  # from step limits computed here: no robot sends them
         assert {"stroke", "steps"} <= set(studio.figures.rebuilds)
     finally:

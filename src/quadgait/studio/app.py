@@ -80,6 +80,7 @@ class Studio:
             )
         self.robot = with_limits(self.robot, session.info.get("limits"))  # the robot's ranges
         self._last: dict[str, float] = dict.fromkeys(PERIODS, 0.0)
+        self._command_shown = (0.0, 0.0, 0.0)  # a replay's, on the Drive sliders
         self.server = viser.ViserServer(
             host=host, port=port, label="quadgait studio", verbose=False
         )
@@ -233,8 +234,18 @@ class Studio:
             self.scene.aim_initial_camera(message.get("torso"))
             if self.recording is not None:
                 self.recording.show(message.get("recording"))
-        if self.timeline is not None:
-            self.timeline.show()
+        if self.replay is not None:
+            self._show_recorded_command()
+
+    def _show_recorded_command(self) -> None:
+        """A replay: the time on the scrubber, the command then on the Drive sliders and in the
+        figures."""
+        self.timeline.show()
+        command = self.replay.command
+        if command != self._command_shown:
+            self._command_shown = command
+            self.panel.show_command(*command)
+            self.figures.request()
 
     def _on_seek(self, history: list[dict[str, Any]]) -> None:
         """The replay jumped: the plots, traces and paths as telemetry would have left them."""

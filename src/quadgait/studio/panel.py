@@ -106,12 +106,12 @@ class ControlPanel:
             self.stroke_shape,
             self.step_limit,
             self.gait_name,
-            self.save,
-            self.upload,
+            self.save_button,
+            self.upload_button,
             *self.drive.values(),
-            self.stop,
-            self.reset,
-            self.preview,
+            self.stop_button,
+            self.reset_button,
+            self.preview_switch,
         ]
 
     def show(self, gait: Gait) -> None:
@@ -154,6 +154,12 @@ class ControlPanel:
             f"- **{entry['name']}**: {in_page_words(entry.get('why_not') or 'no reason given')}"
             for entry in others
         )
+
+    def show_command(self, vx: float, vy: float, wz: float) -> None:
+        """Show this walk command on the Drive sliders, sending nothing (a recording's)."""
+        with self._driving:
+            for axis, value in zip(COMMAND_RANGES, (vx, vy, wz), strict=True):
+                self.drive[axis].value = value
 
     def drive_to(self, vx: float, vy: float, wz: float) -> None:
         """Show this walk command on the Drive sliders and send it."""
@@ -215,9 +221,11 @@ class ControlPanel:
     def _build_files(self, gui: viser.GuiApi) -> None:
         with gui.add_folder("Files"):
             self.gait_name = gui.add_text("name", initial_value=self.gait.name)
-            self.save = save = gui.add_button("Save on the robot", icon=viser.Icon.DEVICE_FLOPPY)
+            self.save_button = save = gui.add_button(
+                "Save on the robot", icon=viser.Icon.DEVICE_FLOPPY
+            )
             download = gui.add_button("Download gait file", icon=viser.Icon.DOWNLOAD)
-            self.upload = upload = gui.add_upload_button(
+            self.upload_button = upload = gui.add_upload_button(
                 "Load gait file", icon=viser.Icon.UPLOAD, mime_type=".yaml,.yml"
             )
 
@@ -275,10 +283,12 @@ class ControlPanel:
             slider = gui.add_slider(labels[axis], min=low, max=high, step=step, initial_value=0.0)
             slider.on_update(self._drive_callback)
             self.drive[axis] = slider
-        self.stop = stop = gui.add_button(
+        self.stop_button = stop = gui.add_button(
             "Stop", icon=viser.Icon.PLAYER_STOP, color="red", hint="space"
         )
-        self.reset = reset = gui.add_button("Reset after a fall", icon=viser.Icon.REFRESH, hint="R")
+        self.reset_button = reset = gui.add_button(
+            "Reset after a fall", icon=viser.Icon.REFRESH, hint="R"
+        )
         gui.add_markdown(
             "**Keys**: W/S or Shift+↑/↓ forward/back, A/D or Shift+←/→ sideways, Q/E turn, "
             "space stop, "
@@ -336,7 +346,7 @@ class ControlPanel:
         follow = gui.add_checkbox("camera follows the body", initial_value=True)
         traces = gui.add_checkbox("paw traces", initial_value=True)
         regions = gui.add_checkbox("step-limit regions", initial_value=True)
-        self.preview = preview = gui.add_checkbox(
+        self.preview_switch = preview = gui.add_checkbox(
             "kinematic preview (no physics)",
             initial_value=False,
             hint="show the motion engine's targets on the commanded path, without the simulation",

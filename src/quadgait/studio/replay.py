@@ -124,7 +124,7 @@ class ReplaySession:
         self.info: dict[str, Any] = {"robot": self.robot.name, "gait": self.gait.model_dump()}
         self.loaded = self.gait
         self.address = ("recording", 0)
-        self.command = (0.0, 0.0, 0.0)
+        self.command = (0.0, 0.0, 0.0)  # the recorded command at the time shown
         self.driven = True  # no "to walk, press W" hint: nothing walks here
         self.state: dict[str, Any] = {}
         self.step_limits = None
@@ -302,6 +302,9 @@ class ReplaySession:
         if jumped:
             self.on_seek(self.history(at))
         self.state = message
+        # The command asked for then, to mm/s and mrad/s: the figures draw it (a ramp's every
+        # frame would redraw them for nothing).
+        self.command = tuple(round(value, 3) for value in message["command"])
         self.on_telemetry(message)
 
     def history(self, at: float) -> list[dict[str, Any]]:
