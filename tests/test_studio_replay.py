@@ -132,6 +132,18 @@ def test_the_replay_studio_shows_the_gait_read_only_and_no_record_button(recordi
         studio.close()
 
 
+def test_a_recording_without_a_gait_replays_and_says_none_was_recorded(recording, tmp_path):
+    run = record.read(recording[0])
+    bare = tmp_path / "no-gait.mcap"
+    recorder = record.Recorder(bare, run.joint_names, {"robot": "ers210", "frame": 0.008})
+    for row in range(20):
+        recorder.frame(run.time[row], run.joints[row], run.targets[row], torso=run.torso[row])
+    assert recorder.close().error is None
+    played = ReplaySession(record.read(bare))
+    assert "no gait recorded" in readout(played, 0.0, 0, False)
+    assert played._message(10)["torso"] == pytest.approx(run.torso[10].tolist())
+
+
 def test_replay_of_a_broken_file_is_a_clear_error_and_status_2(tmp_path, capsys) -> None:
     broken = tmp_path / "broken.mcap"
     broken.write_text("not a recording")

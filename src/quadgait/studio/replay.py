@@ -109,16 +109,16 @@ class ReplaySession:
     the playback; `play`, `pause`, `seek`, `step` and `set_speed` may be called from any thread.
     """
 
-    read_only = True
-
     def __init__(self, run: RecordedRun, rate: float = TELEMETRY_RATE) -> None:
         if len(run) == 0:
             raise ValueError(f"{run.path}: no motion frame to replay")
+        if not run.settings.get("robot"):
+            raise ValueError(f"{run.path}: the recording names no robot to draw")
         self.run = run
         self.path = run.path
         self.rate = rate
         self.robot = robots.load(run.settings["robot"])
-        self.gaits = self._gaits(run)
+        self.gaits = self._gaits(run, self.robot)
         self.phases = clock_phases(run, self.gaits)
         self.gait = self.gaits[0][1]
         self.info: dict[str, Any] = {"robot": self.robot.name, "gait": self.gait.model_dump()}
@@ -154,10 +154,11 @@ class ReplaySession:
         self._thread = threading.Thread(target=self._loop, name="studio-replay", daemon=True)
 
     @staticmethod
-    def _gaits(run: RecordedRun) -> list[tuple[float, Gait]]:
+    def _gaits(run: RecordedRun, robot: robots.Robot) -> list[tuple[float, Gait]]:
+        """(time, gait) of each recorded change; a recording with none shows the robot's
+        default gait (the readout says it was not recorded)."""
         changes = run.gaits or []
         if not changes:
-            robot = robots.load(run.settings["robot"])
             fallback = gait_module.resolve(robot.default_gait, robot)
             return [(float(run.time[0]), fallback)]
         return [(change.time, Gait.model_validate(change.parameters)) for change in changes]

@@ -104,7 +104,7 @@ def readout(session: ReplaySession, at: float, row: int, playing: bool) -> str:
     run = session.run
     change = session.change_at(at)
     state = f"playing at {speed_label(session.speed)}" if playing else "paused"
-    gait = ""
+    gait = " · no gait recorded (the controls show the robot's default)"
     if change is not None:
         gait = f" · gait **{change.name}** since {change.time:.2f} s ({change.source})"
     return (
