@@ -391,8 +391,11 @@ class Engine:
                 values = tuple(float(value) for value in np.ravel(command))
                 if len(values) != 3:
                     raise CommandError(f"a command has 3 values (vx, vy, wz), got {len(values)}")
-                for field, value in zip(COMMAND_BOUNDS, values, strict=True):
-                    check_field(field, value)
+                try:  # the message `BatchEngine.set_commands` gives for its row 0
+                    for field, value in zip(COMMAND_BOUNDS, values, strict=True):
+                        check_field(field, value)
+                except CommandError as error:
+                    raise CommandError(f"command 0: {error}", error.field) from None
             if values != self._values:
                 self._values = values
                 self._batch._apply_one(values)
