@@ -17,7 +17,6 @@ from quadgait.link import RobotClient, RobotError
 from quadgait.link.robot import Controller
 from quadgait.record import RecordingError
 from quadgait.sim.backend import SimulatedBackend
-
 from test_link import RunningRobot
 
 ERS210 = robots.load("ers210")
@@ -84,7 +83,8 @@ def test_recording_requests_the_robot_refuses_leave_it_walking(tmp_path):
         with RobotClient(port=running.port) as client:
             with pytest.raises(RobotError) as refused:
                 client.stop_recording()
-            assert refused.value.code == "recording_failed" and "not recording" in str(refused.value)
+            assert refused.value.code == "recording_failed"
+            assert "not recording" in str(refused.value)
             with pytest.raises(RobotError) as refused:
                 client.request("start_recording", name="../escape")
             assert refused.value.code == "bad_field" and refused.value.field == "name"
