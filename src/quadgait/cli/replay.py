@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from quadgait import record, robots
+from quadgait.cli.options import page_options
 from quadgait.posture import yaw_roll_pitch
 
 
@@ -51,12 +52,7 @@ def add_replay(commands: argparse._SubParsersAction) -> None:
         action="store_true",
         help="re-simulate the recorded joint targets with the recorded model settings",
     )
-    replay.add_argument("--port", type=int, default=8080, help="studio: web page port (8080)")
-    replay.add_argument(
-        "--host",
-        default="127.0.0.1",
-        help="studio: web page address to bind (127.0.0.1: this machine only)",
-    )
+    page_options(replay, "studio: ")
     replay.add_argument(
         "--allow-truncated",
         action="store_true",

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from quadgait import gait as gait_module
 from quadgait import robots
-from quadgait.cli.options import gait_option, robot_option
+from quadgait.cli.options import gait_option, page_options, robot_option
 from quadgait.link.protocol import DEFAULT_PORT
 from quadgait.record import RecordingError
 
@@ -63,12 +63,7 @@ def add_studio(commands: argparse._SubParsersAction) -> None:
         metavar="HOST:PORT",
         help="a running robot to use (default: start a simulated one)",
     )
-    studio.add_argument("--port", type=int, default=8080, help="web page port (8080)")
-    studio.add_argument(
-        "--host",
-        default="127.0.0.1",
-        help="web page address to bind (127.0.0.1: this machine only)",
-    )
+    page_options(studio)
     studio.add_argument(
         "--model",
         help="robot file or name: the one to simulate (default ers210), or, with --robot, "

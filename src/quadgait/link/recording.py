@@ -79,23 +79,23 @@ class RobotRecording:
 
     def status(self) -> dict[str, Any]:
         """For telemetry: the file, frames written and dropped, and the error if one stopped it."""
-        error = self.recorder.error
-        return {
-            "path": self.path,
-            "frames": self.recorder.frames,
-            "dropped": self.recorder.dropped,
-            "error": None if error is None else str(error),
-        }
+        recorder = self.recorder
+        return _described(self.path, recorder.frames, recorder.dropped, recorder.error)
 
     def close(self) -> dict[str, Any]:
         """Finish the file (what is buffered, the index); the summary as `status` gives it."""
         summary = self.recorder.close()
-        return {
-            "path": summary.path,
-            "frames": summary.frames,
-            "dropped": summary.dropped,
-            "error": None if summary.error is None else str(summary.error),
-        }
+        return _described(summary.path, summary.frames, summary.dropped, summary.error)
+
+
+def _described(path: str, frames: int, dropped: int, error: Exception | None) -> dict[str, Any]:
+    """A recording as the protocol tells it (`recording`: docs/protocol.md)."""
+    return {
+        "path": path,
+        "frames": frames,
+        "dropped": dropped,
+        "error": None if error is None else str(error),
+    }
 
 
 class RecordingShelf:
