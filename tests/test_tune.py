@@ -17,6 +17,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -250,26 +251,133 @@ def test_a_study_killed_by_sigkill_resumes_without_losing_a_finished_trial(tmp_p
     assert gait.load(output).name == "best"
 
 
-def test_ctrl_c_stops_with_status_130_and_keeps_the_best_gait_so_far(tmp_path):
+class Tune:
+    """`quadgait tune` in its own process, its stderr read line by line as it comes."""
+
+    def __init__(self, output: Path, *arguments: str) -> None:
+        self.output = output
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "quadgait", "tune", "--quiet", *arguments, "-o", str(output)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        self.lines: list[str] = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        for line in self.process.stderr:
+            self.lines.append(line)
+
+    @property
+    def err(self) -> str:
+        return "".join(self.lines)
+
+    def signal(self, number: int = signal.SIGINT) -> None:
+        assert self.process.poll() is None, f"tune had already ended:\n{self.err}"
+        self.process.send_signal(number)
+
+    def finish(self, timeout: float = 60) -> tuple[int, float]:
+        """Its exit status, and how long after this call it came."""
+        started = time.monotonic()
+        try:
+            self.process.wait(timeout=timeout)
+        finally:
+            if self.process.poll() is None:
+                self.process.kill()
+                self.process.wait()
+        self._reader.join(timeout=5)
+        return self.process.returncode, time.monotonic() - started
+
+
+def said(tune: Tune, text: str):
+    return lambda: text in tune.err
+
+
+# The moments of a run at which a stop is asked: (what it waits for, the options of the run).
+STOP_MOMENTS = {
+    # while Python imports quadgait, optuna, mujoco (before any handler of the command's own)
+    "while importing": (None, ["--trials", "40"]),
+    "before the first trial": ("trials done", ["--trials", "40"]),
+    "mid-batch": ("mid-batch", ["--trials", "40"]),
+    "during the finalists": ("walking the 2 best trials", ["--trials", "2", "--finalists", "2"]),
+    "during the verification": ("verifying on fresh", ["--trials", "2", "--finalists", "1"]),
+}
+
+
+@pytest.mark.parametrize("moment", STOP_MOMENTS)
+def test_ctrl_c_at_any_moment_stops_with_status_130_and_leaves_a_readable_study(
+    tmp_path, moment
+):
     output = tmp_path / "best.yaml"
-    storage = sqlite(output)
-    worker = start_tune(output)
-    try:
-        wait_for(worker, lambda: polled(output, (COMPLETE,)) >= 1)
-        worker.send_signal(signal.SIGINT)
-        _, err = worker.communicate(timeout=60)
-    finally:
-        if worker.poll() is None:
-            worker.kill()
-            worker.communicate()
-    assert worker.returncode == 130, err
-    assert "stopped" in err
+    marker, options = STOP_MOMENTS[moment]
+    verify = [] if moment == "during the verification" else ["--no-verify"]
+    fast = [option for option in FAST if option != "--no-verify"]
+    tune = Tune(output, *fast, *verify, *options)
+    if marker is None:
+        time.sleep(0.3)
+    elif marker == "mid-batch":
+        wait_for(
+            tune.process,
+            lambda: polled(output, (COMPLETE,)) >= 1 and polled(output, (RUNNING,)) >= 1,
+        )
+    else:
+        wait_for(tune.process, said(tune, marker))
+    tune.signal()
+    status, took = tune.finish()
+    assert status == 130, tune.err
+    assert "SIGINT: stopping" in tune.err and "Ctrl-C again aborts" in tune.err
+    assert "Traceback" not in tune.err and "Exception ignored" not in tune.err
+    assert took < 30, "a stopped tune winds down in seconds"
+    if moment == "while importing":
+        return  # it may have stopped before it made the study
+    finished = trials(sqlite(output))  # readable; no trial left running, none of a worker's
+    # queued (the start gait, queued with the study and no worker's yet, waits for the next run)
+    assert not [t for t in finished if t.state == RUNNING]
+    assert not [t for t in finished if t.state == WAITING and "worker" in t.user_attrs]
+    if moment == "before the first trial":
+        assert "no trial finished" in tune.err
+        return
     assert gait.load(output).name == "best"
     report = json.loads(output.with_suffix(".report.json").read_text())
     assert report["interrupted"] is True
     assert 1 <= report["trials"] < 40
     assert "Stopped early" in output.with_suffix(".report.md").read_text()
-    assert not trials(storage, states=(RUNNING, WAITING))  # the interrupted batch: failed
+    assert report["verification"] is None and not report["finalists"]
+    if moment == "during the finalists":
+        assert "finalists' runs stopped" in tune.err
+
+
+def test_sigterm_stops_tune_as_ctrl_c_does_and_a_second_signal_aborts_at_once(tmp_path):
+    output = tmp_path / "best.yaml"
+    tune = Tune(output, *FAST, "--trials", "40")
+    wait_for(tune.process, lambda: polled(output, (COMPLETE,)) >= 1)
+    tune.signal(signal.SIGTERM)
+    wait_for(tune.process, said(tune, "SIGTERM: stopping"))
+    tune.signal(signal.SIGINT)
+    status, _ = tune.finish()
+    assert status == 130
+    assert "SIGINT again: aborting now" in tune.err
+    trials(sqlite(output))  # the study is still readable
+
+
+def test_ctrl_c_stops_every_worker_of_tune_jobs(tmp_path):
+    """The terminal sends Ctrl-C to the whole process group; here only the first worker gets
+    it, and it stops the second (SIGTERM): both end, nothing is left running."""
+    output = tmp_path / "best.yaml"
+    tune = Tune(output, *FAST, "--jobs", "2", "--trials", "60")
+    wait_for(tune.process, lambda: polled(output, (COMPLETE,)) >= 3, timeout=120)
+    workers = {t.user_attrs["worker"] for t in trials(sqlite(output))}
+    tune.signal()
+    status, _ = tune.finish()
+    assert status == 130, tune.err
+    for worker in workers:
+        pid = int(worker.rpartition(":")[2])
+        with contextlib.suppress(ChildProcessError):
+            os.waitpid(pid, os.WNOHANG)
+        assert not storage._alive(pid) or pid == tune.process.pid, f"worker {pid} lives on"
+    assert not trials(sqlite(output), states=(RUNNING, WAITING))
 
 
 # --- samplers -------------------------------------------------------------------------------

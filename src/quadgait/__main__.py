@@ -1,7 +1,16 @@
-"""`python -m quadgait` is the `quadgait` command."""
+"""`python -m quadgait`, and the `quadgait` console script: the `quadgait` command."""
 
 import sys
 
-from quadgait.cli import main
+from quadgait import stopping
 
-sys.exit(main())
+
+def main() -> int:
+    stopping.catch_early()  # a Ctrl-C during the imports below (seconds) is held, not lost
+    from quadgait.cli import main as command
+
+    return command()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -11,7 +11,9 @@
     quadgait demo                               run the motion engine and draw the figures
 
 Every subcommand has --help. Errors (bad values, unreachable points, broken files) print one
-clear message and exit with status 2. Each sub-command is one small builder beside its handler:
+clear message and exit with status 2. Ctrl-C (or SIGTERM) asks a command to stop: long work
+checks for it, winds down, keeps what it finished and exits with status 130; a second Ctrl-C
+aborts at once (`quadgait.stopping`). Each sub-command is one small builder beside its handler:
 `design` (fk, ik, gait, plot, demo), `simulate` (walk, preview, export), `serve` (robot,
 studio), `replay`; the tuner's is `quadgait.tune.command`, the calibration's
 `quadgait.calibrate.command`.
@@ -23,7 +25,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from quadgait import __version__
+from quadgait import __version__, stopping
 from quadgait.calibrate import command as calibrate_command
 from quadgait.cli import design, replay, serve, simulate
 from quadgait.cli.options import gait_option, robot_option
@@ -53,14 +55,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not hasattr(arguments, "run"):
         parser.print_help()
         return 0
-    try:
-        return arguments.run(arguments) or 0
-    except BrokenPipeError:  # output piped into `head` and the like: not an error
-        sys.stderr.close()
-        return 0
-    except (ValueError, OSError) as error:  # our errors are ValueErrors that say what is wrong
-        print(f"quadgait: error: {error}", file=sys.stderr)
-        return 2
+    with stopping.StopOnSignal() as stop:
+        try:
+            status = arguments.run(arguments) or 0
+        except stopping.Stopped:
+            print("quadgait: stopped", file=sys.stderr)
+            return stopping.STOPPED
+        except BrokenPipeError:  # output piped into `head` and the like: not an error
+            sys.stderr.close()
+            return 0
+        except (ValueError, OSError) as error:  # our errors: ValueErrors that say what is wrong
+            print(f"quadgait: error: {error}", file=sys.stderr)
+            return 2
+    return stopping.STOPPED if stop.requested else status
 
 
 def _parser() -> argparse.ArgumentParser:

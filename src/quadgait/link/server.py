@@ -19,15 +19,13 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import hmac
-import ipaddress
 import itertools
 import logging
-import signal
-import threading
 from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
+from quadgait import stopping
 from quadgait.link import protocol, scheduling
 from quadgait.link.robot import PREPARED, Controller
 
@@ -37,15 +35,6 @@ TELEMETRY_BACKLOG = 64
 """Telemetry messages kept per client; older ones are dropped for a slow client."""
 REPLY_BACKLOG = 1024
 """Unread replies after which a client is disconnected."""
-
-
-def is_loopback(host: str) -> bool:
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False
 
 
 class _Outbox:
@@ -86,10 +75,11 @@ class RobotServer:
         token: str | None = None,
         idle_timeout: float = 300.0,
     ) -> None:
-        if not is_loopback(host) and not token:
+        if not protocol.is_loopback(host) and not token:
             raise ValueError(
-                f"binding {host} exposes the robot beyond this machine: give a --token, "
-                "which every client must present in its hello"
+                f"binding {host} exposes the robot beyond this machine: give it a token "
+                "(--token-file, $QUADGAIT_TOKEN or --token), which every client must present "
+                "in its hello"
             )
         self.controller = controller
         self.host, self.port, self.token = host, port, token
@@ -228,29 +218,28 @@ def serve(
     the loop stops and a recording is finished). With `controller.priority` the server's
     thread, which hands requests to the loop, asks for real-time scheduling too."""
     server = RobotServer(controller, host, port, token)
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _interrupt)
     if controller.priority:
         scheduling.raise_priority("the robot link")
+    stop = stopping.StopOnSignal("stopping the robot")
 
     async def main() -> None:
+        stopped = asyncio.Event()
+        loop = asyncio.get_running_loop()
+        stop.on_request(lambda: loop.call_soon_threadsafe(stopped.set))
         bound = await server.start()
         announce(f"quadgait robot {controller.robot.name} listening on {host}:{bound}", flush=True)
         controller.start()
         try:
-            await asyncio.Event().wait()
+            if not stop.requested:
+                await stopped.wait()
         finally:
             await server.close()
 
     try:
-        asyncio.run(main())
-    except KeyboardInterrupt:
-        pass
+        with stop:
+            asyncio.run(main())
     finally:
         controller.stop()
         timing = controller.timing.as_dict()
         announce(f"stopped after {timing['frames']} frames, {timing['overruns']} overruns")
 
-
-def _interrupt(number: int, frame: object) -> None:
-    raise KeyboardInterrupt

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from quadgait import measure
+from quadgait import measure, stopping
 from quadgait.engine import BatchEngine
 from quadgait.gait import Gait
 from quadgait.measure import WalkResult
@@ -34,10 +34,18 @@ def walk(
     settle: float = 1.0,
     variation: Variation | None = None,
     record: bool = False,
+    should_stop: Callable[[], bool] = stopping.requested,
 ) -> tuple[WalkResult, Recording | None]:
     """Run one simulated robot; return what was measured (and the recording if asked)."""
     results, recordings = walk_batch(
-        robot, [gait], [command], seconds, settle, [variation or Variation()], record
+        robot,
+        [gait],
+        [command],
+        seconds,
+        settle,
+        [variation or Variation()],
+        record,
+        should_stop=should_stop,
     )
     return results[0], (recordings[0] if recordings else None)
 
@@ -51,11 +59,15 @@ def walk_batch(
     variations: Sequence[Variation] | None = None,
     record: bool = False,
     threads: int = 0,
+    should_stop: Callable[[], bool] = stopping.requested,
 ) -> tuple[list[WalkResult], list[Recording]]:
     """Run N simulated robots at once; N results (and recordings), identical to N single runs.
 
     `threads`: the physics thread pool's size (0: all CPUs). The command ramps up over the
     first half of the settling time; measurements cover the time after settling.
+    `should_stop` is asked every motion frame (by default: whether the command running this
+    was asked to stop, `quadgait.stopping`); when it says yes the run is dropped and
+    `stopping.Stopped` raised.
     """
     count = len(gaits)
     variations = list(variations) if variations is not None else [Variation()] * count
@@ -77,6 +89,8 @@ def walk_batch(
     log.take(0, engine.targets)
     log.take_engine(0, np.zeros_like(commands), engine, 0.0)
     for index in range(frames):
+        if should_stop():
+            raise stopping.Stopped(f"stopped at frame {index} of {frames}")
         started = time.perf_counter()
         ramp = min(1.0, (index + 1) / ramp_frames)
         commanded = commands * ramp

@@ -14,6 +14,7 @@ import contextlib
 import multiprocessing
 import os
 import shlex
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -23,6 +24,7 @@ import numpy as np
 
 from quadgait import gait as gait_module
 from quadgait import robots
+from quadgait.stopping import STOPPED, StopOnSignal, Stopped
 from quadgait.tune import report, results, space, study
 from quadgait.tune.objective import OBJECTIVES
 
@@ -135,63 +137,86 @@ def _default_start(robot: robots.Robot) -> str:
     return "trot"
 
 
+STOPPING = (
+    "stopping: the running batch is dropped, then the best gait so far and its report are "
+    "written (the finalists' runs and the verification are skipped)"
+)
+"""What `tune` says at the first Ctrl-C (or SIGTERM)."""
+
+
 def run(arguments: argparse.Namespace) -> int:
     settings = settings_from(arguments)
     settings.output.parent.mkdir(parents=True, exist_ok=True)
-    the_study = study.open_study(settings)
-    done = len(results.completed(the_study))
-    print(
-        f"study {settings.study_name!r} in {settings.storage_url}: {done} of "
-        f"{settings.trials} trials done; {len(settings.space.parameters)} parameters "
-        f"from {settings.space.source}",
-        file=sys.stderr,
-    )
-    helpers = _start_helpers(settings, arguments.jobs - 1)
-    started = time.monotonic()
-    interrupted = False
-    bar = _bar(settings, done, arguments.quiet)
-    try:
-        study.work(settings, the_study, bar.update if bar else None)
-    except KeyboardInterrupt:
-        interrupted = True
-        print("\nstopped: keeping the trials finished so far", file=sys.stderr)
-    finally:
-        if bar:
-            bar.close()
-        for helper in helpers:
-            helper.join(timeout=None if not interrupted else 30)
-    return _finish(settings, the_study, arguments, interrupted, time.monotonic() - started)
+    with StopOnSignal(STOPPING) as stop:
+        the_study = study.open_study(settings)
+        done = len(results.completed(the_study))
+        print(
+            f"study {settings.study_name!r} in {settings.storage_url}: {done} of "
+            f"{settings.trials} trials done; {len(settings.space.parameters)} parameters "
+            f"from {settings.space.source} (Ctrl-C stops and keeps the best so far)",
+            file=sys.stderr,
+        )
+        helpers = _start_helpers(settings, arguments.jobs - 1, stop)
+        started = time.monotonic()
+        bar = _bar(settings, done, arguments.quiet)
+        try:
+            study.work(
+                settings, the_study, bar.update if bar else None, lambda: stop.requested
+            )
+        finally:
+            if bar:
+                bar.close()
+            if stop.requested:
+                _stop_helpers(helpers)
+            for helper in helpers:
+                helper.join(timeout=None if not stop.requested else 30)
+        if stop.requested:
+            print("stopped: keeping the trials finished so far", file=sys.stderr)
+        return _finish(settings, the_study, arguments, stop, time.monotonic() - started)
 
 
-def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -> int:
-    best, trial, finalists = _choose(settings, the_study, arguments.finalists)
+def _finish(settings, the_study, arguments, stop: StopOnSignal, elapsed: float) -> int:
+    """Choose, write, verify and report. A stop requested before or during the finalists'
+    runs or the verification skips what is left of them; the gait and report are written
+    whenever a trial finished."""
+    best, trial, finalists = _choose(settings, the_study, arguments.finalists, stop)
     if best is None:
         print("no trial finished: nothing to write", file=sys.stderr)
-        return 1
+        return STOPPED if stop.requested else 1
     gait_module.save(best, settings.output)
     print(f"wrote {settings.output}", file=sys.stderr)
     verification = None
-    if not arguments.no_verify:
+    if not arguments.no_verify and not stop.requested:
         print("verifying on fresh robots and conditions ...", file=sys.stderr)
         try:
             verification = report.verify(
-                settings.robot, best, settings.objective, settings.seed, threads=settings.threads
+                settings.robot,
+                best,
+                settings.objective,
+                settings.seed,
+                threads=settings.threads,
+                should_stop=lambda: stop.requested,
             )
-        except KeyboardInterrupt:
-            print("verification stopped", file=sys.stderr)
+        except Stopped:
+            print("verification stopped: the report says it was not verified", file=sys.stderr)
     recorded = None
-    if verification is not None:
+    if verification is not None and not stop.requested:
         path = settings.output.with_suffix("").with_name(
             settings.output.with_suffix("").name + ".verification.mcap"
         )
         try:
             _, described = report.record_verification(
-                settings.robot, best, settings.objective, settings.seed, path
+                settings.robot,
+                best,
+                settings.objective,
+                settings.seed,
+                path,
+                should_stop=lambda: stop.requested,
             )
             recorded = {"path": str(path), "run": described}
             print(f"wrote {path} (one verification run: {described})", file=sys.stderr)
-        except (KeyboardInterrupt, ValueError, OSError) as error:
-            print(f"verification recording not written: {error or 'stopped'}", file=sys.stderr)
+        except (Stopped, ValueError, OSError) as error:
+            print(f"verification recording not written: {error}", file=sys.stderr)
     numbers, best_values = results.history(the_study)
     speeds = _honest_speeds(settings, the_study)
     summary = {
@@ -208,7 +233,7 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
         "best_value": trial.value,
         "finalists": finalists,
         "finalist_robots": FINALIST_ROBOTS,
-        "interrupted": interrupted,
+        "interrupted": stop.requested,
         "storage": settings.storage_url,
         "study": settings.study_name,
         "verification_recording": recorded,
@@ -235,14 +260,18 @@ def _finish(settings, the_study, arguments, interrupted: bool, elapsed: float) -
             )
         if not verification.honest:
             print("the best gait did not hold up as honest on fresh robots", file=sys.stderr)
-    return 130 if interrupted else 0
+    if stop.requested:
+        print("stopped", file=sys.stderr)
+        return STOPPED
+    return 0
 
 
 FINALIST_ROBOTS = 6
 
 
-def _choose(settings: study.Settings, the_study, count: int):
-    """The result: of the search's `count` best trials, the best on fresh robots.
+def _choose(settings: study.Settings, the_study, count: int, stop: StopOnSignal):
+    """The result: of the search's `count` best trials, the best on fresh robots (the
+    search's best when a stop was asked for before or while they walk).
 
     Returns (gait, its trial, the finalists' rows for the report)."""
     trials = results.top_trials(the_study, max(1, count))
@@ -250,13 +279,27 @@ def _choose(settings: study.Settings, the_study, count: int):
         return None, None, []
     name, text = settings.output.stem, study.description(settings)
     gaits = [results.gait_of(trial, name, text) for trial in trials]
-    if len(trials) == 1:
+    if len(trials) == 1 or stop.requested:
         return gaits[0], trials[0], []
     print(
         f"walking the {len(trials)} best trials again on {FINALIST_ROBOTS} fresh robots ...",
         file=sys.stderr,
     )
-    scores = report.rerank(
+    try:
+        scores = _rerank(settings, gaits, stop)
+    except Stopped:
+        print("finalists' runs stopped: taking the search's best trial", file=sys.stderr)
+        return gaits[0], trials[0], []
+    best = max(range(len(trials)), key=lambda i: (scores[i].value, -trials[i].number))
+    rows = [
+        {"trial": t.number, "search": t.value, "fresh": score.value}
+        for t, score in zip(trials, scores, strict=True)
+    ]
+    return gaits[best], trials[best], rows
+
+
+def _rerank(settings: study.Settings, gaits, stop: StopOnSignal):
+    return report.rerank(
         settings.robot,
         gaits,
         settings.objective,
@@ -266,13 +309,8 @@ def _choose(settings: study.Settings, the_study, count: int):
         swing_contact_limit=settings.space.swing_contact,
         tilt_limit=settings.space.tilt,
         threads=settings.threads,
+        should_stop=lambda: stop.requested,
     )
-    best = max(range(len(trials)), key=lambda i: (scores[i].value, -trials[i].number))
-    rows = [
-        {"trial": t.number, "search": t.value, "fresh": score.value}
-        for t, score in zip(trials, scores, strict=True)
-    ]
-    return gaits[best], trials[best], rows
 
 
 def _tune_arguments() -> list[str]:
@@ -314,15 +352,29 @@ def _bar(settings: study.Settings, done: int, quiet: bool):
     return Bar()
 
 
-def _start_helpers(settings: study.Settings, count: int) -> list:
+def _start_helpers(settings: study.Settings, count: int, stop: StopOnSignal) -> list:
+    """`count` more worker processes on the study. They ignore Ctrl-C (the terminal sends it
+    to them too) and stop when this process asks them to (SIGTERM, at its first stop); this
+    process's second Ctrl-C kills them with it."""
     context = multiprocessing.get_context("spawn")
     helpers = [context.Process(target=_helper, args=(settings,), daemon=True) for _ in range(count)]
     for helper in helpers:
         helper.start()
+    stop.on_request(lambda: _stop_helpers(helpers))
+    stop.on_abort(lambda: [helper.kill() for helper in helpers if helper.is_alive()])
     return helpers
 
 
+def _stop_helpers(helpers: list) -> None:
+    for helper in helpers:
+        if helper.is_alive():
+            with contextlib.suppress(OSError):
+                os.kill(helper.pid, signal.SIGTERM)
+
+
 def _helper(settings: study.Settings) -> None:
-    """A second worker process on the same study (`--jobs`); Ctrl-C reaches it too."""
-    with contextlib.suppress(KeyboardInterrupt):
-        study.work(settings, study.open_study(settings))
+    """A second worker process on the same study (`--jobs`): SIGTERM from the first stops
+    it after (or within) its running batch; a second SIGTERM ends it at once."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with StopOnSignal(None, signals=(signal.SIGTERM,)) as stop:
+        study.work(settings, study.open_study(settings), should_stop=lambda: stop.requested)

@@ -24,12 +24,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from quadgait import feasibility
+from quadgait import feasibility, stopping
 from quadgait.gait import Gait, GaitError, check
 from quadgait.gait_arrays import GaitArrays
 from quadgait.measure import WalkResult
@@ -148,8 +148,11 @@ def evaluate(
     tilt_limit: float = math.radians(15.0),
     threads: int = 0,
     reasons: Sequence[str] = (),
+    should_stop: Callable[[], bool] = stopping.requested,
 ) -> list[Score]:
-    """Score each gait (None: refused, with its reason in `reasons`) in one batch of runs."""
+    """Score each gait (None: refused, with its reason in `reasons`) in one batch of runs.
+
+    `should_stop` is asked every motion frame; yes drops the batch (`stopping.Stopped`)."""
     directions = OBJECTIVES[objective]
     scores: list[Score | None] = [None] * len(gaits)
     runs: list[tuple[int, str, np.ndarray]] = []
@@ -187,6 +190,7 @@ def evaluate(
             conditions.settle,
             batch_variations,
             threads=threads,
+            should_stop=should_stop,
         )
     per_gait: dict[int, list[DirectionScore]] = {}
     count = len(conditions.variations)

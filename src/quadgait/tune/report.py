@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,7 +31,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from quadgait import feasibility
+from quadgait import feasibility, stopping
 from quadgait.files import write_atomically
 from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
@@ -69,11 +70,21 @@ def rerank(
     swing_contact_limit: float = 0.08,
     tilt_limit: float = math.radians(15.0),
     threads: int = 0,
+    should_stop: Callable[[], bool] = stopping.requested,
 ) -> list[Score]:
     """Score the finalists on `robots` robots drawn afresh (the nominal one among them) ×
     the search's physics conditions, longer runs; their scores, in order."""
     conditions = Conditions.robust(robot, robots, seed + RERANK_SEED_OFFSET, seconds=seconds)
-    return evaluate(robot, gaits, objective, conditions, swing_contact_limit, tilt_limit, threads)
+    return evaluate(
+        robot,
+        gaits,
+        objective,
+        conditions,
+        swing_contact_limit,
+        tilt_limit,
+        threads,
+        should_stop=should_stop,
+    )
 
 
 @dataclass
@@ -99,18 +110,34 @@ def verify(
     swing_contact_limit: float = 0.10,
     tilt_limit: float = math.radians(15.0),
     threads: int = 0,
+    should_stop: Callable[[], bool] = stopping.requested,
 ) -> Verification:
     """Walk the gait on `robots` fresh simulated robots × `VERIFY_PHYSICS`, `seconds` each."""
     conditions = Conditions.robust(
         robot, robots + 1, seed + VERIFY_SEED_OFFSET, seconds=seconds, physics=VERIFY_PHYSICS
     )
     fresh = Conditions(conditions.variations[len(VERIFY_PHYSICS) :], seconds, conditions.settle)
-    [score] = evaluate(robot, [gait], objective, fresh, swing_contact_limit, tilt_limit, threads)
+    [score] = evaluate(
+        robot,
+        [gait],
+        objective,
+        fresh,
+        swing_contact_limit,
+        tilt_limit,
+        threads,
+        should_stop=should_stop,
+    )
     return Verification(score, robots, seconds, seed + VERIFY_SEED_OFFSET, swing_contact_limit)
 
 
 def record_verification(
-    robot: Robot, gait: Gait, objective: str, seed: int, path: Path, seconds: float = 8.0
+    robot: Robot,
+    gait: Gait,
+    objective: str,
+    seed: int,
+    path: Path,
+    seconds: float = 8.0,
+    should_stop: Callable[[], bool] = stopping.requested,
 ) -> tuple[Recording, str]:
     """Walk again, and record at `path` (MCAP), the first of `verify`'s runs of its first
     direction: the first fresh robot at the first `VERIFY_PHYSICS` condition, the largest
@@ -124,7 +151,16 @@ def record_verification(
     direction = OBJECTIVES[objective][0]
     arrays = GaitArrays.of(robot, [gait])
     command = feasibility.largest_command(arrays, feasibility.step_limits(robot, arrays), direction)
-    _, recording = walk(robot, gait, command[0], seconds, conditions.settle, variation, record=True)
+    _, recording = walk(
+        robot,
+        gait,
+        command[0],
+        seconds,
+        conditions.settle,
+        variation,
+        record=True,
+        should_stop=should_stop,
+    )
     recording.save_mcap(path, robot.joint_names, "quadgait tune (verification)")
     timestep, friction = VERIFY_PHYSICS[0]
     described = (

@@ -27,6 +27,7 @@ from quadgait import gait as gait_module
 from quadgait.engine import BatchEngine
 from quadgait.gait import Gait, GaitError
 from quadgait.robots import Robot
+from quadgait.stopping import Stopped
 from quadgait.tune import results
 from quadgait.tune import storage as storage_module
 from quadgait.tune.objective import OBJECTIVES, Conditions, Score, evaluate
@@ -142,7 +143,9 @@ def work(
     report: Callable[[Progress], None] | None = None,
     should_stop: Callable[[], bool] = lambda: False,
 ) -> None:
-    """Run batches of trials until the study holds `settings.trials` finished ones."""
+    """Run batches of trials until the study holds `settings.trials` finished ones, or
+    `should_stop` says yes (asked between batches and every motion frame within one: a batch
+    stopped on the way is dropped, its trials failed)."""
     conditions = Conditions.robust(
         settings.robot, settings.robots, settings.seed, seconds=settings.seconds
     )
@@ -172,6 +175,7 @@ def work(
                 settings.space.tilt,
                 settings.threads,
                 [reason for _, reason in candidates],
+                should_stop=should_stop,
             )
             for trial, gait, score in zip(trials, gaits, scores, strict=True):
                 _remember(trial, gait, score)
@@ -188,7 +192,9 @@ def work(
                 save_best(settings, study)  # a search stopped even by SIGKILL keeps its best
             if report is not None:
                 report(_progress(settings, study))
-    except BaseException:  # Ctrl-C (or an error) at any point: this worker's trials failed
+    except Stopped:  # asked to stop within a batch: its trials failed, the rest kept
+        storage_module.fail_own(study, worker)
+    except BaseException:  # an error (or SIGKILL's cousins) at any point: trials failed
         storage_module.fail_own(study, worker)
         raise
 
