@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from quadgait import record, robots
-from quadgait.cli.options import page_options
+from quadgait.cli.options import page_options, page_secret
 from quadgait.posture import yaw_roll_pitch
 
 
@@ -67,7 +67,7 @@ def _replay(arguments: argparse.Namespace) -> None:
     if not arguments.physics:
         if arguments.json:
             raise ValueError("--json goes with --physics (the studio prints its URL)")
-        studio_replay(run, arguments.port, arguments.host)
+        studio_replay(run, arguments.port, arguments.host, page_secret(arguments))
         return
     report = physics_replay(run)
     if arguments.json:
@@ -90,22 +90,31 @@ def _interrupt(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
-def studio_replay(run: record.RecordedRun, port: int = 8080, host: str = "127.0.0.1") -> None:
-    """`quadgait replay RUN.mcap`: the studio on a recording until Ctrl-C."""
+def studio_replay(
+    run: record.RecordedRun,
+    port: int = 8080,
+    host: str = "127.0.0.1",
+    secret: str | None = None,
+) -> None:
+    """`quadgait replay RUN.mcap`: the studio on a recording until Ctrl-C. Beyond loopback the
+    page asks for `secret` (by default a new one), as the studio's does."""
     from quadgait.studio.app import Studio
+    from quadgait.studio.gate import secret_note
     from quadgait.studio.launch import ensure_free
     from quadgait.studio.replay import ReplaySession
 
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)
     ensure_free(host, port, "--port")
-    studio = Studio(host=host, port=port, session=ReplaySession(run))
+    studio = Studio(host=host, port=port, session=ReplaySession(run), secret=secret)
     try:
         print(
             f"quadgait replay: {run.path} ({len(run)} frames, {run.time[-1] - run.time[0]:.2f} s)"
             f" — open {studio.url} in a browser (Ctrl-C stops)",
             flush=True,
         )
+        if studio.secret is not None:
+            print(secret_note(studio.host, secret is None), flush=True)
         while True:
             time.sleep(1.0)
     except KeyboardInterrupt:

@@ -9,11 +9,11 @@ Both run until Ctrl-C; the studio starts a simulated robot unless --robot names 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from quadgait import gait as gait_module
 from quadgait import robots
+from quadgait.cli import options
 from quadgait.cli.options import gait_option, page_options, robot_option
 from quadgait.link.protocol import DEFAULT_PORT
 from quadgait.record import RecordingError
@@ -29,7 +29,9 @@ def add_robot(commands: argparse._SubParsersAction) -> None:
     robot_parser.add_argument(
         "--port", type=int, default=DEFAULT_PORT, help=f"TCP port ({DEFAULT_PORT})"
     )
-    robot_parser.add_argument("--token", help="required of clients; needed to bind beyond loopback")
+    options.token_options(
+        robot_parser, "the token clients must present (needed to bind beyond loopback)"
+    )
     robot_parser.add_argument(
         "--gaits-dir", default="robot-gaits", help="where save_gait keeps named gaits"
     )
@@ -79,7 +81,7 @@ def add_studio(commands: argparse._SubParsersAction) -> None:
         default="robot-recordings",
         help="where the simulated robot keeps what the Record button records",
     )
-    studio.add_argument("--token", help="the robot's token, if it asks for one")
+    options.token_options(studio, "the robot's token, if it asks for one")
     studio.set_defaults(run=_studio)
 
 
@@ -90,6 +92,7 @@ def _robot(arguments: argparse.Namespace) -> None:
     from quadgait.link.server import serve
     from quadgait.sim.backend import SimulatedBackend
 
+    token = options.token(arguments)  # a bad --token-file fails before the robot starts
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     robot = robots.load(arguments.robot)
     gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
@@ -107,18 +110,13 @@ def _robot(arguments: argparse.Namespace) -> None:
             controller.start_recording(Path(arguments.record))
         except RecordingError as error:
             raise SystemExit(f"quadgait robot: {error}") from None
-    serve(controller, arguments.host, arguments.port, arguments.token)
+    serve(controller, arguments.host, arguments.port, token)
 
 
 def _studio(arguments: argparse.Namespace) -> None:
-    from quadgait.link.server import is_loopback
     from quadgait.studio.launch import run
 
-    if not is_loopback(arguments.host):
-        print(
-            f"warning: the studio on {arguments.host} lets anyone who reaches it drive the robot",
-            file=sys.stderr,
-        )
+    token, secret = options.token(arguments), options.page_secret(arguments)
     run(
         arguments.robot,
         arguments.port,
@@ -127,6 +125,7 @@ def _studio(arguments: argparse.Namespace) -> None:
         arguments.gait,
         arguments.robot_port,
         arguments.gaits_dir,
-        arguments.token,
+        token,
         arguments.recordings_dir,
+        secret,
     )

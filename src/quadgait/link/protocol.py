@@ -17,6 +17,7 @@ one line and refuses NaN and infinity.
 
 from __future__ import annotations
 
+import ipaddress
 import json
 import math
 import re
@@ -35,6 +36,19 @@ MAX_LINE = 64 * 1024
 """Longest accepted line in bytes, newline included."""
 MAX_TELEMETRY_RATE = 125.0
 """Telemetry can be sent at most once per 8 ms motion frame, Hz."""
+
+
+def is_loopback(host: str) -> bool:
+    """Whether a server bound to `host` is reachable from this machine only: 127.0.0.0/8, ::1,
+    localhost. Beyond it (0.0.0.0 included) the robot asks for a token and the studio's page for
+    a secret."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
 
 GAIT_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 """Names of gaits kept on the robot: safe as file names."""

@@ -19,6 +19,7 @@ the session plays it back as telemetry, the controls show the gait in force read
 from __future__ import annotations
 
 import contextlib
+import io
 import time
 from pathlib import Path
 from typing import Any
@@ -28,9 +29,10 @@ import viser
 
 from quadgait import robots
 from quadgait.gait import Gait
-from quadgait.link.protocol import DEFAULT_PORT
+from quadgait.link.protocol import DEFAULT_PORT, is_loopback
 from quadgait.studio.controls import refusal_text, with_limits
 from quadgait.studio.figure_panel import FigurePanel
+from quadgait.studio.gate import Gate, check_secret, new_secret
 from quadgait.studio.kinematic import KinematicPreview
 from quadgait.studio.live import LiveData, LivePlots
 from quadgait.studio.panel import ControlPanel
@@ -54,7 +56,9 @@ class Studio:
     """The studio for the robot at `robot_host:robot_port`, served on http://host:port.
 
     `model` is the robot's file (name or path) when it is not one quadgait ships. `session`:
-    one to use instead of connecting (a `ReplaySession` shows a recording).
+    one to use instead of connecting (a `ReplaySession` shows a recording). `secret`: what the
+    page asks of a browser (`quadgait.studio.gate`); by default a new one when `host` is beyond
+    loopback (then `url` carries it), and none on loopback.
     """
 
     def __init__(
@@ -66,7 +70,11 @@ class Studio:
         token: str | None = None,
         model: str | None = None,
         session: Session | ReplaySession | None = None,
+        secret: str | None = None,
     ) -> None:
+        if secret is None and not is_loopback(host):
+            secret = new_secret()
+        self.secret = None if secret is None else check_secret(secret)
         self.session = session = session or Session(robot_host, robot_port, token)
         self.replay = session if isinstance(session, ReplaySession) else None
         robot_name = session.info["robot"]
@@ -81,17 +89,29 @@ class Studio:
         self.robot = with_limits(self.robot, session.info.get("limits"))  # the robot's ranges
         self._last: dict[str, float] = dict.fromkeys(PERIODS, 0.0)
         self._command_shown = (0.0, 0.0, 0.0)  # a replay's, on the Drive sliders
-        self.server = viser.ViserServer(
-            host=host, port=port, label="quadgait studio", verbose=False
-        )
-        if port != 0 and self.server.get_port() != port:  # viser took the next free port
+        # With a secret, viser serves on this machine only, behind the gate that asks for it.
+        page_host, page_port = (host, port) if self.secret is None else ("127.0.0.1", 0)
+        # viser prints its address whatever `verbose` says: behind the gate, not the one to open.
+        with contextlib.redirect_stdout(io.StringIO()) if self.secret else contextlib.nullcontext():
+            self.server = viser.ViserServer(
+                host=page_host, port=page_port, label="quadgait studio", verbose=False
+            )
+        if page_port != 0 and self.server.get_port() != page_port:  # viser took the next one
             self.server.stop()
             session.close()
             raise OSError(
                 f"port {port} is in use (another studio?): stop what uses it, or give the "
                 "studio another with --port"
             )
-        self.host, self.port = host, self.server.get_port()
+        self.gate = None
+        if self.secret is not None:
+            try:
+                self.gate = Gate(host, port, self.server.get_port(), self.secret)
+            except BaseException:
+                self.server.stop()
+                session.close()
+                raise
+        self.host, self.port = host, self.gate.port if self.gate else self.server.get_port()
         self.live = LiveData(self.robot)
         self.live.fit_to_period(session.gait.period)
         self.scene = Scene(self.server, self.robot, TELEMETRY_RATE)
@@ -115,7 +135,8 @@ class Studio:
 
     @property
     def url(self) -> str:
-        return f"http://{self.host}:{self.port}"
+        """The page's address; with a secret, carrying it (`?secret=...`)."""
+        return self.gate.url if self.gate is not None else f"http://{self.host}:{self.port}"
 
     def drive(self, vx: float = 0.0, vy: float = 0.0, wz: float = 0.0) -> None:
         """Send the robot this walk command (m/s, m/s, rad/s), as the Drive sliders do."""
@@ -125,6 +146,8 @@ class Studio:
         self.session.close()
         self.preview.close()
         self.figures.close()
+        if self.gate is not None:
+            self.gate.close()
         self.server.stop()
 
     # -- the page --------------------------------------------------------------------------------

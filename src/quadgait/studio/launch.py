@@ -9,6 +9,7 @@ page or a script would find something else on the port it was told).
 
 from __future__ import annotations
 
+import os
 import re
 import signal
 import socket
@@ -107,6 +108,8 @@ class SimulatedRobot:
             text=True,
             bufsize=1,
             preexec_fn=_end_with_parent if sys.platform == "linux" else None,
+            # On loopback and the studio's alone, it asks no token, whatever $QUADGAIT_TOKEN says.
+            env={name: value for name, value in os.environ.items() if name != "QUADGAIT_TOKEN"},
         )
         deadline = time.monotonic() + START_TIMEOUT
         assert process.stdout is not None
@@ -152,9 +155,17 @@ def run(
     gaits_dir: str = "robot-gaits",
     token: str | None = None,
     recordings_dir: str = "robot-recordings",
+    secret: str | None = None,
 ) -> None:
-    """`quadgait studio`: serve the studio until Ctrl-C (and end the robot it started)."""
+    """`quadgait studio`: serve the studio until Ctrl-C (and end the robot it started).
+
+    `secret`: what the page asks of a browser; by default one is made up when `host` is beyond
+    loopback (`quadgait.studio.gate`)."""
     from quadgait.studio.app import Studio
+    from quadgait.studio.gate import check_secret, secret_note
+
+    if secret is not None:
+        check_secret(secret)  # before the robot's start is spent
 
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)  # `kill` ends the robot it started, too
@@ -170,8 +181,10 @@ def run(
         address = parse_address(robot)
     studio = None
     try:
-        studio = Studio(*address, host=host, port=port, token=token, model=model)
+        studio = Studio(*address, host=host, port=port, token=token, model=model, secret=secret)
         print(f"quadgait studio: open {studio.url} in a browser (Ctrl-C stops)", flush=True)
+        if studio.secret is not None:
+            print(secret_note(studio.host, secret is None), flush=True)
         while True:
             time.sleep(1.0)
             if simulated is not None and simulated.process.poll() is not None:
