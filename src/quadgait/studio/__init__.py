@@ -10,8 +10,9 @@ parameters, in which units and ranges), `scene` (the 3D robot, traces, step-limi
 camera), `figures` (the paper's Figs. 2, 3, 7 in plotly) and `figure_panel` (when they are
 redrawn), `live` (measured speed, attitude and servo use from telemetry), `kinematic` (the
 engine's preview without physics), `launch` (starting a simulated robot for the studio),
-`recording` (the Record button), `replay` (a recording played back as a robot) and `timeline`
-(its scrubber: `quadgait replay run.mcap`).
+`recording` (the Record button), `replay` (a recording played back as a robot), `timeline`
+(its scrubber: `quadgait replay run.mcap`) and `gate` (beyond loopback, the page only for those
+who present its secret).
 """
 
 from quadgait.studio.app import Studio
