@@ -48,6 +48,8 @@ FIRST_LOCKOUT = 0.5
 """Seconds an address waits after a wrong secret; doubled for each wrong one that follows."""
 LONGEST_LOCKOUT = 60.0
 """Seconds: the lockout grows no longer than this."""
+MAX_ADDRESSES = 10_000
+"""Addresses with wrong secrets kept before those no longer locked out are forgotten."""
 MAX_MESSAGE = 50 * 1024 * 1024
 """Bytes: the largest websocket message relayed, as viser's own server takes."""
 PAGE_TIMEOUT = 30.0
@@ -126,7 +128,9 @@ class Gate:
             await self._server.wait_closed()
 
         try:
-            self._call(stop(), timeout=10.0)
+            self._call(stop(), timeout=15.0)
+        except TimeoutError:  # a browser that never acknowledged the close: the loop ends it
+            log.warning("the studio's gate closed without waiting for every page")
         finally:
             self._stop_loop()
 
@@ -178,6 +182,8 @@ class Gate:
             response.headers["Retry-After"] = str(max(1, round(wait)))
             return response
         if not hmac.compare_digest(given.encode(), self.secret.encode()):
+            if len(self._failures) > MAX_ADDRESSES:  # forget the addresses let in again
+                self._failures = {a: f for a, f in self._failures.items() if f.until > now}
             failures = self._failures.setdefault(address, _Failures())
             failures.count += 1
             lockout = min(LONGEST_LOCKOUT, FIRST_LOCKOUT * 2 ** (failures.count - 1))
