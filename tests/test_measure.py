@@ -55,7 +55,7 @@ def test_the_body_track_keeps_whole_gait_periods_and_says_nothing_before_half_a_
 
 
 def test_the_robot_link_measures_the_same_run_as_quadgait_walk():
-    walk_gait, command = gait.preset("trot"), np.array([0.08, 0.0, 0.2])
+    walk_gait, command = gait.resolve(ERS210.default_gait, ERS210), np.array([0.08, 0.0, 0.2])
     seconds, settle, frame = 2.0, 1.0, ERS210.motion_frame
     result, recording = run.walk(ERS210, walk_gait, command, seconds, settle, record=True)
 

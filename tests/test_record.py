@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from pathlib import Path
 
@@ -165,8 +166,10 @@ def test_the_tuners_verification_recording_holds_that_runs_own_values(tmp_path, 
     np.testing.assert_allclose(run.torso, recording.torso, rtol=0, atol=1e-9)
     assert run.gaits[0].source == "quadgait tune (verification)"
     # The run is one of the verification's: its fresh robot at the first physics condition.
-    timestep, friction = report.VERIFY_PHYSICS[0]
-    assert run.settings["timestep"] == timestep and run.settings["floor_friction"] == friction
+    condition = report.VERIFY_PHYSICS[0]
+    assert run.settings["timestep"] == condition.timestep
+    assert run.settings["floor_friction"] == condition.friction
+    assert run.settings["variation"]["floor"]["kind"] == condition.floor  # its uneven floor
     assert run.settings["variation"]["strength"] != 1.0  # a drawn robot, not the nominal one
     arrays = GaitArrays.of(ers210, [gait])
     from quadgait import feasibility
@@ -220,7 +223,9 @@ def test_replay_of_a_recording_with_dropped_frames_holds_the_targets_and_says_ho
 
     replayed = physics_replay(record.read(gappy))
     assert replayed["missing_frames"] == len(range(5, len(run), 10))
-    assert replayed["max_departure"] < 0.02  # a held target every 10 frames: close, not equal
+    # A held target every 10 frames, and the servo catches up two frames' step at the next:
+    # close, not equal (it was 2 cm with the servo before issue 19, which damped every move)
+    assert replayed["max_departure"] < 0.04
 
 
 # -- the recorder: off the caller's thread, bounded, killed, failing -----------------------------
@@ -280,22 +285,29 @@ def test_a_recorder_round_trips_every_field_and_every_gait_change_with_its_sourc
 
 def test_a_frame_costs_the_caller_a_copy_and_a_full_buffer_drops_and_counts(tmp_path, monkeypatch):
     slow = recorder_module.channels.encode_frame
+    writer_free = threading.Event()
 
-    def slowly(*arguments):
-        time.sleep(0.02)  # a writer far slower than the caller
+    def stuck(*arguments):
+        writer_free.wait()  # the writer is stuck until the caller has sent all its frames
         return slow(*arguments)
 
-    monkeypatch.setattr(recorder_module.channels, "encode_frame", slowly)
+    monkeypatch.setattr(recorder_module.channels, "encode_frame", stuck)
     recorder = record.Recorder(tmp_path / "full.mcap", NAMES, SETTINGS, buffer_frames=10)
-    took = []
     kept = []
-    for index in range(100):
-        started = time.perf_counter()
-        kept.append(recorder.frame(index * 0.008, **frame_arrays(index)))
-        took.append(time.perf_counter() - started)
-    assert max(took) < 0.005  # never waits for the writer
+
+    def caller() -> None:
+        kept.extend(recorder.frame(index * 0.008, **frame_arrays(index)) for index in range(100))
+
+    sending = threading.Thread(target=caller)
+    sending.start()
+    sending.join(timeout=30)
+    # Never waits for the writer: all 100 frames were taken (or dropped) while it was stuck.
+    assert not sending.is_alive() and not writer_free.is_set()
     assert recorder.dropped == kept.count(False) > 50
-    time.sleep(0.5)  # the writer catches up; later frames are kept again
+    writer_free.set()  # the writer catches up; later frames are kept again
+    deadline = time.monotonic() + 30
+    while recorder.frames < kept.count(True) and time.monotonic() < deadline:
+        time.sleep(0.01)
     assert all(recorder.frame((100 + i) * 0.008, **frame_arrays(i)) for i in range(5))
     summary = recorder.close()
     assert summary.frames + summary.dropped == 105 and summary.error is None

@@ -13,10 +13,14 @@ from quadgait import gait, kinematics, robots
 from quadgait.cli import main
 from quadgait.sim import model as sim_model
 from quadgait.sim import run
+from quadgait.sim.conditions import ROBUST_CONDITIONS
 
 ERS210 = robots.load("ers210")
 GO1 = robots.load("go1")
 TROT = gait.preset("trot")
+JOINT = ERS210.legs["fl"].joints[0]
+DEFAULT = gait.resolve(ERS210.default_gait, ERS210)
+"""The ERS-210's own trot, tuned on this model (the paper's `trot` is slow on it: gait list)."""
 
 
 @pytest.mark.parametrize("robot", [ERS210, GO1], ids=["ers210", "go1"])
@@ -46,12 +50,15 @@ def test_model_carries_the_robot_files_ranges_torques_and_masses():
     for index, name in enumerate(ERS210.joint_names):
         joint = ERS210.legs[name[:2]].joints[index % 3]
         np.testing.assert_allclose(model.joint(name).range, [joint.lower, joint.upper])
-        np.testing.assert_allclose(model.actuator(name).forcerange, [-0.5, 0.5])
+        stall = [-joint.max_torque, joint.max_torque]
+        np.testing.assert_allclose(model.actuator(name).forcerange, stall)
+        # the PD's gains as shares of the stall torque (quadgait.sim.servo)
+        assert model.actuator(name).gainprm[0] == pytest.approx(joint.max_torque * ERS210.servo.kp)
         # Back-EMF: the torque the servo can deliver is zero at the no-load speed, and the
         # joint's actuator force (servo + back-EMF) never passes the stall torque.
         back_emf = model.actuator(f"{name}_back_emf")
         assert np.isclose(-back_emf.biasprm[2] * joint.no_load_speed, joint.max_torque)
-        np.testing.assert_allclose(model.jnt_actfrcrange[model.joint(name).id], [-0.5, 0.5])
+        np.testing.assert_allclose(model.jnt_actfrcrange[model.joint(name).id], stall)
     assert model.nu == 24 and sim_model.SERVO_COUNT == 12
 
 
@@ -60,7 +67,7 @@ def test_torque_at_the_joint_follows_the_motors_torque_speed_envelope():
     torque (the servo's current limit), never above."""
     model = sim_model.compile_model(ERS210)
     data = mujoco.MjData(model)
-    stall, no_load = 0.5, 4.0
+    stall, no_load = JOINT.max_torque, JOINT.no_load_speed  # the fl rotator's
     for speed in (-6.0, -3.0, -1.0, 0.0, 1.0, 3.0, 6.0):
         for target in (-2.0, 2.0):  # far below or above: the servo saturates
             data.qpos[:] = 0
@@ -94,13 +101,13 @@ def test_servo_cannot_drive_a_joint_past_its_no_load_speed():
         data.qvel[:6] = 0
         mujoco.mj_step(model, data)
         fastest = max(fastest, np.abs(data.qvel[6:]).max())
-    assert fastest <= 4.0 * 1.02  # ERS-210 no-load speed estimate, 4 rad/s
-    assert fastest > 2.0  # and it did move fast: the limit is the servo, not a stall
+    assert fastest <= JOINT.no_load_speed * 1.02  # the ERS-210's no-load speed estimate
+    assert fastest > 0.5 * JOINT.no_load_speed  # it did move fast: the servo limits, not a stall
 
 
-def test_the_trot_walks_forward_and_backward_without_falling():
-    forward, _ = run.walk(ERS210, TROT, (0.1, 0.0, 0.0), seconds=2.5, settle=1.0)
-    backward, _ = run.walk(ERS210, TROT, (-0.1, 0.0, 0.0), seconds=2.5, settle=1.0)
+def test_the_default_trot_walks_forward_and_backward_without_falling():
+    forward, _ = run.walk(ERS210, DEFAULT, (0.1, 0.0, 0.0), seconds=2.5, settle=1.0)
+    backward, _ = run.walk(ERS210, DEFAULT, (-0.1, 0.0, 0.0), seconds=2.5, settle=1.0)
     assert not forward.fell and not backward.fell
     assert forward.vx > 0.02
     assert backward.vx < -0.02
@@ -108,8 +115,8 @@ def test_the_trot_walks_forward_and_backward_without_falling():
 
 
 def test_turning_in_place_turns_the_body_the_commanded_way():
-    left, _ = run.walk(ERS210, TROT, (0.0, 0.0, 1.0), seconds=2.5, settle=1.0)
-    right, _ = run.walk(ERS210, TROT, (0.0, 0.0, -1.0), seconds=2.5, settle=1.0)
+    left, _ = run.walk(ERS210, DEFAULT, (0.0, 0.0, 1.0), seconds=2.5, settle=1.0)
+    right, _ = run.walk(ERS210, DEFAULT, (0.0, 0.0, -1.0), seconds=2.5, settle=1.0)
     assert left.wz > 0.2 and right.wz < -0.2
 
 
@@ -120,7 +127,7 @@ def test_weak_servos_cannot_hold_the_robot_up():
         (0.1, 0.0, 0.0),
         seconds=2.0,
         settle=0.5,
-        variation=sim_model.Variation(strength=0.1),
+        variation=sim_model.Variation(strength=0.05),  # 0.05 N·m: a twentieth of the stall torque
     )
     assert weak.fell
     assert weak.fell_at is not None
@@ -140,13 +147,39 @@ def test_a_batch_gives_the_same_results_as_single_runs():
         assert together[index] == alone
 
 
-def test_robust_reports_the_worst_of_four_conditions():
-    worst, all_four = run.walk_robust(ERS210, TROT, (0.1, 0.0, 0.0), seconds=2.0, settle=0.5)
-    assert len(all_four) == 4
-    assert {(r.timestep, r.floor_friction) for r in all_four} == set(run.ROBUST_CONDITIONS)
-    assert worst.vx == min(r.vx for r in all_four)
-    assert worst.roll_max == max(r.roll_max for r in all_four)
-    assert worst.fell == any(r.fell for r in all_four)
+def test_robust_reports_the_worst_of_its_conditions():
+    worst, every = run.walk_robust(ERS210, TROT, (0.1, 0.0, 0.0), seconds=2.0, settle=0.5)
+    assert len(every) == len(ROBUST_CONDITIONS) >= 6
+    assert [(r.timestep, r.floor_friction) for r in every] == [
+        (c.timestep, c.friction) for c in ROBUST_CONDITIONS
+    ]
+    assert worst.vx == min(r.vx for r in every)
+    assert worst.roll_max == max(r.roll_max for r in every)
+    assert worst.fell == any(r.fell for r in every)
+
+
+def test_the_robust_set_meets_every_level_of_every_factor():
+    """Frictions 0.6 to 1.2, both time steps, flat and uneven floors with edges, servo gains
+    ±30% and latency ±1 frame: each extreme in at least one condition."""
+    frictions = [c.friction for c in ROBUST_CONDITIONS]
+    assert min(frictions) == 0.6 and max(frictions) == 1.2
+    assert {c.timestep for c in ROBUST_CONDITIONS} == {0.002, 0.001}
+    assert {c.floor for c in ROBUST_CONDITIONS} == {"flat", "bumps", "ridges", "mixed"}
+    for axis in (0, 1):
+        assert {c.gains[axis] for c in ROBUST_CONDITIONS} >= {0.7, 1.3}
+    assert {c.latency for c in ROBUST_CONDITIONS} >= {-1, 1}
+    ridges = [c.floor_height for c in ROBUST_CONDITIONS if c.floor in ("ridges", "mixed")]
+    assert min(ridges) >= 0.002 and max(ridges) <= 0.004
+
+
+def test_a_condition_varies_the_servos_and_lays_a_new_floor_for_each_seed():
+    condition = ROBUST_CONDITIONS[1]
+    base = sim_model.Variation(strength=1.1, gains=(1.0, 2.0))
+    one, other = condition.variation(ERS210, base, 1), condition.variation(ERS210, base, 2)
+    assert one.strength == 1.1 and one.timestep == condition.timestep
+    assert one.gains == (condition.gains[0], 2.0 * condition.gains[1])
+    assert one.latency == ERS210.servo.latency_frames + condition.latency
+    assert one.floor.kind == condition.floor and one.floor != other.floor
 
 
 def test_bad_run_parameters_are_refused_clearly():
@@ -171,7 +204,7 @@ def test_walk_reports_swing_contact_and_steps_past_the_servo_limits(capsys):
     arguments = ["walk", "--max", "forward", "--seconds", "1.5", "--settle", "0.5"]
     assert main([*arguments, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    for key in ("swing_contact", "over_no_load_speed", "over_stall_torque"):
+    for key in ("swing_contact", "swing_load", "over_no_load_speed", "over_stall_torque"):
         assert 0.0 <= data[key] <= 1.0
     assert main(arguments) == 0
     out = capsys.readouterr().out
@@ -194,7 +227,7 @@ def test_a_robust_walk_reports_the_largest_swing_contact_of_its_runs(capsys, mon
     command = ["walk", "--vx", "0.15", "--seconds", "1.5", "--settle", "0.5", "--robust", "--json"]
     assert main(command) == 0
     data = json.loads(capsys.readouterr().out)
-    assert len(runs) == len(run.ROBUST_CONDITIONS)
+    assert len(runs) == len(ROBUST_CONDITIONS)
     assert data["swing_contact"] == max(result.swing_contact for result in runs)
     assert 0.0 <= data["swing_contact"] <= 1.0
 
@@ -222,10 +255,11 @@ def test_an_exported_model_replays_a_recording_in_plain_mujoco(tmp_path, capsys)
     data = mujoco.MjData(model)
     data.qpos[:7] = recorded["torso"][0]
     data.qpos[7:] = recorded["joints"][0]
-    substeps = round(0.008 / model.opt.timestep)
+    controls = recorded["controls"]  # (frames, physics steps a frame, 12): as the servos got them
     for frame in range(1, len(recorded["time"])):
-        data.ctrl[:12] = recorded["targets"][frame]  # controls 12-23: the back-EMF, none
-        mujoco.mj_step(model, data, nstep=substeps)
+        for step in controls[frame - 1]:
+            data.ctrl[:12] = step  # controls 12-23: the back-EMF, none
+            mujoco.mj_step(model, data)
         np.testing.assert_allclose(data.qpos[:3], recorded["torso"][frame, :3], atol=1e-6)
     assert list(recorded["joint_names"]) == list(ERS210.joint_names)
 
@@ -263,10 +297,11 @@ def test_a_model_exported_with_a_time_step_and_friction_replays_a_run_made_with_
     data = mujoco.MjData(model)
     data.qpos[:7] = recorded["torso"][0]
     data.qpos[7:] = recorded["joints"][0]
-    substeps = round(0.008 / float(recorded["timestep"]))
+    assert recorded["controls"].shape[1] == round(0.008 / float(recorded["timestep"]))
     for frame in range(1, len(recorded["time"])):
-        data.ctrl[: sim_model.SERVO_COUNT] = recorded["targets"][frame]  # 12-23: back-EMF
-        mujoco.mj_step(model, data, nstep=substeps)
+        for step in recorded["controls"][frame - 1]:
+            data.ctrl[: sim_model.SERVO_COUNT] = step  # 12-23: back-EMF
+            mujoco.mj_step(model, data)
         np.testing.assert_allclose(data.qpos[:3], recorded["torso"][frame, :3], atol=1e-6)
     assert recorded["torso"][-1, 0] > recorded["torso"][0, 0] + 0.02  # it walked forward
 

@@ -57,7 +57,7 @@ def test_load_lowers_the_limit_below_the_no_load_speed_and_more_torque_raises_it
 
 def test_no_posture_in_the_robots_range_beats_the_best_one_found():
     best = physical_limit(ERS210, "forward", samples=5)
-    assert 0.2 < best.speed < 1.0  # m/s: the ERS-210's legs and 4 rad/s servos
+    assert 0.2 < best.speed < 1.5  # m/s: the ERS-210's legs and its 6 rad/s servos
     low, high = ERS210.gait_limits.height
     assert low <= best.front_height <= high and low <= best.back_height <= high
     # Random postures in the same ranges do no better.

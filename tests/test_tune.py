@@ -107,7 +107,7 @@ def test_the_shipped_ers210_space_loads_and_stays_inside_the_robots_ranges(ers21
         if parameter.name in {"front_height", "back_height"}:
             assert low <= parameter.low and parameter.high <= high
     assert shipped.fixed["stroke"] == "trapezoid"
-    assert 0 < shipped.swing_contact < 0.10
+    assert shipped.swing_contact == 1.0  # no share rule: the robust set's floors judge
 
 
 BROKEN = [
@@ -540,6 +540,93 @@ def test_two_workers_fill_one_postgresql_study_with_exactly_the_trials_asked(
     assert study.user_attrs == {"robot": "ers210", "objective": "forward"}
     for name in ("first", "second"):  # each worker writes the study's best gait when it ends
         assert gait.load(tmp_path / f"{name}.yaml").name == name
+
+
+def _workers(tmp_path, storage_url: str, *options: str) -> list[subprocess.Popen]:
+    """Two `tune` workers on one study: the first runs batches of 3 trials (≈ 8 s here,
+    longer than the grace of 5 heartbeats of 1 s), the second batches of 1, so that the second
+    looks for dead workers' trials (before each batch) while the first's batch runs on."""
+    return [
+        subprocess.Popen(
+            tune_command(
+                *SLOW_BATCHES, "--batch", batch, *options, "--storage", storage_url,
+                "--study", "shared", "-o", str(tmp_path / f"{name}.yaml"),
+            ),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for name, batch in (("first", "3"), ("second", "1"))
+    ]
+
+
+SLOW_BATCHES = ["--robots", "1", "--seconds", "6", "--no-verify", "--heartbeat", "1",
+                "--finalists", "1"]  # fmt: skip
+
+
+@pytest.mark.parametrize("database", ["sqlite", "postgresql"])
+def test_workers_never_fail_each_others_live_trials_however_slow_their_batches(
+    tmp_path, database, request
+):
+    url = (
+        request.getfixturevalue("postgres_url")
+        if database == "postgresql"
+        else f"sqlite:///{tmp_path / 'shared.db'}"
+    )
+    workers = _workers(tmp_path, url, "--trials", "6")
+    try:
+        results = [worker.communicate(timeout=300) for worker in workers]
+    finally:
+        for worker in workers:
+            if worker.poll() is None:
+                worker.kill()
+                worker.communicate()
+    for worker, (_, err) in zip(workers, results, strict=True):
+        assert worker.returncode == 0, err
+        assert "was failed by another worker" not in err
+    every = optuna.load_study(study_name="shared", storage=url).get_trials(deepcopy=False)
+    complete = [t for t in every if t.state == COMPLETE]
+    assert len(complete) == 6
+    assert len({t.user_attrs["worker"] for t in complete}) == 2  # both worked, both lived
+    # the only failed trials: those asked beyond the study's count (`within_quota`)
+    assert all("over the study's trial count" in t.user_attrs.get("reason", "")
+               for t in every if t.state == FAIL)  # fmt: skip
+    # and the batches did outlast the grace: the test saw what it is about
+    grace = storage.GRACE * 1
+    assert max((t.datetime_complete - t.datetime_start).total_seconds() for t in complete) > grace
+
+
+def test_a_killed_worker_leaves_only_its_own_trials_failed_and_the_other_finishes(tmp_path):
+    url = f"sqlite:///{tmp_path / 'shared.db'}"
+    first, second = _workers(tmp_path, url, "--trials", "6")
+    try:
+        with_trials = lambda pid: any(  # noqa: E731
+            t.state == RUNNING and t.user_attrs.get("worker", "").endswith(f":{pid}")
+            for t in _trials_now(url)
+        )
+        wait_for(first, lambda: with_trials(first.pid) and with_trials(second.pid), timeout=120)
+        os.kill(first.pid, signal.SIGKILL)
+        first.wait(timeout=30)
+        _, err = second.communicate(timeout=300)
+    finally:
+        for worker in (first, second):
+            if worker.poll() is None:
+                worker.kill()
+            worker.communicate()
+    assert second.returncode == 0, err
+    every = optuna.load_study(study_name="shared", storage=url).get_trials(deepcopy=False)
+    failed = [t for t in every if t.state == FAIL and "reason" not in t.user_attrs]
+    assert failed and all(t.user_attrs["worker"].endswith(f":{first.pid}") for t in failed)
+    complete = [t for t in every if t.state == COMPLETE]
+    assert len(complete) == 6  # the living worker filled the study
+    assert not [t for t in every if t.state in (RUNNING, WAITING) and "worker" in t.user_attrs]
+
+
+def _trials_now(url: str) -> list[optuna.trial.FrozenTrial]:
+    try:
+        return optuna.load_study(study_name="shared", storage=url).get_trials(deepcopy=False)
+    except Exception:  # not made yet, or busy
+        return []
 
 
 def test_the_result_is_the_finalist_best_on_fresh_robots_and_the_report_says_so(tmp_path):

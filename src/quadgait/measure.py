@@ -55,6 +55,16 @@ def contact_threshold(robot: Robot) -> float:
     return 0.01 * robot.total_mass * GRAVITY
 
 
+SWING_LOAD = 0.20
+"""A swing paw that carries more than this share of the robot's weight is standing on the
+floor, not brushing it (the swing-load share: what a paw that lands early or drags does)."""
+
+
+def swing_load_threshold(robot: Robot) -> float:
+    """N: `SWING_LOAD` of the robot's weight."""
+    return SWING_LOAD * robot.total_mass * GRAVITY
+
+
 def load_threshold(robot: Robot) -> float:
     """A paw bears load when its touch reading exceeds 5% of the robot's weight, N."""
     return 0.05 * robot.total_mass * GRAVITY
@@ -113,6 +123,7 @@ class WalkResult:
     torque_p99: list[float]
     torque_limit: list[float]
     swing_contact: float
+    swing_load: float
     over_no_load_speed: float
     over_stall_torque: float
     commanded: list[float]
@@ -130,8 +141,9 @@ class WalkResult:
 class Trace:
     """What one run logged: per frame (T = frames + 1) the torso pose (T, 7), the paws' lowest
     points (T, 4, 3, m) and whether each bears load (T, 4); per physics step after settling the
-    joint speeds and torques (S, 12); the swing-contact share; `settle_frames` frames of
-    settling come first."""
+    joint speeds and torques (S, 12); the swing-contact share and the swing-load share (of
+    swing samples whose paw carries more than `SWING_LOAD` of the robot's weight);
+    `settle_frames` frames of settling come first."""
 
     torso: np.ndarray
     paws: np.ndarray
@@ -140,6 +152,7 @@ class Trace:
     torques: np.ndarray
     swing_contact: float
     settle_frames: int
+    swing_load: float = 0.0
 
 
 @dataclass
@@ -200,6 +213,7 @@ def summarise(trace: Trace, run: Conditions) -> WalkResult:
         torque_p99=torques.round(4).tolist(),
         torque_limit=run.torque_limits.tolist(),
         swing_contact=round(trace.swing_contact, 5),
+        swing_load=round(trace.swing_load, 5),
         over_no_load_speed=float(np.mean(np.any(joint_speed > run.no_load_speeds, axis=1))),
         over_stall_torque=float(np.mean(np.any(torque > run.torque_limits * (1 + 1e-6), axis=1))),
         commanded=np.asarray(run.commanded, dtype=float).tolist(),
@@ -220,6 +234,7 @@ _WORST_IS_LARGEST = (
     "sinking",
     "joint_speed_over_limit",
     "swing_contact",
+    "swing_load",
     "over_no_load_speed",
     "over_stall_torque",
 )

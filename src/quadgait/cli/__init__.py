@@ -57,7 +57,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     with stopping.StopOnSignal() as stop:
         try:
-            status = arguments.run(arguments) or 0
+            status = arguments.run(arguments)  # servers return 0 when a signal ends them
         except stopping.Stopped:
             print("quadgait: stopped", file=sys.stderr)
             return stopping.STOPPED
@@ -67,7 +67,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         except (ValueError, OSError) as error:  # our errors: ValueErrors that say what is wrong
             print(f"quadgait: error: {error}", file=sys.stderr)
             return 2
-    return stopping.STOPPED if stop.requested else status
+    if status is None:  # work that ran to its end, or that a stop cut short
+        return stopping.STOPPED if stop.requested else 0
+    return status
 
 
 def _parser() -> argparse.ArgumentParser:

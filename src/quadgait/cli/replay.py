@@ -21,13 +21,10 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import signal
-import threading
-import time
 
 import numpy as np
 
-from quadgait import record, robots
+from quadgait import record, robots, stopping
 from quadgait.cli.options import page_options, page_secret
 from quadgait.posture import yaw_roll_pitch
 
@@ -62,13 +59,13 @@ def add_replay(commands: argparse._SubParsersAction) -> None:
     replay.set_defaults(run=_replay)
 
 
-def _replay(arguments: argparse.Namespace) -> None:
+def _replay(arguments: argparse.Namespace) -> int | None:
     run = record.read(arguments.recording, allow_truncated=arguments.allow_truncated)
     if not arguments.physics:
         if arguments.json:
             raise ValueError("--json goes with --physics (the studio prints its URL)")
         studio_replay(run, arguments.port, arguments.host, page_secret(arguments))
-        return
+        return 0  # stopped by Ctrl-C or SIGTERM: a server's ordinary end
     report = physics_replay(run)
     if arguments.json:
         print(json.dumps(report))
@@ -86,9 +83,6 @@ def _replay(arguments: argparse.Namespace) -> None:
     )
 
 
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt
-
 
 def studio_replay(
     run: record.RecordedRun,
@@ -103,8 +97,6 @@ def studio_replay(
     from quadgait.studio.launch import ensure_free
     from quadgait.studio.replay import ReplaySession
 
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _interrupt)
     ensure_free(host, port, "--port")
     studio = Studio(host=host, port=port, session=ReplaySession(run), secret=secret)
     try:
@@ -115,10 +107,8 @@ def studio_replay(
         )
         if studio.secret is not None:
             print(secret_note(studio.host, secret is None), flush=True)
-        while True:
-            time.sleep(1.0)
-    except KeyboardInterrupt:
-        pass
+        while not stopping.wait(1.0):  # Ctrl-C or SIGTERM: stop
+            pass
     finally:
         studio.close()
 

@@ -85,7 +85,7 @@ def add_studio(commands: argparse._SubParsersAction) -> None:
     studio.set_defaults(run=_studio)
 
 
-def _robot(arguments: argparse.Namespace) -> None:
+def _robot(arguments: argparse.Namespace) -> int:
     import logging
 
     from quadgait.link.robot import Controller
@@ -111,9 +111,10 @@ def _robot(arguments: argparse.Namespace) -> None:
         except RecordingError as error:
             raise SystemExit(f"quadgait robot: {error}") from None
     serve(controller, arguments.host, arguments.port, token)
+    return 0  # stopped by Ctrl-C or SIGTERM: a server's ordinary end
 
 
-def _studio(arguments: argparse.Namespace) -> None:
+def _studio(arguments: argparse.Namespace) -> int:
     from quadgait.studio.launch import run
 
     token, secret = options.token(arguments), options.page_secret(arguments)
@@ -129,3 +130,4 @@ def _studio(arguments: argparse.Namespace) -> None:
         arguments.recordings_dir,
         secret,
     )
+    return 0  # stopped by Ctrl-C or SIGTERM: a server's ordinary end

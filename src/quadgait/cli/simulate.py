@@ -43,7 +43,26 @@ def add_walk(commands: argparse._SubParsersAction) -> None:
     walk_parser.add_argument(
         "--robust",
         action="store_true",
-        help="run at physics steps 2 and 1 ms and floor frictions 0.8 and 1.0; report the worst",
+        help="walk under each condition of the robust set (time steps 2 and 1 ms, frictions "
+        "0.6–1.2, uneven floors with ridges, steps and bumps 2–4 mm, servo gains ±30%%, "
+        "latency ±1 frame: quadgait.sim.conditions); report the worst",
+    )
+    walk_parser.add_argument(
+        "--floor",
+        choices=("flat", "bumps", "ridges", "mixed"),
+        default="flat",
+        help="what the robot walks on (flat): bumps, ridges and steps, or both (a MuJoCo "
+        "height field, a new one for each --seed)",
+    )
+    walk_parser.add_argument(
+        "--floor-height",
+        type=float,
+        default=3.0,
+        metavar="MM",
+        help="the uneven floor's ridge and step height, or bump amplitude, mm (3)",
+    )
+    walk_parser.add_argument(
+        "--seed", type=int, default=0, help="the uneven floors' seed (0), --floor or --robust"
     )
     walk_parser.add_argument("--timestep", type=float, default=0.002, help="physics step, s")
     walk_parser.add_argument("--friction", type=float, help="floor friction (robot file's)")
@@ -113,14 +132,17 @@ def _walk(arguments: argparse.Namespace) -> None:
         extra_mass=arguments.extra_mass,
         floor_friction=arguments.friction,
         timestep=arguments.timestep,
+        floor=_floor(arguments),
     )
     if arguments.record:
         _check_writable(arguments.record)
     if arguments.robust:
         if arguments.record or arguments.video:
             raise ValueError("--record and --video show one run; leave out --robust for them")
+        if arguments.floor != "flat":
+            raise ValueError("--robust walks its own floors; leave out --floor")
         result, _ = run.walk_robust(
-            robot, gait, command, arguments.seconds, arguments.settle, variation
+            robot, gait, command, arguments.seconds, arguments.settle, variation, arguments.seed
         )
         recording = None
     else:
@@ -150,6 +172,18 @@ def _walk(arguments: argparse.Namespace) -> None:
     for key in ("record", "video"):
         if key in data:
             print(f"wrote {data[key]}")
+
+
+def _floor(arguments: argparse.Namespace):
+    from quadgait.sim.conditions import FLOOR_CELL, FLOOR_SIZE
+    from quadgait.sim.floor import Floor
+
+    if arguments.floor == "flat":
+        return None
+    if not 0 < arguments.floor_height <= 20:
+        raise ValueError(f"--floor-height must be within 0…20 mm, got {arguments.floor_height:g}")
+    height = arguments.floor_height / 1000
+    return Floor(arguments.floor, height, arguments.seed, size=FLOOR_SIZE, cell=FLOOR_CELL)
 
 
 def _check_writable(path: str) -> None:
@@ -187,14 +221,23 @@ def _print_walk(robot, gait, command: np.ndarray, result, robust: bool) -> None:
     print(f"foot slip {result.slip * 1000:.1f} mm/s")
     print(f"swing contact {result.swing_contact:.1%} of swing time (a paw touched the floor)")
     print(
-        f"physics steps with a joint past its no-load speed {result.over_no_load_speed:.1%}, "
-        f"past its stall torque {result.over_stall_torque:.1%}"
+        "physics steps with a joint past its motor's no-load speed "
+        f"{result.over_no_load_speed:.1%}, past its stall torque {result.over_stall_torque:.1%}"
     )
-    print("joint        speed p99 / limit (rad/s)   torque at the joint p99 / limit (N·m)")
+    # Two speed limits, each named: the one the engine keeps its targets to, and the motor's.
+    print("joint speed, rad/s: p99 in the physics; recommended: the robot file's max_speed, which")
+    print("  the engine's targets keep to; no-load: the motor's, where its torque falls to zero")
+    print("torque at the joint, N·m: p99 in the physics; stall: the servo's stall torque")
+    print(f"{'joint':12s} {'speed p99':>10s} {'recommended':>12s} {'no-load':>8s}"
+          f" {'torque p99':>13s} {'stall':>7s}")  # fmt: skip
+    no_load = robot.joint_array("no_load_speed").reshape(12)  # `walk` never scales it
     for index, name in enumerate(robot.joint_names):
         speed, speed_limit = result.joint_speed_p99[index], result.joint_speed_limit[index]
         torque, torque_limit = result.torque_p99[index], result.torque_limit[index]
-        print(f"{name:12s} {speed:8.3f} / {speed_limit:.3f}   {torque:8.3f} / {torque_limit:.3f}")
+        print(
+            f"{name:12s} {speed:10.3f} {speed_limit:12.3f} {no_load[index]:8.3f}"
+            f" {torque:13.3f} {torque_limit:7.3f}"
+        )
 
 
 def _preview(arguments: argparse.Namespace) -> None:

@@ -92,16 +92,18 @@ class Leg(_Strict):
 
 
 class Servo(_Strict):
-    """Position-servo figures shared by the robot's joints (the simulator's; estimates).
+    """How the joints' servos are built, shared by the robot's joints (the simulator's figures;
+    `quadgait.sim.servo` says how they act).
 
-    The servo applies clip(kp·(target − q) − kv·q̇, ±max_torque) and the motor's back-EMF
-    subtracts (max_torque / no_load_speed)·q̇, the sum clipped to ±max_torque: the torque it can
-    deliver falls to zero at the no-load speed, as in a DC servo, and braking never passes the
-    stall torque (`quadgait.sim.model`).
+    A DC motor (each joint's `max_torque` at stall, `no_load_speed`) behind a digital PD on the
+    error whose gains are shares of full drive: `kp` per radian, `kd` per rad/s, so that a
+    stronger motor changes torque, not lag. `latency_frames`: motion frames between the
+    engine's computing a frame and the servo's acting on it (the command pipeline's buffers).
     """
 
-    kp: Positive = Field(description="position gain, N·m/rad")
-    kv: float = Field(ge=0, description="velocity gain, N·m·s/rad")
+    kp: Positive = Field(description="proportional gain, share of full drive per rad")
+    kd: float = Field(ge=0, description="derivative gain on the error, share per rad/s")
+    latency_frames: int = Field(ge=0, le=16, description="frames from the engine to the servo")
     armature: float = Field(ge=0, description="reflected rotor inertia, kg·m²")
 
 

@@ -24,11 +24,24 @@ body:
   head_position: [0.095, 0.0, 0.065]   # [estimate] the head sits ahead of and above the front shoulders
 
 servo:
-  # [estimate] Sony publishes no servo gains. kp saturates the 0.5 N·m torque at 0.04 rad of
-  # error, stiff as the ERS-210's position servos feel; kv adds light damping; the armature is a
-  # small geared rotor's reflected inertia. The same figures walked in a feasibility model.
-  kp: 12.0
-  kv: 0.15
+  # How the servos are built (quadgait.sim.servo): a DC motor behind a digital PD on the error,
+  # gains as shares of full drive, so that the stall torque sets torque, not lag.
+  # [tekkotsu] OPEN-R runs a PID per joint on the error (ERS210Info.h's default leg gains, e.g.
+  #   rotator P/I/D 0x16/0x04/0x08 with shifts 0x0E/0x02/0x0F); the gains' units (encoder
+  #   counts, control ticks) are not published, so their scale is an [estimate]:
+  # kp [estimate] 20 per rad: full drive at 0.05 rad (2.9°) of error, stiff as the ERS-210's
+  #   position servos feel held by hand; bracket 10–40 (robust runs vary it ±30%). The lag
+  #   while following a moving target is 1/(kp·ω0) = 8.3 ms at ω0 = 6 rad/s.
+  # kd [estimate] 0.01 per rad/s: OPEN-R's D gain shifted one more bit than P's (0x0F against
+  #   0x0E) makes D small beside P; the back-EMF (τs/ω0) already damps the joint well (damping
+  #   ratio ≈ 0.7 with the armature below).
+  # latency_frames [estimate] 4: OPEN-R takes joint commands in buffers of four 8 ms frames,
+  #   double-buffered [tekkotsu], so a frame computed now is played about one buffer later;
+  #   bracket 1–8 frames (robust runs vary it ±1).
+  # armature [estimate] a small geared rotor's reflected inertia.
+  kp: 20.0
+  kd: 0.01
+  latency_frames: 4
   armature: 0.001
 
 gait_limits:
@@ -45,15 +58,27 @@ gait_limits:
 #   J1 rotator ±117° = ±2.0420 rad; J2 abductor −11…89° = −0.1920…1.5533 rad;
 #   J3 knee −27…147° = −0.4712…2.5656 rad.
 # Recommended max joint speeds [tekkotsu]: J1 2.814, J2 2.498, J3 2.836 rad/s.
-# Servo torque [estimate]: not published. 0.5 N·m stall: a trotting ERS-210 carries ≈ 0.75 kg on
-#   each stance leg; with the paw ≈ 4–6 cm from the knee axis that needs ≈ 0.3–0.45 N·m, and a
-#   feasibility model collapsed near 0.3 N·m, so the servos must hold a margin over it.
-#   No-load speed 4.0 rad/s [estimate]: a little above the recommended 2.8 rad/s, as for small
-#   geared DC servos whose recommended speed is ~70% of no-load. Results are to be shown at ±40%.
+# Servo torque and speed [estimate]: Sony publishes neither. The figures are chosen inside what
+#   the real robot's record allows (docs/servo.md: the reasoning; docs/performance.md: the
+#   sensitivity):
+#   - a floor: the seed's trot walked 224 mm/s with its joints near Sony's recommended 2.8 rad/s
+#     while each stance leg carried half of the 1.5 kg body. With the paw 3–6 cm from the
+#     shoulder and knee axes that is 0.2–0.45 N·m static, about twice that at a trot's impacts.
+#     A DC motor delivers τs·(1 − ω/ω0) at speed ω, so at 2.8 rad/s it must still give ≈ 0.5
+#     N·m: τs ≥ 0.5 / (1 − 2.8/ω0). (The previous estimate, 0.5 N·m at ω0 = 4 rad/s, gave
+#     0.15 N·m at the recommended speed, and every gait's servos saturated: no honest gait
+#     reached the paper's speeds on it.)
+#   - a ceiling: the seed found galloping "infeasible due to the lack of powers of motors
+#     relative to the weight of the body"; a gallop lands on one or two legs at 2–3 body
+#     weights, ≈ 1.5–2.5 N·m at a joint, so τs stays below ≈ 1.5 N·m. Webots' ERS-7 model sets
+#     5.45 N·m: a simulator's ceiling, not a measurement.
+#   - the recommended speeds are ~45–60% of no-load, as for small geared DC servos.
+#   Chosen: stall 1.0 N·m, no-load 6.0 rad/s (0.53 N·m left at 2.8 rad/s). Bracket: stall
+#   0.7–1.4 N·m, no-load 4.5–8 rad/s; docs/performance.md gives the shipped speeds at its ends.
 x-upper: &upper {l1: 0.0128, l2: 0.064, upper_mass: 0.06}   # [estimate] masses: 0.1 kg a leg
-x-rotator: &rotator {lower: -2.0420, upper: 2.0420, max_speed: 2.814, max_torque: 0.5, no_load_speed: 4.0}
-x-abductor: &abductor {lower: -0.1920, upper: 1.5533, max_speed: 2.498, max_torque: 0.5, no_load_speed: 4.0}
-x-knee: &knee {lower: -0.4712, upper: 2.5656, max_speed: 2.836, max_torque: 0.5, no_load_speed: 4.0}
+x-rotator: &rotator {lower: -2.0420, upper: 2.0420, max_speed: 2.814, max_torque: 1.0, no_load_speed: 6.0}
+x-abductor: &abductor {lower: -0.1920, upper: 1.5533, max_speed: 2.498, max_torque: 1.0, no_load_speed: 6.0}
+x-knee: &knee {lower: -0.4712, upper: 2.5656, max_speed: 2.836, max_torque: 1.0, no_load_speed: 6.0}
 
 legs:
   fl:

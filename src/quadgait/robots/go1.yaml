@@ -47,13 +47,19 @@ body:
 #   period: [guide] trots with a 0.45 s period (0.4 s "running trot", 1.1 s crawl); shortest
 #     0.2 s, half the running trot, longest a slow 4 s stroke as for the AIBO.
 servo:
-  # [estimate] position-mode joint gains. kp 100 N·m/rad holds the 12 kg robot within ~0.05 rad
-  # of its targets at the 5–10 N·m a trot needs; at kp 40 the simulated Go1 sagged 13° nose-down
-  # and could not walk (checked in simulation, see docs/performance.md). kv damps the servo;
+  # How the servos are built (quadgait.sim.servo), the same structure as the ERS-210's.
+  # kp [estimate] 4.2 per rad of the 23.7 N·m hip stall torque: 100 N·m/rad, the stiffness the
+  #   simulated Go1 needs to hold its 12 kg within ~0.05 rad at a trot's 5–10 N·m (at 40 N·m/rad
+  #   it sagged 13° nose-down and could not walk; docs/performance.md); Unitree's examples
+  #   command position gains of 20–100 N·m/rad.
+  # kd [estimate] 0.08 per rad/s (≈ 2 N·m·s/rad at the hip) on the error.
+  # latency_frames [estimate] 1: Unitree's low-level commands go over UDP at 500 Hz–1 kHz to
+  #   motor drivers that run their own loops; one 8 ms frame of delay covers it.
   # armature: the rotor's reflected inertia through the 6.33:1 gearbox, ≈ 0.01 kg·m² as in
-  # MuJoCo Menagerie's go1.xml.
-  kp: 100.0
-  kv: 2.0
+  #   MuJoCo Menagerie's go1.xml.
+  kp: 4.2
+  kd: 0.08
+  latency_frames: 1
   armature: 0.01
 
 gait_limits:

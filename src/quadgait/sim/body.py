@@ -23,6 +23,7 @@ import numpy as np
 
 from quadgait.robots import Robot
 from quadgait.sim.model import SERVO_COUNT, Variation, compile_model
+from quadgait.sim.servo import Pipeline
 
 StepSample = Callable[[int, int, np.ndarray], None]
 """Called after each physics step with (substep, group's steps per frame, the group's rows)."""
@@ -57,6 +58,11 @@ class SimulatedBodies:
         self._force = bind("qfrc_actuator")
         self._site_xpos, self.touch = bind("site_xpos"), bind("sensordata")
         self._paw_sites = [self.models[0].site(f"{name}_paw").id for name in robot.legs]
+        self.pipeline = Pipeline(
+            [v.latency_frames(robot) for v in variations],
+            [v.lead(robot) for v in variations],
+            self.frame,
+        )
         self.stand_height = np.zeros(self.count)
         self._speeds = np.zeros((self.count, 12))  # joint speeds at the last step's start
         groups = {k: np.flatnonzero(self.substeps == k) for k in sorted(set(self.substeps))}
@@ -103,15 +109,23 @@ class SimulatedBodies:
             self._ctrl[row, :SERVO_COUNT] = angles
             self.stand_height[row] = data.qpos[2]
             self._speeds[row] = 0.0
+        self.pipeline.stand(rows, joints)
         self.batch.forward(rows)
 
     def write(self, targets: np.ndarray) -> None:
-        """Every robot's 12 joint targets (N, 12), rad."""
-        self._ctrl[:, :SERVO_COUNT] = targets
+        """Every robot's 12 joint targets (N, 12), rad, for the frame about to be stepped:
+        through the servos' command pipeline (`servo.Pipeline`: latency, the target's speed)."""
+        self.pipeline.push(targets)
+
+    @property
+    def controls(self) -> np.ndarray:
+        """(N, 12) the servos' controls at the last physics step, as MuJoCo's `ctrl` holds them."""
+        return self._ctrl[:, :SERVO_COUNT]
 
     def step(self, sample: StepSample | None = None) -> None:
         """One motion frame of physics, one physics step at a time; `sample` after each."""
         for substep, k, ids in self._schedule:
+            self._ctrl[ids, :SERVO_COUNT] = self.pipeline.controls(ids, (substep + 1) / k)
             self._speeds[ids] = self._qvel[ids, 6:]
             self.batch.step(ids, nstep=1)
             if sample is not None:

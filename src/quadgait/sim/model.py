@@ -9,19 +9,17 @@ Leg frames and MuJoCo: the kinematics' leg frame is the body frame seen through 
 frame is, in the body frame, a rotation by θ about det(D)·D·a, and an offset v is D·v; so each
 hinge gets axis det(D)·D·a and each link offset D·v.
 
-Servos (physical honesty): each joint has a position actuator applying
-u = clip(kp·(target − q) − kv·q̇, ±τs) with τs = max_torque·strength, inside the joint's range,
-and the motor's back-EMF as a second actuator on the same joint, a damper −(τs / ω0)·q̇ with ω0
-the no-load speed. The joint's actuator force range clips their sum to ±τs, so the torque at the
-joint is
+Servos (physical honesty, `quadgait.sim.servo`): each joint's servo is a DC motor behind a
+digital PD on the error, with gains as shares of full drive; its torque at the joint is
 
-    τ = clip(u − (τs / ω0)·q̇, −τs, τs):
+    τ = clip(τs·(clip(kp·e + kd·ė, −1, 1) − q̇/ω0), −τs, τs),
 
-driving, it falls linearly to zero at the no-load speed, as in a DC servo (impacts and
-back-driving cannot spin a joint arbitrarily fast); braking, it never exceeds the stall torque
-(the servo's current limit). `joint_torque` reads τ. Targets reach the servos rate-limited to
-the recommended joint speeds by the motion engine. The first `SERVO_COUNT` controls are the
-servos' targets; the back-EMF actuators take no control.
+τs = max_torque·strength the stall torque, ω0 the no-load speed: driving, it falls linearly to
+zero at the no-load speed, as in a DC servo (impacts and back-driving cannot spin a joint
+arbitrarily fast); braking, it never exceeds the stall torque (the current limit).
+`joint_torque` reads τ. The first `SERVO_COUNT` controls are the servos' (their targets, moved
+by the target's speed: `servo.Pipeline`); the back-EMF actuators take no control. Targets reach
+the servos rate-limited to the recommended joint speeds by the motion engine.
 
 Contacts: only the paws, torso and head touch the floor. The floor has priority in contacts,
 so its friction coefficient (a run parameter, by default the robot file's `paw_friction`) is
@@ -37,6 +35,8 @@ import mujoco
 import numpy as np
 
 from quadgait.robots import Chain, Leg, Robot
+from quadgait.sim import servo
+from quadgait.sim.floor import Floor, add_floor
 
 DEFAULT_TIMESTEP = 0.002
 """Physics time step, s (4 steps per 8 ms motion frame)."""
@@ -59,7 +59,9 @@ class Variation:
     ``floor_friction`` replaces the robot file's paw friction; ``timestep`` is the physics step
     (s); ``no_load_speed_scale`` scales every servo's no-load speed; ``floor_softness`` is the
     contact's time constant (s, MuJoCo's solref; its default 0.02 where None): larger is softer,
-    and paws sink deeper.
+    and paws sink deeper. ``gains`` scales the servos' (kp, kd); ``latency`` replaces the robot
+    file's servo latency (frames) where given; ``floor`` is what the robot walks on (None: the
+    flat plane; `quadgait.sim.floor`).
     """
 
     strength: float | tuple[float, ...] = 1.0
@@ -69,6 +71,9 @@ class Variation:
     timestep: float = DEFAULT_TIMESTEP
     no_load_speed_scale: float = 1.0
     floor_softness: float | None = None
+    gains: tuple[float, float] = (1.0, 1.0)
+    latency: int | None = None
+    floor: Floor | None = None
     extra: dict = field(default_factory=dict, compare=False)
 
     @classmethod
@@ -97,6 +102,13 @@ class Variation:
             **settings,
         )
 
+    def latency_frames(self, robot: Robot) -> int:
+        return robot.servo.latency_frames if self.latency is None else self.latency
+
+    def lead(self, robot: Robot) -> float:
+        """kd/kp of this robot's servos, s: how far ahead the target's speed moves a control."""
+        return robot.servo.kd * self.gains[1] / (robot.servo.kp * self.gains[0])
+
     def strengths(self) -> np.ndarray:
         values = np.broadcast_to(np.asarray(self.strength, dtype=float), (12,))
         if not np.all(values > 0):
@@ -122,16 +134,20 @@ def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
-    _add_floor(spec.worldbody, variation.floor_friction or robot.paw_friction, variation)
+    _add_floor(spec, variation.floor_friction or robot.paw_friction, variation)
     torso = _add_torso(spec.worldbody, robot, variation)
     strengths = variation.strengths().reshape(4, 3)
     for index, leg in enumerate(robot.legs.values()):
-        _add_leg(spec, torso, robot, leg, strengths[index])
+        _add_leg(spec, torso, robot, leg, strengths[index], variation.gains)
     _add_back_emf(spec, robot, variation)
     return spec
 
 
 def _check(robot: Robot, variation: Variation) -> None:
+    if not (len(variation.gains) == 2 and all(g > 0 for g in variation.gains)):
+        raise ValueError(f"gains must be two positive scales (kp, kd), got {variation.gains!r}")
+    if variation.latency is not None and not 0 <= variation.latency <= 16:
+        raise ValueError(f"latency must lie in 0…16 frames, got {variation.latency!r}")
     if not variation.timestep > 0:
         raise ValueError(f"timestep must be positive, got {variation.timestep!r}")
     if not robot.body.mass + variation.extra_mass > 0:
@@ -152,18 +168,8 @@ def _check(robot: Robot, variation: Variation) -> None:
         )
 
 
-def _add_floor(world: mujoco.MjsBody, friction: float, variation: Variation) -> None:
-    floor = world.add_geom(
-        name="floor",
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0, 0, 0.05],
-        friction=[friction, 0.005, 0.0001],
-        priority=1,
-        rgba=[0.8, 0.8, 0.75, 1],
-    )
-    floor.condim = 3
-    if variation.floor_softness is not None:
-        floor.solref = [variation.floor_softness, 1.0]
+def _add_floor(spec: mujoco.MjSpec, friction: float, variation: Variation) -> None:
+    add_floor(spec, variation.floor or Floor(), friction, variation.floor_softness)
 
 
 def _add_torso(world: mujoco.MjsBody, robot: Robot, variation: Variation) -> mujoco.MjsBody:
@@ -198,6 +204,7 @@ def _add_leg(
     robot: Robot,
     leg: Leg,
     strengths: np.ndarray,
+    gains: tuple[float, float],
 ) -> None:
     flip = mirror(leg)
     handedness = float(np.prod(flip))  # det(D)
@@ -229,7 +236,7 @@ def _add_leg(
         **limb,
     )
     _add_paw(spec, third, robot, leg, offsets[2])
-    _add_servos(spec, robot, leg, axes, (first, second, third), strengths)
+    _add_servos(spec, robot, leg, axes, (first, second, third), strengths, gains)
 
 
 def _add_paw(
@@ -261,54 +268,27 @@ def _add_paw(
     )
 
 
-def _add_servos(spec, robot: Robot, leg: Leg, axes, bodies, strengths: np.ndarray) -> None:
-    """A hinge per joint in its range, driven by a position servo with a torque limit."""
-    servo = robot.servo
+def _add_servos(spec, robot: Robot, leg: Leg, axes, bodies, strengths, gains) -> None:
+    """A hinge per joint in its range, driven by its servo (`servo.add_servo`)."""
     for joint, axis, parent, strength in zip(leg.joints, axes, bodies, strengths, strict=True):
-        torque = joint.max_torque * strength
         hinge = parent.add_joint(
             name=joint.name,
             type=mujoco.mjtJoint.mjJNT_HINGE,
             axis=list(axis),
             range=[joint.lower, joint.upper],
             limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            armature=servo.armature,
+            armature=robot.servo.armature,
         )
-        # The sum of the servo and its back-EMF never exceeds the stall torque (braking too).
-        hinge.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        hinge.actfrcrange = [-torque, torque]
-        actuator = spec.add_actuator(
-            name=joint.name,
-            target=joint.name,
-            trntype=mujoco.mjtTrn.mjTRN_JOINT,
-        )
-        actuator.set_to_position(kp=servo.kp, kv=servo.kv)
-        actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        actuator.forcerange = [-torque, torque]
-        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        actuator.ctrlrange = [joint.lower, joint.upper]
+        servo.add_servo(spec, hinge, joint, robot.servo, joint.max_torque * strength, gains)
 
 
 def _add_back_emf(spec: mujoco.MjSpec, robot: Robot, variation: Variation) -> None:
-    """One damper actuator per joint, −(τs / ω0)·q̇: torque reaches 0 at the no-load speed.
-
-    Added after all twelve servos, so that controls 0–11 stay the servos' targets.
-    """
-    strengths = variation.strengths()
+    """One back-EMF damper per joint, added after all twelve servos, so that controls 0–11
+    stay the servos'."""
     joints = [joint for leg in robot.legs.values() for joint in leg.joints]
-    for joint, strength in zip(joints, strengths, strict=True):
-        damping = (
-            joint.max_torque * strength / (joint.no_load_speed * variation.no_load_speed_scale)
-        )
-        back_emf = spec.add_actuator(
-            name=f"{joint.name}_back_emf",
-            target=joint.name,
-            trntype=mujoco.mjtTrn.mjTRN_JOINT,
-        )
-        back_emf.gaintype = mujoco.mjtGain.mjGAIN_FIXED
-        back_emf.gainprm[0] = 0.0
-        back_emf.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-        back_emf.biasprm[:3] = [0.0, 0.0, -damping]
+    for joint, strength in zip(joints, variation.strengths(), strict=True):
+        no_load = joint.no_load_speed * variation.no_load_speed_scale
+        servo.add_back_emf(spec, joint, joint.max_torque * strength, no_load)
 
 
 def joint_torque(data: mujoco.MjData) -> np.ndarray:

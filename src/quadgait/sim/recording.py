@@ -16,11 +16,14 @@ from typing import Any
 
 import numpy as np
 
+from quadgait import robots
 from quadgait.calibration import Calibration
 from quadgait.gait import Gait
 from quadgait.odometry import Odometry
 from quadgait.record import Recorder
+from quadgait.sim.floor import Floor
 from quadgait.sim.model import Variation
+from quadgait.sim.servo import controls_for
 
 
 @dataclass
@@ -81,8 +84,20 @@ class Recording:
             joint_names=np.array(joint_names),
             timestep=np.nan if self.timestep is None else self.timestep,
             floor_friction=np.nan if self.floor_friction is None else self.floor_friction,
+            **self._controls(),
         )
         os.replace(temporary, path)
+
+    def _controls(self) -> dict[str, np.ndarray]:
+        """A simulated run's servo controls at every physics step (`servo.controls_for`):
+        `controls` (T − 1, steps per frame, 12); empty for a run without its robot's name."""
+        if self.robot is None or self.frame is None or self.timestep is None:
+            return {}
+        robot = robots.load(self.robot)
+        variation = self.variation or Variation()
+        substeps = round(self.frame / self.timestep)
+        latency, lead = variation.latency_frames(robot), variation.lead(robot)
+        return {"controls": controls_for(self.targets, latency, lead, self.frame, substeps)}
 
     def save_mcap(
         self,
@@ -156,4 +171,6 @@ def variation_from(settings: dict[str, Any] | None) -> Variation:
     if unknown:
         raise ValueError(f"unknown robot variation settings: {', '.join(sorted(unknown))}")
     tuples = {key: tuple(value) for key, value in settings.items() if isinstance(value, list)}
-    return Variation(**{**settings, **tuples})
+    floor = settings.get("floor")
+    floors = {"floor": Floor(**floor)} if isinstance(floor, dict) else {}
+    return Variation(**{**settings, **tuples, **floors})

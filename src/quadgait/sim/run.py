@@ -2,7 +2,8 @@
 
 `walk_batch` runs N simulated robots at once (`quadgait.sim.body`) — each its own gait,
 command and `Variation` — with the batched motion engine computing every robot's frame in one
-call. `walk` is one such run, `walk_robust` one command under every `ROBUST_CONDITIONS` pair.
+call. `walk` is one such run, `walk_robust` one command under every condition of the robust set
+(`quadgait.sim.conditions`: time steps, frictions, uneven floors, servo variations).
 `replay` re-simulates a recording's joint targets (`quadgait replay --physics`).
 What is measured, and how, is `quadgait.measure`: the torso's velocity in its heading frame,
 tilt, falls, slip, sinking, swing contact, joint speeds and torques at every physics step.
@@ -10,7 +11,6 @@ tilt, falls, slip, sinking, swing contact, joint speeds and torques at every phy
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable, Sequence
 
@@ -22,6 +22,7 @@ from quadgait.gait import Gait
 from quadgait.measure import WalkResult
 from quadgait.robots import Robot
 from quadgait.sim.body import SimulatedBodies
+from quadgait.sim.conditions import ROBUST_CONDITIONS
 from quadgait.sim.model import Variation
 from quadgait.sim.recording import Recording
 
@@ -104,6 +105,7 @@ def walk_batch(
 
     loaded = log.touch > measure.load_threshold(robot)
     contact = measure.contact_threshold(robot)
+    swing_load = measure.swing_load_threshold(robot)
     results = []
     for row, variation in enumerate(variations):
         trace = measure.Trace(
@@ -114,6 +116,7 @@ def walk_batch(
             samples.torques(row),
             samples.swing_contact(row, contact),
             settle_frames,
+            samples.swing_contact(row, swing_load),
         )
         run = (commands[row], engine.command[row], bodies.stand_height[row])
         conditions = _conditions(robot, variation, run, (frame, seconds, settle))
@@ -299,15 +302,6 @@ def replay(
     return torso
 
 
-ROBUST_CONDITIONS: tuple[tuple[float, float], ...] = (
-    (0.002, 0.8),
-    (0.002, 1.0),
-    (0.001, 0.8),
-    (0.001, 1.0),
-)
-"""(physics time step s, floor friction) pairs a figure must hold across to count."""
-
-
 def walk_robust(
     robot: Robot,
     gait: Gait,
@@ -315,13 +309,18 @@ def walk_robust(
     seconds: float = 5.0,
     settle: float = 1.0,
     variation: Variation | None = None,
+    seed: int = 0,
+    threads: int = 0,
 ) -> tuple[WalkResult, list[WalkResult]]:
-    """The same walk at every `ROBUST_CONDITIONS` pair, in one batch; (worst, all four)."""
+    """The same walk under every `ROBUST_CONDITIONS` condition (its uneven floors drawn from
+    `seed`), in one batch; (worst, all)."""
     base = variation or Variation()
+    count = len(ROBUST_CONDITIONS)
     variations = [
-        dataclasses.replace(base, floor_friction=friction, timestep=timestep)
-        for timestep, friction in ROBUST_CONDITIONS
+        condition.variation(robot, base, seed * count + number)
+        for number, condition in enumerate(ROBUST_CONDITIONS)
     ]
-    count = len(variations)
-    results, _ = walk_batch(robot, [gait] * count, [command] * count, seconds, settle, variations)
+    results, _ = walk_batch(
+        robot, [gait] * count, [command] * count, seconds, settle, variations, threads=threads
+    )
     return measure.worst(results, command), results

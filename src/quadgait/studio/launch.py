@@ -19,6 +19,8 @@ import threading
 import time
 from pathlib import Path
 
+from quadgait import gait as gait_module
+from quadgait import robots, stopping
 from quadgait.link.protocol import DEFAULT_PORT
 
 LISTENING = re.compile(r"listening on (\S+):(\d+)")
@@ -71,6 +73,13 @@ def _end_with_parent() -> None:
     libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
+def check_simulated(model: str, gait: str | None) -> None:
+    """Raise ValueError (the message `quadgait walk` gives) for a robot or gait that the
+    simulated robot would refuse, before its process is started (seconds) to refuse it."""
+    robot = robots.load(model)
+    gait_module.resolve(gait or robot.default_gait, robot)
+
+
 class SimulatedRobot:
     """A `quadgait robot` process on this machine, on loopback; `close` ends it."""
 
@@ -83,12 +92,16 @@ class SimulatedRobot:
         recordings_dir: str = "robot-recordings",
     ) -> None:
         self.output: list[str] = []
+        check_simulated(model, gait)
         ensure_free("127.0.0.1", port, "--robot-port")
         self.process, self.port = self._start(model, gait, port, gaits_dir, recordings_dir)
         if self.process is None:
             output = "".join(self.output[-20:])
             if "address already in use" in output:  # taken between the check and the start
                 ensure_free("127.0.0.1", port, "--robot-port")
+            said = output.rpartition("quadgait: error: ")
+            if said[1]:  # the robot's own clear message, for a check not made above
+                raise ValueError(f"the simulated robot did not start: {said[2].strip()}")
             raise RuntimeError("the simulated robot did not start:\n" + output)
         self.host = "127.0.0.1"
         threading.Thread(target=self._drain, name="robot-output", daemon=True).start()
@@ -141,9 +154,6 @@ class SimulatedRobot:
                 self.process.wait()
 
 
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt
-
 
 def run(
     robot: str | None = None,
@@ -167,12 +177,11 @@ def run(
     if secret is not None:
         check_secret(secret)  # before the robot's start is spent
 
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _interrupt)  # `kill` ends the robot it started, too
     ensure_free(host, port, "--port")  # before the robot's start (seconds) is spent
     simulated = None
     if robot is None:
         model = model or "ers210"
+        check_simulated(model, gait)  # a bad --model or --gait: one message, not a traceback
         print(f"starting the simulated {model} …", flush=True)
         simulated = SimulatedRobot(model, gait, robot_port, gaits_dir, recordings_dir)
         address = (simulated.host, simulated.port)
@@ -185,13 +194,10 @@ def run(
         print(f"quadgait studio: open {studio.url} in a browser (Ctrl-C stops)", flush=True)
         if studio.secret is not None:
             print(secret_note(studio.host, secret is None), flush=True)
-        while True:
-            time.sleep(1.0)
+        while not stopping.wait(1.0):  # Ctrl-C or SIGTERM: stop (and end the robot started)
             if simulated is not None and simulated.process.poll() is not None:
                 print("the simulated robot stopped:\n" + "".join(simulated.output[-10:]))
                 break
-    except KeyboardInterrupt:
-        pass
     finally:
         if studio is not None:
             studio.close()

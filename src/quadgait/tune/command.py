@@ -64,6 +64,15 @@ def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]
     )
     tune.add_argument("--study", help="study name (default: ROBOT-OBJECTIVE-SAMPLER)")
     tune.add_argument("--jobs", type=int, default=1, help="worker processes on this machine (1)")
+    tune.add_argument(
+        "--heartbeat",
+        type=int,
+        default=study.storage_module.HEARTBEAT,
+        metavar="SECONDS",
+        help="how often a worker tells the storage its running trials live (60 s); a trial "
+        f"silent for {study.storage_module.GRACE} heartbeats is a dead worker's, and the "
+        "others fail it",
+    )
     _search_options(tune)
     tune.add_argument(
         "--finalists",
@@ -126,6 +135,7 @@ def settings_from(arguments: argparse.Namespace) -> study.Settings:
         batch=arguments.batch,
         sigma=arguments.sigma,
         threads=max(1, (os.cpu_count() or 1) // arguments.jobs),
+        heartbeat=arguments.heartbeat,
     )
 
 

@@ -2,22 +2,26 @@
 
 A trial walks one gait at the largest command its step limits allow (`quadgait walk --max`) in
 each direction the objective names, on every robot of a `Conditions` set at once (one
-`mujoco.batch` run): the robust physics conditions (time step 2 and 1 ms × floor friction 0.8
-and 1.0) for the nominal robot and for robots varied as real ones are (servo strength ±15%,
-centre of mass moved up to 10 mm, up to 10% extra mass). Per direction it keeps the worst of
+`mujoco.batch` run): the robust conditions (`quadgait.sim.conditions`: time steps, floor
+frictions, uneven floors with edges, servo gains and latency) for the nominal robot and for
+robots varied as real ones are (servo strength ±15%, centre of mass moved up to 10 mm, up to
+10% extra mass). Per direction it keeps the worst of
 all those runs:
 
 * speed: the body's measured speed along the direction (a fall, or a roll or pitch past the
   space's tilt limit, counts as no progress at all);
-* swing contact: the share of swing time a paw touched the floor (every physics step);
+* swing contact: the share of swing time a paw touched the floor (every physics step), and
+  swing load, the share in which a swing paw carried more than a fifth of the weight;
 * joints past their no-load speed, torques past the stall torque: shares of physics steps.
 
 The score is each direction's worst speed as a share of a reference figure (for the ERS-210
 the paper's: 224 mm/s forward and backward, 200 mm/s sideways, 2.2 rad/s turning; for other
 robots 1 m/s and 1 rad/s, so that there the score is the speed itself), less penalties for
-swing contact above the space's limit and for any joint past what its motor can do; `omni`
-takes the least over the four directions. A gait that dragged its paws or overdrove a joint
-scores below one that did not, however fast its body went.
+any joint past what its motor can do, for a body that made less than `TRACKING` of its
+command, and for swing contact above the space's limit (the shipped spaces set none: the robust
+set's uneven floors judge a dragging paw, `quadgait.sim.conditions`); `omni` takes the least
+over the four directions. A gait that overdrove a joint scores below one that did not, however
+fast its body went.
 """
 
 from __future__ import annotations
@@ -34,8 +38,9 @@ from quadgait.gait import Gait, GaitError, check
 from quadgait.gait_arrays import GaitArrays
 from quadgait.measure import WalkResult
 from quadgait.robots import Robot
+from quadgait.sim.conditions import ROBUST_CONDITIONS, Condition
 from quadgait.sim.model import Variation
-from quadgait.sim.run import ROBUST_CONDITIONS, walk_batch
+from quadgait.sim.run import walk_batch
 
 PAPER_FIGURES = {"forward": 0.224, "backward": 0.224, "sideways": 0.200, "turn": 2.2}
 """The paper's hand-designed trot on the real ERS-210: m/s, m/s, m/s (to the right), rad/s."""
@@ -79,25 +84,28 @@ class Conditions:
         seed: int,
         seconds: float = 4.0,
         settle: float = 1.0,
-        physics: Sequence[tuple[float, float]] = ROBUST_CONDITIONS,
+        physics: Sequence[Condition] = ROBUST_CONDITIONS,
         base: Variation | None = None,
     ) -> Conditions:
-        """Each (time step, friction) pair in `physics` for the nominal robot and for
-        `robots − 1` varied ones drawn from `seed` (`Variation.sample`)."""
+        """Each condition in `physics` for the nominal robot and for `robots − 1` varied ones
+        drawn from `seed` (`Variation.sample`); the uneven floors drawn from `seed` too, one
+        per condition, the same for every robot and every trial of a search."""
         base = base or Variation()
         rng = np.random.default_rng(seed)
         drawn = [Variation()] + [Variation.sample(rng, robot.total_mass) for _ in range(robots - 1)]
         variations = tuple(
-            dataclasses.replace(
-                base,
-                strength=tuple((one.strengths() * base.strengths()).tolist()),
-                com_offset=one.com_offset,
-                extra_mass=base.extra_mass + one.extra_mass,
-                floor_friction=friction,
-                timestep=timestep,
+            condition.variation(
+                robot,
+                dataclasses.replace(
+                    base,
+                    strength=tuple((one.strengths() * base.strengths()).tolist()),
+                    com_offset=one.com_offset,
+                    extra_mass=base.extra_mass + one.extra_mass,
+                ),
+                seed * len(physics) + number,
             )
             for one in drawn
-            for timestep, friction in physics
+            for number, condition in enumerate(physics)
         )
         return cls(variations, seconds, settle)
 
@@ -111,7 +119,10 @@ class DirectionScore:
     speed: float
     share_of_reference: float
     upright: bool
+    standing_share: float
+    mean_share: float
     swing_contact: float
+    swing_load: float
     over_no_load_speed: float
     over_stall_torque: float
     roll_max: float
@@ -144,7 +155,7 @@ def evaluate(
     gaits: Sequence[Gait | None],
     objective: str,
     conditions: Conditions,
-    swing_contact_limit: float = 0.08,
+    swing_contact_limit: float = 1.0,
     tilt_limit: float = math.radians(15.0),
     threads: int = 0,
     reasons: Sequence[str] = (),
@@ -221,13 +232,20 @@ def _direction_score(
         )
     )
     upright = all(standing)
+    held = [
+        speed_along(r, direction) if up else min(0.0, speed_along(r, direction))
+        for r, up in zip(results, standing, strict=True)
+    ]
     return DirectionScore(
         direction=direction,
         command=float(sign * command[axis]),
         speed=round(speed, 5),
         share_of_reference=round(speed / figure, 4),
         upright=upright,
+        standing_share=round(float(np.mean(standing)), 4),
+        mean_share=round(float(np.mean(held)) / figure, 4),
         swing_contact=max(r.swing_contact for r in results),
+        swing_load=max(r.swing_load for r in results),
         over_no_load_speed=max(r.over_no_load_speed for r in results),
         over_stall_torque=max(r.over_stall_torque for r in results),
         roll_max=max(r.roll_max for r in results),
@@ -237,15 +255,26 @@ def _direction_score(
     )
 
 
+TRACKING = 0.8
+"""The least share of its command a gait's body should make (a command means what it says):
+below it, the shortfall costs score one for one."""
+GUIDE = 0.25
+"""Weight of the mean over the runs beside the worst in the score, and of the share of runs
+left standing: a gait that falls under one condition still scores below one that holds under
+all, but the search can tell it from one that falls under every condition."""
+
+
 def _value(directions: Sequence[DirectionScore], swing_contact_limit: float) -> float:
     values = []
     for one in directions:
-        penalty = (
+        tracking = one.speed / one.command if one.command > 0 else 1.0
+        penalty = PENALTY * (
             max(0.0, one.swing_contact - swing_contact_limit)
             + one.over_no_load_speed
             + one.over_stall_torque
-        )
-        values.append(one.share_of_reference - PENALTY * penalty)
+        ) + max(0.0, TRACKING - tracking)
+        guide = GUIDE * (one.mean_share - one.share_of_reference) - GUIDE * (1 - one.standing_share)
+        values.append(one.share_of_reference + guide - penalty)
     return round(float(min(values)), 5)
 
 

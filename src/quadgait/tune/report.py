@@ -36,6 +36,7 @@ from quadgait.files import write_atomically
 from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
 from quadgait.robots import Robot
+from quadgait.sim.conditions import VERIFY_CONDITIONS
 from quadgait.sim.recording import Recording
 from quadgait.sim.run import walk
 from quadgait.tune.objective import (
@@ -47,13 +48,8 @@ from quadgait.tune.objective import (
     reference,
 )
 
-VERIFY_PHYSICS: tuple[tuple[float, float], ...] = (
-    (0.002, 0.7),
-    (0.001, 0.9),
-    (0.0005, 1.1),
-    (0.002, 1.2),
-)
-"""(time step s, floor friction) pairs of the verification; the search sees none of them."""
+VERIFY_PHYSICS = VERIFY_CONDITIONS
+"""The verification's conditions (`quadgait.sim.conditions`); the search sees none of them."""
 VERIFY_SEED_OFFSET = 10_000
 """Verification robots are drawn from seed + this, never from the search's seed."""
 RERANK_SEED_OFFSET = 5_000
@@ -67,7 +63,7 @@ def rerank(
     seed: int,
     robots: int = 6,
     seconds: float = 6.0,
-    swing_contact_limit: float = 0.08,
+    swing_contact_limit: float = 1.0,
     tilt_limit: float = math.radians(15.0),
     threads: int = 0,
     should_stop: Callable[[], bool] = stopping.requested,
@@ -107,7 +103,7 @@ def verify(
     seed: int,
     robots: int = 4,
     seconds: float = 8.0,
-    swing_contact_limit: float = 0.10,
+    swing_contact_limit: float = 1.0,
     tilt_limit: float = math.radians(15.0),
     threads: int = 0,
     should_stop: Callable[[], bool] = stopping.requested,
@@ -162,9 +158,8 @@ def record_verification(
         should_stop=should_stop,
     )
     recording.save_mcap(path, robot.joint_names, "quadgait tune (verification)")
-    timestep, friction = VERIFY_PHYSICS[0]
     described = (
-        f"the first fresh robot, {timestep * 1000:g} ms / μ {friction:g}, {direction} at its "
+        f"the first fresh robot, {VERIFY_PHYSICS[0].describe()}, {direction} at its "
         f"largest command, {seconds:g} s"
     )
     return recording, described
@@ -240,7 +235,7 @@ def write(
             "robots": verification.robots,
             "seconds": verification.seconds,
             "seed": verification.seed,
-            "physics": [list(pair) for pair in VERIFY_PHYSICS],
+            "physics": [condition.describe() for condition in VERIFY_PHYSICS],
             **verification.score.as_dict(),
         },
     }
@@ -249,6 +244,10 @@ def write(
     markdown = Path(f"{stem}.report.md")
     write_atomically(markdown, _markdown(output, robot, gait, objective, summary, verification))
     return [markdown, picture, json_path]
+
+
+def _swing_rule(limit: float) -> str:
+    return "" if limit >= 1 else f", swing contact ≤ {limit:.0%}"
 
 
 def _markdown(
@@ -275,12 +274,12 @@ def _markdown(
     if verification is None:
         lines.append("Not verified (--no-verify).")
     else:
-        physics = ", ".join(f"{step * 1000:g} ms / μ {mu:g}" for step, mu in VERIFY_PHYSICS)
+        physics = "; ".join(condition.describe() for condition in VERIFY_PHYSICS)
         lines += [
             f"{verification.robots} fresh simulated robots (seed {verification.seed}) × "
             f"{len(VERIFY_PHYSICS)} physics conditions ({physics}), {verification.seconds:g} s "
-            "each; worst run shown. Honest (upright, swing contact ≤ "
-            f"{verification.swing_contact_limit:.0%}, no joint past its motor's limits): "
+            "each; worst run shown. Honest (upright on every floor, no joint past its motor's "
+            f"limits{_swing_rule(verification.swing_contact_limit)}): "
             f"**{'yes' if verification.honest else 'no'}**.",
             "",
             "| direction | command | measured (worst) | reference | share | swing contact "

@@ -13,6 +13,7 @@ import contextlib
 import os
 import random
 import socket
+import threading
 import time
 
 import optuna
@@ -26,14 +27,22 @@ def worker_name() -> str:
     return f"{HOST}:{os.getpid()}"
 
 
-def connect(url: str, attempts: int = 5) -> optuna.storages.RDBStorage:
+HEARTBEAT = 60
+"""Seconds between a worker's heartbeats for its running trials (`quadgait tune --heartbeat`)."""
+GRACE = 5
+"""A running trial whose heartbeat is older than GRACE heartbeats is its dead worker's."""
+
+
+def connect(url: str, attempts: int = 5, heartbeat: int = HEARTBEAT) -> optuna.storages.RDBStorage:
     """The study's storage. Workers that start together on a fresh database race to create
     Optuna's tables (PostgreSQL: "duplicate key value violates unique constraint
     pg_type_typname_nsp_index"; SQLite: "table ... already exists", "database is locked");
     the loser's transaction is rolled back, and it tries again and finds them made."""
     for attempt in range(attempts):
         try:
-            return optuna.storages.RDBStorage(url, heartbeat_interval=60, grace_period=300)
+            return optuna.storages.RDBStorage(
+                url, heartbeat_interval=heartbeat, grace_period=GRACE * heartbeat
+            )
         except (
             sqlalchemy.exc.IntegrityError,
             sqlalchemy.exc.ProgrammingError,
@@ -45,10 +54,42 @@ def connect(url: str, attempts: int = 5) -> optuna.storages.RDBStorage:
     raise AssertionError("not reached")
 
 
+class Heartbeat:
+    """Within `with Heartbeat(study, trials):`, a thread records the trials' heartbeats every
+    `interval` seconds, so that however long their batch runs, no other worker takes them for
+    a dead worker's. Only a worker that is gone (killed, its machine off) stops beating."""
+
+    def __init__(self, study: optuna.Study, trials, interval: float) -> None:
+        self.study, self.interval = study, interval
+        self.ids = [trial._trial_id for trial in trials]
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._beat, name="trial-heartbeat", daemon=True)
+
+    def __enter__(self) -> Heartbeat:
+        self._record()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join()
+
+    def _beat(self) -> None:
+        while not self._stop.wait(self.interval):
+            self._record()
+
+    def _record(self) -> None:
+        for trial_id in self.ids:
+            # a trial failed under it (or a busy database for a moment): the next beat will do
+            with contextlib.suppress(Exception):
+                self.study._storage.record_heartbeat(trial_id)
+
+
 def fail_orphans(study: optuna.Study) -> int:
     """Mark failed the running (or queued) trials whose worker is gone: a process of this
-    machine that no longer lives, or (any machine) one whose heartbeat stopped. Returns how
-    many."""
+    machine that no longer lives, or (any machine) one whose heartbeat stopped (for GRACE
+    heartbeats: a worker beats for its trials while they run, `Heartbeat`). Every worker
+    calls this before each batch. Returns how many."""
     failed = 0
     with contextlib.suppress(Exception):
         failed += len(optuna.storages.fail_stale_trials(study) or [])

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import sys
 import time
 import warnings
 from collections.abc import Callable
@@ -64,6 +65,7 @@ class Settings:
     batch: int = 8
     threads: int = 0
     sigma: float = 0.1
+    heartbeat: int = storage_module.HEARTBEAT
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -74,6 +76,8 @@ class Settings:
             raise ValueError("trials, batch and robots must be at least 1")
         if not 0 < self.sigma <= 1:
             raise ValueError(f"sigma must lie in (0, 1], got {self.sigma!r}")
+        if self.heartbeat < 1:
+            raise ValueError(f"heartbeat must be at least 1 s, got {self.heartbeat!r}")
 
     @property
     def storage_url(self) -> str:
@@ -99,7 +103,7 @@ class Progress:
 def open_study(settings: Settings) -> optuna.Study:
     """Create the study, or load it to continue; fail the trials dead workers left running."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    storage = storage_module.connect(settings.storage_url)
+    storage = storage_module.connect(settings.storage_url, heartbeat=settings.heartbeat)
     study = optuna.create_study(
         storage=storage,
         study_name=settings.study_name,
@@ -159,6 +163,7 @@ def work(
     worker = storage_module.worker_name()
     try:
         while not should_stop():
+            storage_module.fail_orphans(study)  # a dead worker's trials: failed by the living
             trials = _ask(settings, study, policy, worker)
             if trials is None:
                 break
@@ -166,20 +171,20 @@ def work(
                 continue
             candidates = [_candidate(settings, checker, trial) for trial in trials]
             gaits = [gait for gait, _ in candidates]
-            scores = evaluate(
-                settings.robot,
-                gaits,
-                settings.objective,
-                conditions,
-                settings.space.swing_contact,
-                settings.space.tilt,
-                settings.threads,
-                [reason for _, reason in candidates],
-                should_stop=should_stop,
-            )
+            with storage_module.Heartbeat(study, trials, settings.heartbeat):
+                scores = evaluate(
+                    settings.robot,
+                    gaits,
+                    settings.objective,
+                    conditions,
+                    settings.space.swing_contact,
+                    settings.space.tilt,
+                    settings.threads,
+                    [reason for _, reason in candidates],
+                    should_stop=should_stop,
+                )
             for trial, gait, score in zip(trials, gaits, scores, strict=True):
-                _remember(trial, gait, score)
-                study.tell(trial, score.value)
+                _tell(study, trial, gait, score, worker)
             if settings.sampler == "policy-gradient":  # the policy's own points, in order
                 own = [i for i, t in enumerate(trials) if t.user_attrs.get("policy")]
                 policy.tell(
@@ -257,6 +262,20 @@ def _candidate(
 
 def _gait_name(settings: Settings) -> str:
     return settings.output.stem
+
+
+def _tell(study: optuna.Study, trial: optuna.Trial, gait: Gait | None, score: Score, worker: str):
+    """Store a trial's result. One that another worker failed under this one (it took this
+    worker for dead) is left as it is, and said so: the work goes on with the next batch."""
+    try:
+        _remember(trial, gait, score)
+        study.tell(trial, score.value)
+    except optuna.exceptions.UpdateFinishedTrialError:
+        print(
+            f"worker {worker}: trial {trial.number} was failed by another worker while it ran "
+            "(it took this one for dead); its result is dropped, the search goes on",
+            file=sys.stderr,
+        )
 
 
 def _remember(trial: optuna.Trial, gait: Gait | None, score: Score) -> None:

@@ -10,8 +10,8 @@ fixed:
   left_right_phase: 0.5    # a trot: diagonal pairs together (α = 0.5, φ = 0)
   diagonal_phase: 0.0
 parameters:
-  front_height: [0.080, 0.150]     # FH, m
-  back_height: [0.080, 0.150]      # BH, m
+  front_height: [0.065, 0.150]     # FH, m: down to the crouch of published fast walks (70–77)
+  back_height: [0.080, 0.150]      # BH, m (published fast walks: 108–112)
   front_foot.x: [-0.030, 0.050]    # stroke centres relative to the shoulder, m
   front_foot.y: [-0.010, 0.040]
   back_foot.x: [-0.030, 0.050]
@@ -27,7 +27,9 @@ parameters:
   back_lead: [0.0, 0.06]
   step_fraction: [0.10, 0.90]      # share of the reach-limited step the gait uses
 constraints:
-  swing_contact: 0.08      # the search keeps a margin under the 10% a result may have
+  # no limit on swing contact: a speed counts when it holds on the uneven floors of the robust
+  # set (quadgait.sim.conditions), where a dragging paw catches on the ridges
+  swing_contact: 1.0
   tilt: 12                 # degrees of roll or pitch: a margin under the 15° a result may
                            # have; the fastest trots pitch ~9° and nose-dive when the centre
                            # of mass sits 3-4 mm further forward

@@ -26,5 +26,7 @@ parameters:
   back_lead: [0.0, 0.05]
   step_fraction: [0.10, 1.0]
 constraints:
-  swing_contact: 0.08
+  # no limit on swing contact: a speed counts when it holds on the uneven floors of the robust
+  # set (quadgait.sim.conditions), where a dragging paw catches on the ridges
+  swing_contact: 1.0
   tilt: 15

@@ -1,0 +1,92 @@
+"""Which conditions must a speed hold across to count? The robust set, and the verification's.
+
+A search exploits any flaw of a simulation: one lucky physics time step, one servo estimate, a
+paw dragging on a perfectly flat, perfectly known floor. So a speed counts only as the worst
+over a set of conditions, each a physics time step, a floor friction, a floor (flat, or uneven
+with edges: `quadgait.sim.floor`) and servos that are not exactly the model (gains scaled,
+latency a frame more or less). The factors are not crossed in full (that would be hundreds of
+runs a trial); each condition takes a different corner of them, so that every level of every
+factor is met at least once:
+
+- time steps 2 and 1 ms (search), 0.5 ms too (verification);
+- floor frictions 0.6 to 1.2;
+- floors flat, with bumps, with ridges and steps 2–4 mm high (carpet seams, field lines,
+  cables: what a dragging paw catches on), mixed; a new floor for each run's seed;
+- servo gains kp and kd each ±30%, latency ±1 frame.
+
+`ROBUST_CONDITIONS` is the set that `quadgait walk --robust`, the tuner's trials and
+`calibrate`'s verification walk; `VERIFY_CONDITIONS` the tuner's verification, which the search
+never sees (other frictions, floors, time steps, servo corners).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from quadgait.robots import Robot
+from quadgait.sim.floor import Floor
+from quadgait.sim.model import Variation
+
+FLOOR_SIZE = 6.0
+"""The uneven floors' side, m: 8 s at 0.35 m/s from the origin, in any direction, stays on it."""
+FLOOR_CELL = 0.0025
+"""Their grid, m: a 10 mm ridge spans 4 cells and its edges rise over one, steeper (39° at
+2 mm) than the line along which a 14 mm paw meets an edge's corner (31°), so that a paw
+catches the corner as it would a real edge instead of pushing up a ramp (at 4 mm cells the
+edge leans 27°). 5.8 M points, 23 MB a model, compiled in about 0.1 s; walking on it costs
+2.7–3× the plane."""
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One physics condition: time step (s), floor friction, floor kind and height (m), the
+    servos' (kp, kd) scales and their latency's change (frames)."""
+
+    timestep: float
+    friction: float
+    floor: str = "flat"
+    floor_height: float = 0.0
+    gains: tuple[float, float] = (1.0, 1.0)
+    latency: int = 0
+
+    def variation(self, robot: Robot, base: Variation, seed: int) -> Variation:
+        """`base` (a robot's own variation: strengths, mass, ...) under this condition, on the
+        floor drawn from `seed`."""
+        floor = None
+        if self.floor != "flat":
+            floor = Floor(self.floor, self.floor_height, seed, size=FLOOR_SIZE, cell=FLOOR_CELL)
+        return dataclasses.replace(
+            base,
+            timestep=self.timestep,
+            floor_friction=self.friction,
+            floor=floor,
+            gains=(base.gains[0] * self.gains[0], base.gains[1] * self.gains[1]),
+            latency=max(0, base.latency_frames(robot) + self.latency),
+        )
+
+    def describe(self) -> str:
+        floor = "flat" if self.floor == "flat" else f"{self.floor} {self.floor_height * 1e3:g} mm"
+        servo = ""
+        if self.gains != (1.0, 1.0) or self.latency:
+            servo = f", kp×{self.gains[0]:g} kd×{self.gains[1]:g}, latency {self.latency:+d}"
+        return f"{self.timestep * 1e3:g} ms, μ {self.friction:g}, {floor}{servo}"
+
+
+ROBUST_CONDITIONS: tuple[Condition, ...] = (
+    Condition(0.002, 0.9),
+    Condition(0.001, 0.6, "ridges", 0.003, (0.7, 1.3), +1),
+    Condition(0.002, 1.2, "mixed", 0.003, (1.3, 0.7), -1),
+    Condition(0.001, 0.8, "ridges", 0.002, (1.3, 1.3), 0),
+    Condition(0.002, 0.7, "bumps", 0.003, (0.7, 0.7), +1),
+    Condition(0.001, 1.0, "mixed", 0.004, (1.0, 1.0), -1),
+)
+"""The conditions a figure must hold across to count (each run's floor from its seed)."""
+
+VERIFY_CONDITIONS: tuple[Condition, ...] = (
+    Condition(0.002, 0.65, "ridges", 0.004, (0.75, 1.25), +1),
+    Condition(0.001, 1.1, "mixed", 0.003, (1.25, 0.75), -1),
+    Condition(0.0005, 0.9, "bumps", 0.002, (1.0, 1.0), 0),
+    Condition(0.002, 1.15, "ridges", 0.0025, (1.2, 1.2), +1),
+)
+"""The tuner's verification: conditions the search never sees."""
