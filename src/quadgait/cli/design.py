@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from quadgait import __version__, kinematics, robots
+from quadgait import __version__, gait_record, kinematics, robots
 from quadgait import gait as gait_module
 from quadgait.cli.options import command_options, robot_option
 from quadgait.command import Command
@@ -132,10 +132,16 @@ def _gait_list(arguments: argparse.Namespace) -> None:
     names = [arguments.robot] if arguments.robot else robots.available()
     chosen = [robots.load(name) for name in names]
     listing = []
+    record = gait_record.load()
     for path in gait_module.gait_files():
         preset = gait_module.load(path)
         verdicts = {robot.name: walkable(robot, preset) for robot in chosen}
-        listing.append((path.stem, preset, verdicts))
+        physics = {
+            robot.name: gait_record.verdict(robot, path.stem, record)
+            for robot in chosen
+            if verdicts[robot.name].ok
+        }
+        listing.append((path.stem, preset, verdicts, physics))
     if arguments.json:
         print(json.dumps({
             name: {
@@ -143,15 +149,17 @@ def _gait_list(arguments: argparse.Namespace) -> None:
                 "walkable": {robot: verdict.ok for robot, verdict in verdicts.items()},
                 "largest_forward_m_s": {r: v.forward for r, v in verdicts.items() if v.ok},
                 "why_not": {r: v.why_not for r, v in verdicts.items() if not v.ok},
+                "physics": {r: {"walks": v.walks, "said": v.said} for r, v in physics.items()},
             }
-            for name, preset, verdicts in listing
+            for name, preset, verdicts, physics in listing
         }))  # fmt: skip
         return
-    for name, preset, verdicts in listing:
+    for name, preset, verdicts, physics in listing:
         print(f"{name:12s} {preset.description}")
         for robot, verdict in verdicts.items():
             if verdict.ok:
-                said = f"can walk it, up to vx {verdict.forward:.3f} m/s commanded"
+                said = f"can take it, up to vx {verdict.forward:.3f} m/s commanded; "
+                said += f"measured: {physics[robot].said}"
             else:
                 said = f"cannot: {verdict.why_not}"
             print(f"{'':12s}   {robot}: {said}")
@@ -167,7 +175,10 @@ def _gait_show(arguments: argparse.Namespace) -> None:
     print(gait.to_yaml(), end="")
     print(f"# on {robot.name}:")
     for key in ("leg_phase_offsets", "max_step_forward_m", "largest_command", "stance_speed_limit"):
-        print(f"#   {key}: {data[key]}")
+        shown = data[key]
+        if key in ("largest_command", "stance_speed_limit"):  # to 1 mm/s and 1 mrad/s (--json: all)
+            shown = {name: round(value, 3) for name, value in shown.items()}
+        print(f"#   {key}: {shown}")
     print("#   (largest_command: what the step limits allow; stance_speed_limit: what the")
     print("#   joint speed limits allow a stance paw here; `quadgait walk` measures real speed)")
     at_top = data["commanded_at_largest_forward"]
