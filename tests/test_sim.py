@@ -343,3 +343,14 @@ def test_swing_contact_is_measured_every_physics_step_and_grows_when_paws_barely
     lifted, dragged = runs
     assert 0 <= lifted.swing_contact < dragged.swing_contact <= 1
     assert dragged.swing_contact > 0.9  # no lift at all: the swing paws never leave the floor
+
+
+def test_swing_contact_is_judged_on_the_legs_the_servos_swing_not_the_engines_frame():
+    """The servos act `latency` frames after the engine: a leg the engine has just lifted is
+    still on the floor. Judged on the engine's own frame, a delayed gait would count its stance
+    paws as swing paws on the floor; judged as the servos act, a periodic gait measures the
+    same with any latency."""
+    command = [(0.1, 0.0, 0.0)] * 2
+    variations = [sim_model.Variation(latency=0), sim_model.Variation(latency=6)]
+    now, later = run.walk_batch(ERS210, [DEFAULT] * 2, command, 2.5, 1.0, variations)[0]
+    assert later.swing_contact == pytest.approx(now.swing_contact, abs=0.03)

@@ -89,6 +89,11 @@ def walk_batch(
     log = _FrameLog(bodies, frames, full=record)
     log.take(0, engine.targets)
     log.take_engine(0, np.zeros_like(commands), engine, 0.0)
+    # Which legs swing, as the servos act: the engine's flags of `latency` frames before
+    # (before the first frames, the standing pose: every leg in stance).
+    latency = bodies.pipeline.latencies
+    stance = np.ones((frames + int(latency.max(initial=0)), count, 4), dtype=bool)
+    rows = np.arange(count)
     for index in range(frames):
         if should_stop():
             raise stopping.Stopped(f"stopped at frame {index} of {frames}")
@@ -99,7 +104,8 @@ def walk_batch(
         bodies.write(targets)
         samples.frame = index
         bodies.step(samples.record)
-        samples.record_swing(index, ~engine.stance)
+        stance[index + latency, rows] = engine.stance
+        samples.record_swing(index, ~stance[index])
         log.take(index + 1, targets)
         log.take_engine(index + 1, commanded, engine, time.perf_counter() - started)
 
