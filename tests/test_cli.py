@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import json
+import re
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from quadgait import gait, kinematics, robots
+from quadgait import gait, kinematics, record, robots
 from quadgait.cli import main
 
 
@@ -89,6 +93,58 @@ def test_gait_show_rejects_a_gait_outside_the_robots_ranges(capsys, tmp_path):
     status, _, err = run(capsys, "gait", "show", str(path))
     assert status == 2
     assert "front_height (FH) = 0.2 m is outside the ers210 range 0.05 to 0.15 m" in err
+
+
+def test_gait_show_prints_its_figures_rounded_and_json_gives_them_all(capsys):
+    _, out, _ = run(capsys, "gait", "show", "ers210-trot")
+    line = next(text for text in out.splitlines() if "largest_command" in text)
+    numbers = re.findall(r"\d+\.\d+", line)
+    assert numbers and all(len(number.split(".")[1]) <= 3 for number in numbers), line
+    _, out, _ = run(capsys, "gait", "show", "ers210-trot", "--json")
+    forward = json.loads(out)["largest_command"]["forward_m_s"]
+    assert f"'forward_m_s': {round(forward, 3)}" in line and round(forward, 3) != forward
+
+
+def quadgait(*arguments: str, cwd=None) -> subprocess.CompletedProcess:
+    """The command as a person runs it, in its own process (a timeout: it must not serve)."""
+    return subprocess.run(
+        [sys.executable, "-m", "quadgait", *arguments],
+        capture_output=True, text=True, timeout=60, cwd=cwd,
+    )  # fmt: skip
+
+
+def _naming_robot(path: Path, robot: str) -> Path:
+    """A recording of a few standing frames that names `robot`."""
+    settings = {"robot": robot, "frame": 0.008}
+    recorder = record.Recorder(path, robots.load("ers210").joint_names, settings)
+    for row in range(3):
+        recorder.frame(0.008 * row, np.zeros(12), np.zeros(12), torso=np.r_[0, 0, 0.1, 1, 0, 0, 0])
+    assert recorder.close().error is None
+    return path
+
+
+@pytest.mark.parametrize(
+    "arguments, said",
+    [
+        (["studio", "--model", "ers999"], "unknown robot 'ers999'"),
+        (["studio", "--gait", "typo.yaml"], "typo.yaml: no such file"),
+        (["studio", "--gait", "go1-trot"], "gait 'go1-trot' does not suit ers210"),
+        (["robot", "--robot", "ers999"], "unknown robot 'ers999'"),
+        (["robot", "--gait", "typo.yaml"], "typo.yaml: no such file"),
+        (["replay", "ERS999"], "unknown robot 'ers999'"),
+        (["replay", "--physics", "ERS999"], "unknown robot 'ers999'"),
+    ],
+)
+def test_a_bad_robot_or_gait_is_one_message_and_status_2(arguments, said, tmp_path):
+    """As `walk` does: no traceback, no robot started, nothing served."""
+    if "ERS999" in arguments:
+        recording = str(_naming_robot(tmp_path / "ers999.mcap", "ers999"))
+        arguments = [recording if word == "ERS999" else word for word in arguments]
+    done = quadgait(*arguments, "--port", "0", cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.startswith(f"quadgait: error: {said}"), done.stderr
+    assert "Traceback" not in done.stderr and "did not start" not in done.stderr
+    assert "listening" not in done.stdout and "starting" not in done.stdout
 
 
 def test_gait_list_names_every_preset(capsys):

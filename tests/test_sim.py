@@ -209,9 +209,15 @@ def test_walk_reports_swing_contact_and_steps_past_the_servo_limits(capsys):
     assert main(arguments) == 0
     out = capsys.readouterr().out
     assert f"swing contact {data['swing_contact']:.1%} of swing time" in out
-    assert f"past its no-load speed {data['over_no_load_speed']:.1%}" in out
+    assert f"past its motor's no-load speed {data['over_no_load_speed']:.1%}" in out
     assert f"past its stall torque {data['over_stall_torque']:.1%}" in out
-    assert "torque at the joint p99 / limit (N·m)" in out
+    # Each limit beside a joint's speed and torque is named, and is the robot file's.
+    assert "recommended: the robot file's max_speed" in out and "no-load: the motor's" in out
+    assert "stall: the servo's stall torque" in out
+    row = next(line.split() for line in out.splitlines() if line.startswith("fl_rotator"))
+    _, recommended, no_load, _, stall = (float(value) for value in row[1:])
+    joint = ERS210.legs["fl"].joints[0]
+    assert (recommended, no_load, stall) == (joint.max_speed, joint.no_load_speed, joint.max_torque)
 
 
 def test_a_robust_walk_reports_the_largest_swing_contact_of_its_runs(capsys, monkeypatch):
