@@ -107,6 +107,23 @@ def test_recording_requests_the_robot_refuses_leave_it_walking(tmp_path):
         running.close()
 
 
+def test_a_recording_is_named_by_its_absolute_path_wherever_the_robot_was_started(
+    tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    controller = Controller(
+        ERS210,
+        gait.preset("trot"),
+        SimulatedBackend(ERS210),
+        realtime=False,
+        recordings=Path("robot-recordings"),  # as `quadgait robot` has it by default
+    )
+    path = controller.recordings.path("walk")
+    assert path.is_absolute() and path == tmp_path / "robot-recordings" / "walk.mcap"
+    assert controller.start_recording(path)["path"] == str(path)
+    controller.stop_recording()
+
+
 def test_a_robot_with_no_recordings_directory_says_so():
     controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210), realtime=False)
     with pytest.raises(RecordingError, match="--recordings-dir"):

@@ -27,14 +27,15 @@ from quadgait.gait import BOUNDS, ROBOT_LIMITS
 from quadgait.link.client import RobotError
 from quadgait.studio import scene
 from quadgait.studio.controls import (
+    BOX_CHARACTERS,
     COMMAND_RANGES,
-    KEY_STEPS,
     Parameter,
     accepted_range,
     parameters,
     refusal_text,
     with_limits,
 )
+from quadgait.studio.keys import KEY_SPEEDS, HeldKeys
 from quadgait.studio.launch import LISTENING, ensure_free, parse_address
 from quadgait.studio.live import SPEED_WINDOW, LiveData
 from quadgait.studio.panel import ControlPanel
@@ -128,6 +129,22 @@ def test_sliders_show_the_trot_in_the_papers_units(ers210) -> None:
     assert shown["front foot x mm"] == -5.0
     assert shown["front foot y mm"] == 12.0
     assert shown["rear foot x mm"] == -15.0
+
+
+def test_number_boxes_show_values_whole_rounded_to_a_sensible_step(ers210) -> None:
+    """The ERS-210's tuned trot has five decimals (period 0.20357 s); its boxes show six
+    characters at most: the period to 1 ms, shares to 0.001, lengths to 0.01 mm."""
+    tuned = gait_module.preset("ers210-trot")
+    far = tuned.replace(front_foot=[-0.123456, 0.0123456])
+    for gait in (tuned, far):
+        shown = {label: parameter.shown(gait) for label, parameter in by_label(ers210).items()}
+        for label, value in shown.items():
+            assert len(f"{value:g}") <= BOX_CHARACTERS, (label, value)
+    shown = {label: parameter.shown(tuned) for label, parameter in by_label(ers210).items()}
+    assert shown["period s"] == 0.204
+    assert shown["swing rise (share of swing)"] == 0.284
+    assert shown["FH front height mm"] == 134.03
+    assert by_label(ers210)["front foot x mm"].shown(far) == -123.5
 
 
 def test_every_shipped_ers210_gait_fits_on_the_sliders(ers210) -> None:
@@ -381,8 +398,7 @@ def _gait_page(gait: gait_module.Gait) -> SimpleNamespace:
     page = SimpleNamespace(
         gait=gait,
         preset=SimpleNamespace(options=["walk"], value="walk"),
-        not_walkable=SimpleNamespace(label="", visible=False),
-        why_not=SimpleNamespace(content=""),
+        why_not=SimpleNamespace(content="", visible=False),
     )
     return page
 
@@ -403,7 +419,8 @@ def test_the_gait_dropdown_offers_only_what_this_robot_can_walk() -> None:
     ControlPanel.set_gait_names(page, listing)
     assert page.preset.options == ["walk", "trot", "mine"]  # presets first, then the others
     assert page.preset.value == "trot"
-    assert page.not_walkable.visible and page.not_walkable.label == "not for this robot (2)"
+    assert page.why_not.visible
+    assert "<summary>not for this robot (2)</summary>" in page.why_not.content
     assert "**go1-trot**: FH 300 mm" in page.why_not.content
     assert "**bound**: falls over" in page.why_not.content
     # The robot's reasons in the page's units.
@@ -422,9 +439,9 @@ def test_the_gait_dropdown_offers_only_what_this_robot_can_walk() -> None:
             ],
         },
     )
-    assert page.why_not.content == (
-        "- **go1-trot**: front_height (FH) = 300 mm is outside the ers210 range 50 to 150 mm"
-    )
+    assert (
+        "\n- **go1-trot**: front_height (FH) = 300 mm is outside the ers210 range 50 to 150 mm\n"
+    ) in page.why_not.content
 
 
 def test_a_robot_that_does_not_say_what_it_can_walk_offers_all_its_gaits() -> None:
@@ -432,7 +449,7 @@ def test_a_robot_that_does_not_say_what_it_can_walk_offers_all_its_gaits() -> No
     ControlPanel.set_gait_names(page, {"shipped": ["ers210-trot", "trot"], "saved": ["mine"]})
     assert page.preset.options[: len(gait_module.PRESET_NAMES)] == list(gait_module.PRESET_NAMES)
     assert {"ers210-trot", "mine"} <= set(page.preset.options)
-    assert not page.not_walkable.visible
+    assert not page.why_not.visible
 
 
 def _drive_page() -> tuple[SimpleNamespace, list, list]:
@@ -492,20 +509,37 @@ def test_drive_callbacks_on_many_threads_leave_the_newest_command_last() -> None
     assert sent[-1] == (0.2, 0.0, 0.0)
 
 
-def test_keys_step_the_command_and_stop_at_the_slider_ends() -> None:
+def test_a_held_key_drives_its_axis_and_letting_go_brings_that_axis_to_zero() -> None:
+    held = HeldKeys()
+    w, s, q = ("W", None), ("S", None), ("Q", None)
+    assert held.press(w) == ("vx", KEY_SPEEDS["vx"])
+    assert held.press(q) == ("wz", KEY_SPEEDS["wz"])
+    assert held.press(s) == ("vx", -KEY_SPEEDS["vx"])  # the newest key on an axis decides
+    assert held.let_go(s) == ("vx", KEY_SPEEDS["vx"])  # W is still down
+    assert held.let_go(w) == ("vx", 0.0)
+    assert held.speed("wz") == KEY_SPEEDS["wz"]  # Q still turns
+    held.clear()  # space
+    assert held.let_go(q) is None  # Q comes up after space: nothing to change
+    assert held.speed("wz") == 0.0
+
+
+def test_keys_drive_one_axis_keeping_the_others_and_stay_inside_the_sliders() -> None:
     sent = []
     page = SimpleNamespace(
-        drive={"vx": SimpleNamespace(value=0.38), "vy": SimpleNamespace(value=0.0)},
+        drive={"vx": SimpleNamespace(value=0.38), "vy": SimpleNamespace(value=0.05)},
         drive_to=lambda *values: sent.append(values),
         _driving=threading.RLock(),
+        held=HeldKeys(),
     )
-    page.drive["wz"] = SimpleNamespace(value=COMMAND_RANGES["wz"][0])
-    ControlPanel._nudge(page, "vx", 1)  # 0.38 + 0.05 -> the slider's end, 0.4
-    ControlPanel._nudge(page, "vy", -1)
-    ControlPanel._nudge(page, "wz", -1)  # already at -3.0
-    assert sent[0] == pytest.approx((COMMAND_RANGES["vx"][1], 0.0, -3.0))
-    assert sent[1] == pytest.approx((0.38, -KEY_STEPS["vy"], -3.0))
-    assert sent[2] == pytest.approx((0.38, 0.0, COMMAND_RANGES["wz"][0]))
+    page.drive["wz"] = SimpleNamespace(value=0.0)
+    page._drive_axis = lambda axis, value: ControlPanel._drive_axis(page, axis, value)
+    ControlPanel._press(page, ("W", None))  # the slider's 0.38 becomes the key's speed
+    assert sent[-1] == pytest.approx((KEY_SPEEDS["vx"], 0.05, 0.0))
+    page.drive["vx"].value = KEY_SPEEDS["vx"]
+    ControlPanel._let_go(page, ("W", None))
+    assert sent[-1] == pytest.approx((0.0, 0.05, 0.0))  # vy kept
+    ControlPanel._drive_axis(page, "wz", -9.0)
+    assert sent[-1][2] == COMMAND_RANGES["wz"][0]  # brought into the slider
 
 
 # --- live: what the telemetry says ----------------------------------------------------------------

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pytest
 
+from quadgait.studio.keys import KEY_SPEEDS
 from quadgait.studio.launch import SimulatedRobot
 from studio_browser import (
     Running,
@@ -70,25 +71,52 @@ def test_a_rejected_value_shows_the_robots_reason_and_the_gait_stays(page, runni
     screenshot(page, "rejected")
 
 
-def test_keys_drive_the_robot(page, running):
+def test_keys_drive_the_robot_while_held(page, running):
+    """As in teleoperation tools and games: a key held walks, let go stops that axis."""
+
+    def robot_has(vx: float, vy: float, wz: float, what: str) -> None:
+        eventually(
+            lambda: running.client.get_state()["command"] == pytest.approx([vx, vy, wz]),
+            what=f"{what}: ({vx}, {vy}, {wz}) on the robot",
+            show=lambda: (
+                f"robot {running.client.get_state()['command']}, "
+                f"studio {running.studio.session.command}"
+            ),
+        )
+
+    speed, sideways, turn = KEY_SPEEDS["vx"], KEY_SPEEDS["vy"], KEY_SPEEDS["wz"]
     page.mouse.click(800, 700)  # on the 3D view, away from the panels
-    page.keyboard.press("w")
-    page.keyboard.press("w")
-    page.keyboard.press("q")
-    page.keyboard.press("Shift+ArrowLeft")
-    eventually(
-        lambda: running.client.get_state()["command"] == pytest.approx([0.1, 0.05, 0.25]),
-        what="W W Q Shift+← = vx 0.1 m/s, vy 0.05 m/s, wz 0.25 rad/s on the robot",
-        show=lambda: (
-            f"robot {running.client.get_state()['command']}, "
-            f"studio {running.studio.session.command}"
-        ),
-    )
+    page.keyboard.down("w")
+    page.keyboard.down("q")
+    robot_has(speed, 0.0, turn, "W and Q held")
+    for _ in range(5):
+        page.keyboard.down("w")  # the key's auto-repeat: still one press
+    page.wait_for_timeout(1000)
+    robot_has(speed, 0.0, turn, "W and Q still held, a second on")
+    page.keyboard.up("w")
+    robot_has(0.0, 0.0, turn, "W let go, Q held")
+    page.keyboard.down("Shift")
+    page.keyboard.down("ArrowLeft")
+    robot_has(0.0, sideways, turn, "Shift+← held too")
+    page.keyboard.up("ArrowLeft")
+    page.keyboard.up("Shift")
+    robot_has(0.0, 0.0, turn, "← let go")
+    page.keyboard.up("q")
+    robot_has(0.0, 0.0, 0.0, "all let go")
+    # Space stops, even with a key held; the key let go later changes nothing.
+    page.keyboard.down("s")
+    robot_has(-speed, 0.0, 0.0, "S held")
     page.keyboard.press(" ")
-    eventually(
-        lambda: running.client.get_state()["command"] == [0.0, 0.0, 0.0],
-        what="space stops the robot",
-    )
+    robot_has(0.0, 0.0, 0.0, "space stops the robot")
+    page.keyboard.up("s")
+    page.wait_for_timeout(500)
+    robot_has(0.0, 0.0, 0.0, "S let go after space")
+    # The page losing focus never hears a key come up: it lets go of them all.
+    page.keyboard.down("d")
+    robot_has(0.0, -sideways, 0.0, "D held")
+    page.evaluate("window.dispatchEvent(new Event('blur'))")
+    robot_has(0.0, 0.0, 0.0, "the page lost focus")
+    page.keyboard.up("d")
 
 
 def test_the_page_says_when_the_robot_goes_away_and_when_it_is_back(browser, tmp_path):

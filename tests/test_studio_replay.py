@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from quadgait import gait as gait_module
 from quadgait import record
 from quadgait.cli import main
 from quadgait.studio import Studio
@@ -142,6 +143,32 @@ def test_a_recording_without_a_gait_replays_and_says_none_was_recorded(recording
     played = ReplaySession(record.read(bare))
     assert "no gait recorded" in readout(played, 0.0, 0, False)
     assert played._message(10)["torso"] == pytest.approx(run.torso[10].tolist())
+
+
+def modified_recording(recording, path: Path) -> Path:
+    """The recorded frames of `recording` walked by the ERS-210's own trot as changed in the
+    studio (β 0.62, then 0.6), then by the pace as loaded."""
+    run = record.read(recording[0])
+    tuned = gait_module.preset("ers210-trot")
+    recorder = record.Recorder(path, run.joint_names, {"robot": "ers210", "frame": 0.008})
+    recorder.gait(0.0, tuned.replace(power_ratio=0.62), "start")
+    recorder.gait(0.1, tuned.replace(power_ratio=0.6), "studio")
+    recorder.gait(0.2, gait_module.preset("pace"), "studio")
+    for row in range(40):
+        recorder.frame(run.time[row], run.joints[row], run.targets[row], torso=run.torso[row])
+    assert recorder.close().error is None
+    return path
+
+
+def test_a_replay_says_modified_while_the_recorded_gait_was_changed(recording, tmp_path):
+    played = ReplaySession(record.read(modified_recording(recording, tmp_path / "m.mcap")))
+    assert played.gait.name == "ers210-trot" and played.modified  # changed before recording
+    played._show(0.15, jumped=False)
+    assert played.gait.power_ratio == 0.6 and played.modified
+    assert "gait **ers210-trot** (modified) since 0.10 s" in readout(played, 0.15, 18, False)
+    played._show(0.25, jumped=False)
+    assert played.gait.name == "pace" and not played.modified  # loaded as shipped
+    assert "gait **pace** since 0.20 s" in readout(played, 0.25, 31, False)
 
 
 def test_replay_of_a_broken_file_is_a_clear_error_and_status_2(tmp_path, capsys) -> None:

@@ -129,25 +129,54 @@ def test_scrubbing_a_recording_moves_the_robot_and_shows_the_gait_then(browser, 
         page.close()
 
 
-def test_the_record_button_records_the_robot_and_says_so(browser, tmp_path):
-    robot = SimulatedRobot(
-        port=0, gaits_dir=str(tmp_path / "gaits"), recordings_dir=str(tmp_path / "runs")
-    )
+def test_the_record_button_records_the_robot_and_says_so(browser, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the robot starts here, its recordings directory relative
+    robot = SimulatedRobot(port=0, gaits_dir=str(tmp_path / "gaits"), recordings_dir="runs")
     studio = Studio("127.0.0.1", robot.port, port=free_port())
     try:
         page = open_studio(browser, studio)
         page.get_by_role("tab", name="Drive").click()
         page.get_by_role("button", name="Record").click()
-        page.get_by_role("button", name="Stop recording").wait_for(timeout=15_000)
-        page.get_by_text("recording to", exact=False).first.wait_for()
+        stop_recording = page.get_by_role("button", name="Stop recording")
+        stop_recording.wait_for(timeout=15_000)
+        # The file by its absolute path, wherever the studio was started.
+        page.get_by_text(f"recording to {tmp_path / 'runs'}/run-", exact=False).first.wait_for()
+        # Two stops, told apart: the walk's red, the recording's not.
+        stop_walking = page.get_by_role("button", name="Stop walking")
+        colours = [
+            button.evaluate("(element) => getComputedStyle(element).backgroundColor")
+            for button in (stop_walking, stop_recording)
+        ]
+        assert colours[0] != colours[1], colours
         eventually(lambda: studio.recording.status["frames"] > 100, 15, "frames recorded")
         screenshot(page, "recording")
-        page.get_by_role("button", name="Stop recording").click()
+        stop_recording.click()
         page.get_by_text("last recording", exact=False).first.wait_for(timeout=15_000)
         files = list((tmp_path / "runs").glob("*.mcap"))
         assert len(files) == 1 and len(record.read(files[0])) > 100
+        page.get_by_text(f"quadgait replay {files[0]}", exact=False).first.wait_for()
         screenshot(page, "recorded")
         page.close()
     finally:
         studio.close()
         robot.close()
+
+
+def test_a_replay_of_a_changed_gait_says_modified(browser, tmp_path):
+    from test_studio_replay import modified_recording
+
+    path = tmp_path / "trot-then-pace.mcap"
+    trot_then_pace(path)
+    changed = modified_recording((path, None), tmp_path / "modified.mcap")
+    studio = Studio(port=free_port(), session=ReplaySession(record.read(changed)))
+    page = browser.new_page(viewport={"width": 1600, "height": 1000})
+    page.set_default_timeout(PAGE_TIMEOUT)
+    try:
+        page.goto(studio.url)
+        status = page.get_by_text("replayed from", exact=False).first
+        eventually(lambda: "gait ers210-trot (modified)" in status.inner_text(), 30, "modified")
+        page.get_by_text("ers210-trot (modified) since 0.00 s", exact=False).first.wait_for()
+        screenshot(page, "replay-modified")
+    finally:
+        page.close()
+        studio.close()

@@ -45,21 +45,23 @@ def command(running) -> list[float]:
 
 def test_the_status_block_tells_a_newcomer_how_to_drive(page, running):
     running.studio.session.driven = False  # as on a studio just started
-    hint = page.get_by_text("click the 3D view and press W", exact=False).first
+    hint = page.get_by_text("click the 3D view and hold W", exact=False).first
     hint.wait_for(timeout=15_000)
+    assert "let go to stop" in hint.inner_text()
     screenshot(page, "trust-hint")
     page.mouse.click(800, 700)  # on the 3D view, away from the panels
-    page.keyboard.press("w")
-    eventually(lambda: command(running)[0] > 0, what="W drives the robot")
+    page.keyboard.down("w")
+    eventually(lambda: command(running)[0] > 0, what="W held drives the robot")
     hint.wait_for(state="hidden", timeout=15_000)
-    page.keyboard.press(" ")
+    page.keyboard.up("w")
+    eventually(lambda: command(running) == [0.0, 0.0, 0.0], what="W let go stops it")
 
 
 def test_typed_drive_values_reach_the_robot_after_stop(page, running):
     """Stop, wait, type vx then wz: the robot has both, and the boxes show them (10 tries)."""
     running.studio.drive(0.0, 0.0, 0.0)
     page.get_by_role("tab", name="Drive").click()
-    stop = page.get_by_role("button", name="Stop")
+    stop = page.get_by_role("button", name="Stop walking")
     for attempt in range(10):
         vx, wz = round(0.1 + 0.01 * attempt, 2), round(0.5 + 0.05 * attempt, 2)
         stop.click()  # the page sets the boxes back to 0 (they were not, after the first try)
@@ -94,7 +96,7 @@ def test_the_page_shows_what_the_robot_has_for_beta_and_vy(page, running):
     eventually(lambda: vy.get_attribute("aria-valuenow") == "0.3", what="vy slider at 0.3")
     eventually(lambda: number_box(page, DRIVE["vy"]).input_value() == "0.3", what="vy box 0.3")
     screenshot(page, "trust-beta-vy")
-    page.get_by_role("button", name="Stop").click()
+    page.get_by_role("button", name="Stop walking").click()
 
 
 def test_the_gait_dropdown_offers_only_gaits_this_robot_can_walk(page, running):
@@ -106,8 +108,12 @@ def test_the_gait_dropdown_offers_only_gaits_this_robot_can_walk(page, running):
     offered = set(page.get_by_role("option").all_inner_texts())
     assert offered and not offered & unwalkable, offered & unwalkable
     page.keyboard.press("Escape")
-    note = page.get_by_text("not for this robot", exact=False).first
-    note.click()  # the collapsed note opens
+    note = page.get_by_text("not for this robot (", exact=False).first
+    # Closed, the note is one line: no empty box under it before the next control.
+    below = page.get_by_text("stroke shape", exact=True).first.bounding_box()
+    assert below["y"] - (note.bounding_box()["y"] + note.bounding_box()["height"]) < 20
+    assert not page.get_by_text("front_height (FH) = 300 mm", exact=False).first.is_visible()
+    note.click()  # the closed note opens
     page.get_by_text("go1-trot", exact=True).first.wait_for(timeout=15_000)
     page.get_by_text("front_height (FH) = 300 mm", exact=False).first.wait_for()  # mm, not m
     page.wait_for_timeout(500)  # the folder's opening
@@ -120,6 +126,12 @@ def test_a_refusal_speaks_mm_clears_when_a_change_passes_and_no_new_page_sees_it
     type_into(page, "FH front height mm", "150")  # in range, but the legs cannot reach from there
     page.get_by_text("Rejected: FH front height 150 mm", exact=False).first.wait_for(timeout=15_000)
     assert running.gait()["front_height"] == pytest.approx(0.11)
+    # The notification gives the robot's reason once, in mm.
+    notice = page.locator(".mantine-Notification-root", has_text="FH front height 150 mm")
+    notice.first.wait_for()
+    said = notice.first.inner_text()
+    assert said.startswith("The robot refused the change"), said
+    assert said.count("out of reach") == 1 and "The robot said" not in said, said
     screenshot(page, "trust-refusal")
     newcomer = open_studio(browser, running.studio)
     try:
@@ -147,3 +159,67 @@ def test_a_changed_gait_says_modified_until_one_is_loaded(page, running):
     page.get_by_role("option", name="pace", exact=True).click()
     eventually(lambda: running.gait()["name"] == "pace", what="the robot walks the pace")
     eventually(lambda: "(modified)" not in status.inner_text(), what="pace, as loaded")
+
+
+CUT_NUMBERS = """() => {
+  const measure = document.createElement("canvas").getContext("2d");
+  return [...document.querySelectorAll("input.mantine-NumberInput-input")]
+    .filter((box) => box.offsetParent !== null)  // those on the open tab
+    .map((box) => {
+      const style = getComputedStyle(box);
+      measure.font = style.font;
+      const room = box.clientWidth - parseFloat(style.paddingLeft);  // the text starts there
+      return [box.value, measure.measureText(box.value).width, room];
+    })
+    .filter(([, width, room]) => width > room);
+}"""
+"""The number boxes whose value runs past the box's right edge: [value, text px, room px]."""
+
+
+def _frame_edges_seen(page) -> list[float]:
+    """For each figure on the open tab, how dark the middle of its frame's right edge is on
+    screen (255: white, the figure drawn over its frame; the frame is grey)."""
+    import io
+
+    from matplotlib import image
+
+    boxes = page.evaluate(
+        """() => [...document.querySelectorAll(".js-plotly-plot")]
+          .filter((plot) => plot.offsetParent !== null)
+          .map((plot) => plot.parentElement.getBoundingClientRect().toJSON())"""
+    )
+    pixels = image.imread(io.BytesIO(page.screenshot()), format="png")[..., :3] * 255
+    return [
+        float(pixels[int(box["y"] + box["height"] / 2), int(box["right"] - 0.5)].mean())
+        for box in boxes
+    ]
+
+
+def test_values_figures_and_plot_labels_are_shown_whole_at_both_window_sizes(page, running):
+    """The ERS-210's tuned trot has five decimals (period 0.20357 s): every box shows its value
+    whole, every figure its frame, every live plot room above for its top label."""
+    running.client.load_gait("ers210-trot")
+    period = number_box(page, "period s")
+    eventually(lambda: period.input_value() == "0.204", 15, "period shown to 1 ms")
+    for width, height in ((1600, 1000), (1280, 720)):
+        page.set_viewport_size({"width": width, "height": height})
+        page.get_by_role("tab", name="Gait").click()
+        page.wait_for_timeout(500)
+        assert page.evaluate(CUT_NUMBERS) == [], f"{width}×{height}: values cut"
+        page.get_by_role("tab", name="Figures").click()
+        page.wait_for_timeout(1000)
+        edges = _frame_edges_seen(page)
+        assert len(edges) == 2 and max(edges) < 245, f"{width}×{height}: frames cut {edges}"
+        screenshot(page, f"trust-whole-{width}")
+        page.get_by_role("tab", name="Live").click()
+        page.get_by_text("body roll and pitch, degrees").wait_for()
+        page.wait_for_timeout(1000)
+        # uPlot centres a y label on its tick: one at the top of the scale needs half its
+        # height (6 px) above the plot area.
+        above = page.evaluate(
+            """() => [...document.querySelectorAll(".uplot .u-over")]
+              .filter((over) => over.offsetParent !== null).map((over) => over.offsetTop)"""
+        )
+        assert len(above) == 4 and min(above) >= 6, f"{width}×{height}: plot tops {above}"
+        screenshot(page, f"trust-live-{width}")
+    page.get_by_role("tab", name="Figures").click()

@@ -99,10 +99,13 @@ def _described(path: str, frames: int, dropped: int, error: Exception | None) ->
 
 
 class RecordingShelf:
-    """The directory where a robot keeps the recordings clients ask for."""
+    """The directory where a robot keeps the recordings clients ask for.
+
+    Held as an absolute path, so that what the robot reports of a recording (its `path`) names
+    the file wherever the client was started (the studio's page shows it)."""
 
     def __init__(self, directory: Path | None) -> None:
-        self.directory = directory
+        self.directory = None if directory is None else Path(directory).absolute()
 
     def path(self, name: str | None) -> Path:
         """Where recording `name` goes (a protocol-checked name; None: the date and time).

@@ -216,10 +216,9 @@ class Studio:
 
     def _on_rejection(self, refusal: Refusal) -> None:
         self.panel.show(self.session.gait)  # back to what the robot really has
-        error = refusal.error
         self._notify(
             "The robot refused the change",
-            f"{self._refusal_text(refusal)}\n\nThe robot said: {error.message}",
+            self._refusal_text(refusal),  # the robot's reason once, in the page's units
             "red",
             10.0,
         )
@@ -298,7 +297,7 @@ class Studio:
         if self.replay is not None:
             self.status.content = (
                 f"**{self.robot.title}**, replayed from `{Path(self.replay.path).name}` · "
-                f"gait **{session.gait.name}**"
+                f"gait **{session.gait.name}**{' (modified)' if session.modified else ''}"
             )
             return
         state = session.state
@@ -329,8 +328,8 @@ class Studio:
             lines.append(odometry)
         if not session.driven and session.connected:
             lines.append(
-                "**To walk**: click the 3D view and press **W** (S back, A/D sideways, Q/E "
-                "turn, space stops), or open the **Drive** tab."
+                "**To walk**: click the 3D view and hold **W** (S back, A/D sideways, Q/E "
+                "turn; let go to stop), or open the **Drive** tab."
             )
         self.status.content = "  \n".join(lines)
         refusal = session.current_refusal()

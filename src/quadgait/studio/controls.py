@@ -29,8 +29,9 @@ COMMAND_RANGES = {"vx": (-0.4, 0.4, 0.01), "vy": (-0.3, 0.3, 0.01), "wz": (-3.0,
 `command.COMMAND_BOUNDS`, sanity bounds) and scales any command into its step limits; these
 span what a gait walks, so that a slider can be dragged. A typed value beyond is brought to the
 slider's end and the page says so (`ControlPanel`): what the page shows is what the robot has."""
-KEY_STEPS = {"vx": 0.05, "vy": 0.05, "wz": 0.25}
-"""How much one key press changes each command."""
+
+BOX_CHARACTERS = 6
+"""What the number box beside a slider shows whole ("134.03", "-0.125"; viser's large controls)."""
 
 
 @dataclass(frozen=True)
@@ -48,11 +49,16 @@ class Parameter:
     unit: str = ""  # the display unit, as the label ends ("mm", "s", "ms"; "" for a share)
 
     def shown(self, gait: Gait) -> float:
-        """The gait's value in display units (rounded to 1 µm or 1e-6)."""
+        """The gait's value in display units, rounded so that its number box shows it whole
+        (`BOX_CHARACTERS`): to 0.01 mm or ms, 1 ms of the period, 0.001 of a share, fewer
+        decimals for a long number (-123.5 mm)."""
         value = getattr(gait, self.field)
         if self.coordinate is not None:
             value = value[self.coordinate]
-        return round(value * self.scale, 6)
+        value = value * self.scale
+        decimals = 2 if self.unit in ("mm", "ms") else 3
+        whole = len(f"{value:.0f}")  # the sign and the digits before the point
+        return round(value, max(0, min(decimals, BOX_CHARACTERS - 1 - whole)))
 
 
 def with_limits(robot: Robot, limits: dict[str, Any] | None) -> Robot:

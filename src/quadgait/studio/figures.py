@@ -419,7 +419,8 @@ def _layout(
     """
     return {
         "template": {},
-        "paper_bgcolor": "white",
+        # Clear: viser draws a figure 1.5 px wider than its frame, over the frame's right edge.
+        "paper_bgcolor": "rgba(0, 0, 0, 0)",
         "plot_bgcolor": "white",
         "title": {"text": title, "font": {"size": FONT_SIZE + 1}, "x": 0.02},
         "height": height,

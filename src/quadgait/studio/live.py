@@ -64,6 +64,9 @@ PLOTS: tuple[tuple[str, float, tuple[tuple[str, str, str, bool], ...], dict | No
     ),
 )
 """The live plots: title, aspect, (column, label, colour, dashed) per line, y scale."""
+PADDING = (10, 24, 0, 0)
+"""px above, right of, below and left of each chart: above, room for the half of a y label that
+sits at the top of the scale (viser's default, 0 px, cuts it)."""
 SPEED_WINDOW = 0.5
 """Seconds of torso motion averaged into one measured speed (a trot's stroke is 0.3–0.5 s)."""
 
@@ -199,7 +202,7 @@ class LivePlots:
                 scales["y"] = y_scale
             chart = gui.add_uplot(
                 (np.zeros(2),) * len(series), tuple(series), title=title, scales=scales,
-                aspect=aspect,
+                aspect=aspect, padding=PADDING,
             )  # fmt: skip
             self._charts.append((chart, tuple(column for column, *_ in lines)))
 

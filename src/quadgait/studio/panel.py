@@ -26,30 +26,10 @@ from quadgait import gait as gait_module
 from quadgait.gait import Gait, GaitError, StepLimit
 from quadgait.robots import Robot
 from quadgait.stroke import Shape
-from quadgait.studio.controls import (
-    COMMAND_RANGES,
-    KEY_STEPS,
-    Parameter,
-    in_page_words,
-    parameters,
-)
+from quadgait.studio.controls import COMMAND_RANGES, Parameter, in_page_words, parameters
+from quadgait.studio.keys import KEYS, HeldKeys, Key, let_go_hotkey, send_let_go_script
 from quadgait.studio.scene import Scene
 from quadgait.studio.session import Outbox
-
-KEYS = {
-    ("W", None): ("vx", 1),
-    ("arrowup", "shift"): ("vx", 1),
-    ("S", None): ("vx", -1),
-    ("arrowdown", "shift"): ("vx", -1),
-    ("A", None): ("vy", 1),
-    ("arrowleft", "shift"): ("vy", 1),
-    ("D", None): ("vy", -1),
-    ("arrowright", "shift"): ("vy", -1),
-    ("Q", None): ("wz", 1),
-    ("E", None): ("wz", -1),
-}
-"""(key, modifier) -> (axis, sign) of the drive hotkeys. Plain arrows belong to a focused slider
-(they step it); driving takes Shift+arrows."""
 
 
 class ControlPanel:
@@ -83,6 +63,7 @@ class ControlPanel:
         self._drive, self._preview, self._notify = drive, preview, notify
         self._shown_name = gait.name
         self._driving = threading.RLock()  # the Drive sliders and the command sent from them
+        self.held = HeldKeys()  # the drive keys down now (under `_driving`)
         tabs = gui.add_tab_group()
         with tabs.add_tab("Gait", viser.Icon.WALK):
             if read_only is not None:
@@ -148,12 +129,15 @@ class ControlPanel:
         if self.gait.name in self.preset.options:
             self.preset.value = self.gait.name
         others = [entry for entry in entries if not entry["walkable"]]
-        self.not_walkable.label = f"not for this robot ({len(others)})"
-        self.not_walkable.visible = bool(others)
-        self.why_not.content = "\n".join(
+        reasons = "\n".join(
             f"- **{entry['name']}**: {in_page_words(entry.get('why_not') or 'no reason given')}"
             for entry in others
         )
+        self.why_not.content = (
+            f"<details><summary>not for this robot ({len(others)})</summary>\n\n{reasons}\n\n"
+            "</details>"
+        )
+        self.why_not.visible = bool(others)
 
     def show_command(self, vx: float, vy: float, wz: float) -> None:
         """Show this walk command on the Drive sliders, sending nothing (a recording's)."""
@@ -179,10 +163,8 @@ class ControlPanel:
             initial_value=names[0],
             hint="the gaits this robot can walk: shipped ones and those saved on it",
         )
-        self.not_walkable = gui.add_folder("not for this robot", expand_by_default=False)
-        with self.not_walkable:
-            self.why_not = gui.add_markdown("")
-        self.not_walkable.visible = False
+        # A closed <details>, not a folder: a closed viser folder still shows an empty box.
+        self.why_not = gui.add_markdown("", visible=False)
         self.set_gait_names(gait_names)
 
         @self.preset.on_update
@@ -284,33 +266,40 @@ class ControlPanel:
             slider.on_update(self._drive_callback)
             self.drive[axis] = slider
         self.stop_button = stop = gui.add_button(
-            "Stop", icon=viser.Icon.PLAYER_STOP, color="red", hint="space"
+            "Stop walking", icon=viser.Icon.HAND_STOP, color="red", hint="space"
         )
         self.reset_button = reset = gui.add_button(
             "Reset after a fall", icon=viser.Icon.REFRESH, hint="R"
         )
         gui.add_markdown(
-            "**Keys**: W/S or Shift+↑/↓ forward/back, A/D or Shift+←/→ sideways, Q/E turn, "
-            "space stop, "
-            "R reset. The robot scales a command into its step limits; the Live tab shows what "
-            "it applied and what it really walks."
+            "**Keys**, held: W/S or Shift+↑/↓ forward/back, A/D or Shift+←/→ sideways, Q/E "
+            "turn; let go and the robot stops on that axis. Space stops, R resets. The robot "
+            "scales a command into its step limits; the Live tab shows what it applied and what "
+            "it really walks."
         )
-        stop.on_click(lambda _: self.drive_to(0.0, 0.0, 0.0))
+        stop.on_click(lambda _: self.stop())
         reset.on_click(lambda _: self.outbox.put(action=("reset", None)))
         if self.read_only:  # the keys are the replay's (space: play or pause)
             return
-        for (key, modifier), (axis, sign) in KEYS.items():
-            name = f"{modifier}+{key}" if modifier else key
-            command = gui.add_command(
+        for key, (axis, sign) in KEYS.items():
+            name = f"{key[1]}+{key[0]}" if key[1] else key[0]
+            held = gui.add_command(
                 f"drive: {'+' if sign > 0 else '−'}{axis}",
-                hotkey=key,
-                modifier=modifier,
-                description=f"key {name}",
+                hotkey=key[0],
+                modifier=key[1],
+                description=f"key {name}, held",
             )
-            command.on_trigger(lambda _, axis=axis, sign=sign: self._nudge(axis, sign))
-        gui.add_command("drive: stop", hotkey="space").on_trigger(
-            lambda _: self.drive_to(0.0, 0.0, 0.0)
-        )
+            held.on_trigger(lambda _, key=key: self._press(key))
+            hotkey, modifier = let_go_hotkey(key)
+            let_go = gui.add_command(
+                f"drive: let go of {name}",
+                hotkey=hotkey,
+                modifier=modifier,
+                description=f"the page presses it when {name} comes up",
+            )
+            let_go.on_trigger(lambda _, key=key: self._let_go(key))
+        send_let_go_script(gui)
+        gui.add_command("drive: stop", hotkey="space").on_trigger(lambda _: self.stop())
         gui.add_command("reset after a fall", hotkey="R").on_trigger(
             lambda _: self.outbox.put(action=("reset", None))
         )
@@ -331,12 +320,29 @@ class ControlPanel:
                     self._notify(*_beyond_the_drive_range(axis, value, values[axis]))
             self._drive(*values.values())
 
-    def _nudge(self, axis: str, sign: int) -> None:
+    def stop(self) -> None:
+        """Stop the robot (space, the Stop walking button): every axis, the keys held too."""
+        with self._driving:
+            self.held.clear()
+            self.drive_to(0.0, 0.0, 0.0)
+
+    def _press(self, key: Key) -> None:
+        with self._driving:
+            self._drive_axis(*self.held.press(key))
+
+    def _let_go(self, key: Key) -> None:
+        with self._driving:
+            change = self.held.let_go(key)
+            if change is not None:
+                self._drive_axis(*change)
+
+    def _drive_axis(self, axis: str, value: float) -> None:
+        """Send the command with `axis` at `value` (brought into its slider), the others as
+        the sliders have them."""
         with self._driving:
             values = {name: self.drive[name].value for name in COMMAND_RANGES}
             low, high, _ = COMMAND_RANGES[axis]
-            step = round(values[axis] + sign * KEY_STEPS[axis], 4)
-            values[axis] = float(np.clip(step, low, high))
+            values[axis] = float(np.clip(value, low, high))
             self.drive_to(*values.values())
 
     # -- the View tab ----------------------------------------------------------------------------

@@ -101,6 +101,8 @@ class RecordButton:
             self.button.icon = (
                 viser.Icon.PLAYER_STOP if self.status is not None else viser.Icon.PLAYER_RECORD
             )
+            # Dark while it runs: not another red Stop beside the Drive tab's "Stop walking".
+            self.button.color = "dark" if self.status is not None else "red"
         text = recording_text(self.status, self.last, self.error)
         if self.text.content != text:
             self.text.content = text

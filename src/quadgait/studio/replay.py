@@ -18,6 +18,7 @@ recorded gait (`quadgait.feasibility.step_limits`), once per gait, on the figure
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import threading
 import time
@@ -32,7 +33,7 @@ from quadgait.feasibility import StepLimits, step_limits
 from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
 from quadgait.record import GaitChange, RecordedRun
-from quadgait.studio.session import TELEMETRY_RATE, Outbox, Refusal
+from quadgait.studio.session import TELEMETRY_RATE, Outbox, Refusal, same_gait
 
 log = logging.getLogger("quadgait.studio")
 
@@ -102,6 +103,25 @@ def telemetry_at(run: RecordedRun, row: int, gait: Gait, phase: float = 0.0) -> 
     }
 
 
+def loaded_gaits(gaits: list[tuple[float, Gait]]) -> list[Gait]:
+    """For each recorded gait change, the gait as loaded that it is compared with to say
+    "modified", as the studio does live (`Session.modified`): a change to a new name is a load;
+    one that keeps the name changes that load. The first is compared with the shipped gait of
+    its name where there is one (the robot may have walked it changed before the recording began).
+    """
+    loaded: list[Gait] = []
+    for index, (_, gait) in enumerate(gaits):
+        if index and gait.name == gaits[index - 1][1].name:
+            loaded.append(loaded[-1])
+            continue
+        shipped = None
+        if index == 0:
+            with contextlib.suppress(ValueError):  # saved on the robot, or a file's: not shipped
+                shipped = gait_module.preset(gait.name)
+        loaded.append(shipped or gait)
+    return loaded
+
+
 class ReplaySession:
     """A recording played back with `Session`'s interface; `start` begins its clock.
 
@@ -119,10 +139,11 @@ class ReplaySession:
         self.rate = rate
         self.robot = robots.load(run.settings["robot"])
         self.gaits = self._gaits(run, self.robot)
+        self.loaded_gaits = loaded_gaits(self.gaits)
         self.phases = clock_phases(run, self.gaits)
         self.gait = self.gaits[0][1]
         self.info: dict[str, Any] = {"robot": self.robot.name, "gait": self.gait.model_dump()}
-        self.loaded = self.gait
+        self.loaded = self.loaded_gaits[0]
         self.address = ("recording", 0)
         self.command = (0.0, 0.0, 0.0)  # the recorded command at the time shown
         self.driven = True  # no "to walk, press W" hint: nothing walks here
@@ -131,7 +152,6 @@ class ReplaySession:
         self.connected = True
         self.fallen = False
         self.refusal: Refusal | None = None
-        self.modified = False
         self.outbox = Outbox()  # the controls are disabled; whatever lands here stays here
         self.on_gait: Callable[[Gait, bool], None] = _ignore
         self.on_rejection: Callable[[Refusal], None] = _ignore
@@ -164,6 +184,11 @@ class ReplaySession:
         return [(change.time, Gait.model_validate(change.parameters)) for change in changes]
 
     # -- Session's interface ---------------------------------------------------------------------
+
+    @property
+    def modified(self) -> bool:
+        """Whether the gait in force was changed from the gait as loaded (`loaded_gaits`)."""
+        return not same_gait(self.gait, self.loaded)
 
     def start(self) -> None:
         self._thread.start()
@@ -285,18 +310,23 @@ class ReplaySession:
             except Exception:  # one bad frame must not end the playback
                 log.exception("could not replay %.3f s", shown)
 
-    def _gait_at(self, at: float) -> Gait:
+    def _change_at(self, at: float) -> int:
+        """The index of the gait change in force at `at` (s) in `gaits`."""
         changes = np.array([change for change, _ in self.gaits])
-        return self.gaits[max(0, int(np.searchsorted(changes, at + 1e-12, side="right")) - 1)][1]
+        return max(0, int(np.searchsorted(changes, at + 1e-12, side="right")) - 1)
+
+    def _gait_at(self, at: float) -> Gait:
+        return self.gaits[self._change_at(at)][1]
 
     def _message(self, row: int) -> dict[str, Any]:
         at = float(self.run.time[row])
         return telemetry_at(self.run, row, self._gait_at(at), self.phases[row])
 
     def _show(self, at: float, jumped: bool) -> None:
-        gait = self._gait_at(at)
+        change = self._change_at(at)
+        gait = self.gaits[change][1]
         if gait != self.gait:
-            self.gait = self.loaded = gait
+            self.gait, self.loaded = gait, self.loaded_gaits[change]
             self.on_gait(gait, True)
         row = self.run.at(at)
         message = self._message(row)

@@ -106,7 +106,8 @@ def readout(session: ReplaySession, at: float, row: int, playing: bool) -> str:
     state = f"playing at {speed_label(session.speed)}" if playing else "paused"
     gait = " · no gait recorded (the controls show the robot's default)"
     if change is not None:
-        gait = f" · gait **{change.name}** since {change.time:.2f} s ({change.source})"
+        modified = " (modified)" if session.modified else ""
+        gait = f" · gait **{change.name}**{modified} since {change.time:.2f} s ({change.source})"
     return (
         f"t = **{at:.3f} s** of {session.end_time:.3f} s · frame {int(run.frame_index[row])} · "
         f"{state}{gait}"
