@@ -11,8 +11,8 @@ camera), `figures` (the paper's Figs. 2, 3, 7 in plotly) and `figure_panel` (whe
 redrawn), `live` (measured speed, attitude and servo use from telemetry), `kinematic` (the
 engine's preview without physics), `launch` (starting a simulated robot for the studio),
 `recording` (the Record button), `replay` (a recording played back as a robot), `timeline`
-(its scrubber: `quadgait replay run.mcap`) and `gate` (beyond loopback, the page only for those
-who present its secret).
+(its scrubber: `quadgait replay run.mcap`), `keys` (the drive keys, driving while held) and
+`gate` (beyond loopback, the page only for those who present its secret).
 """
 
 from quadgait.studio.app import Studio
