@@ -1,6 +1,7 @@
 """Benchmark of the robot link: gait-change latency, frame overruns, server memory.
 
 Run:  .venv/bin/python bench/bench_link.py [--changes 1000] [--seconds 60] [--isolated 100]
+                                             [--soak-seconds 10] [--soak-clients 5]
 
 Starts `quadgait robot` (the simulated ERS-210) as its own process on a loopback port, then:
 * latency: `set_gait` sent -> its reply, `--changes` times, each sent right after the previous
@@ -16,8 +17,14 @@ Starts `quadgait robot` (the simulated ERS-210) as its own process on a loopback
   `--isolated` changes 100 ms apart, each followed by that 45 ms computation in the background.
 * overruns: 10 clients subscribed to telemetry at 60 Hz for `--seconds`, the robot's own count
   of late frames;
-* memory: the robot process's resident set size sampled every second over that time.
-Targets (issues 4, 13): latency p99 <= 8 ms; overruns < 0.1% of frames; memory flat.
+* memory: the robot process's resident set size sampled every second over that time;
+* soak: 100 connections at once (each asks one state), then `--soak-clients` clients each
+  subscribed at 60 Hz and sending set_command + get_state as fast as replies come, for
+  `--soak-seconds`: the robot's frames and overruns under that load, and the requests served
+  (what `tests/test_link.py`'s soak test asserted as overruns <= 5% of frames until issue 20:
+  the test now checks the behaviour, the loop running on and nobody refused, and this measures).
+Targets (issues 4, 13): latency p99 <= 8 ms; overruns < 0.1% of frames; memory flat;
+under the soak, overruns <= 5% of frames.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ import datetime
 import json
 import platform
 import re
+import socket
 import subprocess
 import sys
 import threading
@@ -52,6 +60,8 @@ def main() -> None:
     parser.add_argument("--changes", type=int, default=1000)
     parser.add_argument("--seconds", type=float, default=60.0)
     parser.add_argument("--isolated", type=int, default=100)
+    parser.add_argument("--soak-seconds", type=float, default=10.0)
+    parser.add_argument("--soak-clients", type=int, default=5)
     arguments = parser.parse_args()
     executable = Path(sys.executable).with_name("quadgait")
     robot = subprocess.Popen(
@@ -106,6 +116,7 @@ def main() -> None:
             after = client.get_state()["timing"]
             for subscriber in subscribers:
                 subscriber.close()
+            soak = soak_run(port, client, arguments.soak_seconds, arguments.soak_clients)
     finally:
         robot.terminate()
         robot.wait(5)
@@ -132,6 +143,7 @@ def main() -> None:
         "rss_first_kib": memory[0][1],
         "rss_last_kib": memory[-1][1],
         "rss_max_kib": max(m for _, m in memory),
+        **soak,
     }
     machine = platform.processor() or platform.machine()
     print(f"quadgait link benchmark, {datetime.date.today()}, {machine}")
@@ -139,6 +151,55 @@ def main() -> None:
         print(f"{key:36s} {value:12.3f}")
     print("rss over time (s, KiB):", memory[:: max(1, len(memory) // 12)])
     print(json.dumps(results))
+
+
+def first_line(connection: socket.socket) -> bytes:
+    data = b""
+    while b"\n" not in data and (chunk := connection.recv(65536)):
+        data += chunk
+    return data.split(b"\n", 1)[0]
+
+
+def soak_run(port: int, monitor: RobotClient, seconds: float, count: int) -> dict[str, float]:
+    """100 connections at once, then `count` clients hammering for `seconds`: the robot's
+    frames and overruns meanwhile, and the request pairs served."""
+    connections = [socket.create_connection(("127.0.0.1", port), timeout=60) for _ in range(100)]
+    for connection in connections:
+        connection.sendall(b'{"type": "get_state", "id": 1}\n')
+    answered_at_once = sum(json.loads(first_line(connection))["ok"] for connection in connections)
+    for connection in connections:
+        connection.close()
+    before = monitor.get_state()["timing"]
+    served = [0] * count
+    stop = threading.Event()
+
+    def hammer(number: int) -> None:
+        rng = np.random.default_rng(number)
+        with RobotClient(port=port, timeout=60) as hammering:
+            hammering.subscribe(60)
+            while not stop.is_set():
+                hammering.set_command(*rng.uniform(-0.3, 0.3, 3))
+                hammering.get_state()
+                served[number] += 1
+
+    threads = [threading.Thread(target=hammer, args=(n,), daemon=True) for n in range(count)]
+    for thread in threads:
+        thread.start()
+    time.sleep(seconds)
+    stop.set()
+    for thread in threads:
+        thread.join(60)
+    after = monitor.get_state()["timing"]
+    frames = after["frames"] - before["frames"]
+    overruns = after["overruns"] - before["overruns"]
+    return {
+        "soak_connections_answered_of_100": answered_at_once,
+        "soak_frames": frames,
+        "soak_frames_per_s": frames / seconds,
+        "soak_overruns": overruns,
+        "soak_overrun_percent": 100.0 * overruns / max(frames, 1),
+        "soak_request_pairs_per_s": sum(served) / seconds,
+    }
 
 
 if __name__ == "__main__":

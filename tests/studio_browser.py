@@ -40,15 +40,23 @@ def free_port() -> int:
         return probe.getsockname()[1]
 
 
+PATIENCE = 60.0
+"""s: the least a test waits for something to happen by itself (a liveness deadline). Machines
+that run the suite are shared and loaded; how fast it happens is a benchmark's (bench/)."""
+
+
 def eventually(
     check: Callable[[], bool], seconds: float = 10.0, what: str = "", show=lambda: ""
 ) -> None:
-    deadline = time.monotonic() + seconds
+    """Wait until `check()` holds: `seconds` is how long it takes on an idle machine at most,
+    but the wait is at least `PATIENCE`, so that a loaded machine fails no test by chance."""
+    waited = max(seconds, PATIENCE)
+    deadline = time.monotonic() + waited
     while time.monotonic() < deadline:
         if check():
             return
         time.sleep(0.1)
-    raise AssertionError(f"not within {seconds:g} s: {what} {show()}")
+    raise AssertionError(f"not within {waited:g} s: {what} {show()}")
 
 
 class Running:
@@ -56,8 +64,8 @@ class Running:
 
     def __init__(self, gaits_dir: Path) -> None:
         self.robot = SimulatedRobot(port=0, gaits_dir=str(gaits_dir))
-        self.studio = Studio("127.0.0.1", self.robot.port, port=free_port())
-        self.client = RobotClient("127.0.0.1", self.robot.port, name="test")
+        self.studio = Studio("127.0.0.1", self.robot.port, port=0)  # 0: a free port
+        self.client = RobotClient("127.0.0.1", self.robot.port, name="test", timeout=PATIENCE)
 
     def gait(self) -> dict:
         return self.client.get_state()["gait_parameters"]

@@ -237,8 +237,10 @@ def test_calibrate_writes_the_calibration_beside_the_gait_and_one_line_of_json(t
 
 def test_calibrate_writes_to_output_with_a_figure_and_says_what_it_found(tmp_path, capsys):
     output, figure = tmp_path / "calib.yaml", tmp_path / "calib.png"
+    # --jobs 1: walked here (worker processes' trials are the same: the test above).
     status = main(["calibrate", "--gait", "ers210-trot", "--floor-friction", "0.8", "-o",
-                   str(output), "--plot", str(figure), "--quiet", *TINY])  # fmt: skip
+                   str(output), "--plot", str(figure), "--jobs", "1", "--quiet",
+                   *TINY])  # fmt: skip
     assert status == 0
     said = capsys.readouterr().out
     assert "model:" in said and "composite" in said and f"wrote {output}" in said

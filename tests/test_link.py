@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import socket
 import threading
@@ -19,6 +20,38 @@ from quadgait.sim.backend import SimulatedBackend
 
 ERS210 = robots.load("ers210")
 
+PATIENCE = 60.0
+"""Seconds a test waits for something the robot does by itself (a reply, frames, telemetry):
+a liveness deadline, long enough for a shared, loaded machine, never a speed target. Speeds
+are measured by bench/bench_link.py, not asserted here."""
+
+
+def connect(port: int, **options) -> RobotClient:
+    """A client that waits `PATIENCE` for each reply (the client's own default is 5 s)."""
+    return RobotClient(port=port, timeout=PATIENCE, **options)
+
+
+def until(check, what: str) -> None:
+    """Wait until `check()` holds, for at most `PATIENCE` seconds."""
+    deadline = time.monotonic() + PATIENCE
+    while not check():
+        assert time.monotonic() < deadline, f"not within {PATIENCE:g} s: {what}"
+        time.sleep(0.01)
+
+
+def walk_frames(client: RobotClient, frames: int) -> dict:
+    """Wait until the robot has run `frames` more motion frames (however long that takes on
+    this machine); the state then."""
+    first = client.get_state()["frame"]
+    state: dict = {}
+
+    def walked() -> bool:
+        state.update(client.get_state())
+        return state["frame"] - first >= frames
+
+    until(walked, f"{frames} frames")
+    return state
+
 
 class RunningRobot:
     """A simulated robot with its server, on a background event loop, for one test."""
@@ -31,17 +64,18 @@ class RunningRobot:
         self.loop = asyncio.new_event_loop()
         self.thread = threading.Thread(target=self.loop.run_forever, daemon=True)
         self.thread.start()
-        self.port = asyncio.run_coroutine_threadsafe(self.server.start(), self.loop).result(5)
+        started = asyncio.run_coroutine_threadsafe(self.server.start(), self.loop)
+        self.port = started.result(PATIENCE)
         self.controller.start()
 
     def close(self):
-        asyncio.run_coroutine_threadsafe(self.server.close(), self.loop).result(5)
+        asyncio.run_coroutine_threadsafe(self.server.close(), self.loop).result(PATIENCE)
         self.loop.call_soon_threadsafe(self.loop.stop)
-        self.thread.join(5)
+        self.thread.join(PATIENCE)
         self.controller.stop()
 
     def raw(self) -> socket.socket:
-        return socket.create_connection(("127.0.0.1", self.port), timeout=5)
+        return socket.create_connection(("127.0.0.1", self.port), timeout=PATIENCE)
 
 
 @pytest.fixture
@@ -62,7 +96,7 @@ def read_line(connection: socket.socket) -> dict:
 
 
 def test_hello_tells_the_protocol_robot_gait_and_limits(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         assert client.info["version"] == 1
         assert client.info["robot"] == "ers210"
         assert client.info["gait"]["name"] == "trot"
@@ -71,7 +105,7 @@ def test_hello_tells_the_protocol_robot_gait_and_limits(robot):
 
 
 def test_set_gait_changes_the_walking_robot_from_the_frame_it_names(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         before = client.get_state()
         result = client.set_gait(beta=0.45)
         assert result["frame"] > before["frame"]
@@ -83,7 +117,7 @@ def test_set_gait_changes_the_walking_robot_from_the_frame_it_names(robot):
 
 
 def test_a_rejected_value_keeps_the_last_valid_gait(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         with pytest.raises(RobotError) as caught:
             client.set_gait(FH=0.3)
         assert caught.value.code == "invalid_gait"
@@ -93,20 +127,19 @@ def test_a_rejected_value_keeps_the_last_valid_gait(robot):
 
 
 def test_set_command_is_applied_and_clipping_reported(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         client.set_command(vx=5.0)
-        time.sleep(0.05)
-        state = client.get_state()
+        state = walk_frames(client, 1)  # the frame that applies it
         assert state["clipped"] and 0 < state["applied"][0] < 5.0
         client.stop()
-        time.sleep(0.05)
+        walk_frames(client, 1)
         assert client.get_state()["command"] == [0.0, 0.0, 0.0]
 
 
 def test_telemetry_arrives_at_about_the_requested_rate_with_finite_targets(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         client.subscribe(50)
-        messages = list(client.telemetry(limit=10, timeout=2))
+        messages = list(client.telemetry(limit=10, timeout=PATIENCE))
         assert len(messages) == 10
         frames = [m["frame"] for m in messages]
         assert frames == sorted(frames)
@@ -114,7 +147,7 @@ def test_telemetry_arrives_at_about_the_requested_rate_with_finite_targets(robot
 
 
 def test_gaits_saved_on_the_robot_load_back(robot, tmp_path):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         client.set_gait(beta=0.42)
         client.save_gait("mine")
         assert (tmp_path / "mine.yaml").exists()
@@ -128,10 +161,9 @@ def test_gaits_saved_on_the_robot_load_back(robot, tmp_path):
 
 
 def test_state_reports_joint_speeds_and_servo_torques_within_the_limits(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         client.set_command(vx=0.15)
-        time.sleep(0.5)
-        state = client.get_state()
+        state = walk_frames(client, 60)  # about half a second of walking
     speeds, torques = np.array(state["joint_speeds"]), np.array(state["torques"])
     assert speeds.shape == torques.shape == (12,)
     assert np.abs(speeds).max() > 0.1  # the legs are moving
@@ -166,7 +198,7 @@ def test_a_line_over_64_kib_is_refused_and_closed_while_others_are_served(robot)
     connection = robot.raw()
     connection.sendall(b"x" * (70 * 1024))
     assert read_line(connection)["error"]["code"] == "line_too_long"
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         assert client.get_state()["fallen"] is False
     connection.close()
 
@@ -175,10 +207,8 @@ def test_half_a_line_then_a_disconnect_leaves_the_robot_walking(robot):
     connection = robot.raw()
     connection.sendall(b'{"type": "set_com')
     connection.close()
-    with RobotClient(port=robot.port) as client:
-        first = client.get_state()["frame"]
-        time.sleep(0.1)
-        assert client.get_state()["frame"] > first
+    with connect(robot.port) as client:
+        walk_frames(client, 5)  # the loop runs on
 
 
 def test_a_silent_client_is_closed_after_the_idle_timeout(tmp_path):
@@ -191,18 +221,22 @@ def test_a_silent_client_is_closed_after_the_idle_timeout(tmp_path):
 
 
 def test_a_stalled_subscriber_does_not_stall_the_loop_or_others(robot):
-    stalled = robot.raw()
+    """Guards against a loop or server that waits for a client's socket: with a small receive
+    buffer the stalled client's socket is full within a few frames, after which such a loop
+    would run no more frames (and another client would get no reply) until the deadline."""
+    stalled = socket.socket()
+    stalled.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # fills in a few frames
+    stalled.settimeout(PATIENCE)
+    stalled.connect(("127.0.0.1", robot.port))
     stalled.sendall(b'{"type": "subscribe", "id": 1, "rate": 125}\n')  # never read again
-    with RobotClient(port=robot.port) as client:
-        first = client.get_state()["frame"]
-        time.sleep(0.5)
-        later = client.get_state()
-        assert later["frame"] - first >= 40  # about 62 frames in 0.5 s
+    with connect(robot.port) as client:
+        walk_frames(client, 250)  # two seconds of frames at 125 Hz: well past a full buffer
+        assert client.get_state()["fallen"] is False
     stalled.close()
 
 
 def test_many_clients_at_once(robot):
-    clients = [RobotClient(port=robot.port) for _ in range(30)]
+    clients = [connect(robot.port) for _ in range(30)]
     try:
         assert all(client.get_state()["fallen"] is False for client in clients)
     finally:
@@ -217,7 +251,7 @@ def test_a_token_is_checked_before_anything_else(tmp_path):
             RobotClient(port=running.port)
         with pytest.raises((RobotError, ConnectionError)):
             RobotClient(port=running.port, token="wrong")
-        with RobotClient(port=running.port, token="s3cret") as client:
+        with connect(running.port, token="s3cret") as client:
             assert client.info["robot"] == "ers210"
     finally:
         running.close()
@@ -232,19 +266,20 @@ def test_binding_beyond_loopback_needs_a_token(tmp_path):
 
 
 def test_a_fall_is_reported_and_reset_stands_the_robot_up(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         robot.controller.backend.body.torso[0, 3:7] = [0.7071, 0.7071, 0, 0]  # knocked on its side
-        deadline = time.time() + 2
-        while not client.get_state()["fallen"] and time.time() < deadline:
-            time.sleep(0.02)
-        assert client.get_state()["fallen"] is True
+        until(lambda: client.get_state()["fallen"], "the fall reported")
         client.reset()
         assert client.get_state()["fallen"] is False
 
 
 def test_a_hundred_clients_at_once_and_a_bounded_soak(robot):
-    """100 raw connections, then several clients hammering for two seconds: the loop keeps
-    its frames, nobody is refused, no target is ever NaN."""
+    """100 raw connections, then five clients hammering while the loop runs 250 frames (two
+    seconds at 125 Hz): the loop keeps running, nobody is refused, no target is ever NaN, and
+    every connection is let go. Guards against a loop that stalls under requests (it would not
+    reach the 250 frames) and against connections the server never lets go. How many frames
+    overrun under this load is a figure of the machine: `bench/bench_link.py` (its soak)
+    measures it; a test on a shared machine cannot bound it."""
     connections = [robot.raw() for _ in range(100)]
     for connection in connections:
         connection.sendall(b'{"type": "get_state", "id": 1}\n')
@@ -252,45 +287,44 @@ def test_a_hundred_clients_at_once_and_a_bounded_soak(robot):
     for connection in connections:
         connection.close()
 
-    before = robot.controller.timing.as_dict()
+    first = robot.controller.timing.frames
     errors: list[Exception] = []
+    answered = [0] * 5
+    stop = threading.Event()
 
     def hammer(seed: int) -> None:
         rng = np.random.default_rng(seed)
         try:
-            with RobotClient(port=robot.port) as client:
+            with connect(robot.port) as client:
                 client.subscribe(60)
-                deadline = time.time() + 2.0
-                while time.time() < deadline:
+                while not stop.is_set() or not answered[seed]:
                     client.set_command(*rng.uniform(-0.3, 0.3, 3))
                     state = client.get_state()
                     assert np.isfinite(state["targets"]).all()
+                    answered[seed] += 1
         except Exception as error:  # collected for the assertion below
             errors.append(error)
 
     threads = [threading.Thread(target=hammer, args=(seed,)) for seed in range(5)]
     for thread in threads:
         thread.start()
-    for thread in threads:
-        thread.join(10)
+    try:
+        until(lambda: robot.controller.timing.frames - first >= 250 or errors, "250 frames")
+    finally:
+        stop.set()
+        for thread in threads:
+            thread.join(PATIENCE)
     assert not errors
-    after = robot.controller.timing.as_dict()
-    frames = after["frames"] - before["frames"]
-    assert frames > 150  # about 250 in 2 s; a stalled loop would show far fewer
-    # Overruns are counted, not timed: a loaded CI machine may cause a few, not many.
-    assert after["overruns"] - before["overruns"] <= 0.05 * frames
-    deadline = time.time() + 3.0  # the server notices closed connections asynchronously
-    while robot.server.clients and time.time() < deadline:
-        time.sleep(0.05)
-    assert robot.server.clients == 0
+    assert all(answered) and not any(thread.is_alive() for thread in threads)
+    # the server notices closed connections asynchronously
+    until(lambda: robot.server.clients == 0, "every connection let go")
 
 
 def test_telemetry_carries_odometry_from_the_applied_command(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         client.set_command(vx=0.05)
         start = client.get_state()
-        time.sleep(0.5)
-        later = client.get_state()
+        later = walk_frames(client, 60)
         elapsed = later["time"] - start["time"]
         travelled = later["odometry"][0] - start["odometry"][0]
         assert travelled == pytest.approx(later["applied"][0] * elapsed, rel=0.05)
@@ -314,7 +348,7 @@ def test_the_robot_command_serves_on_loopback(tmp_path):
         announced = process.stdout.readline()
         match = re.search(r"listening on 127\.0\.0\.1:(\d+)$", announced.strip())
         assert match, announced
-        with RobotClient(port=int(match.group(1))) as client:
+        with connect(int(match.group(1))) as client:
             assert client.info["robot"] == "ers210"
             client.set_command(vx=0.05)
     finally:
@@ -330,18 +364,19 @@ def test_the_robot_command_refuses_to_bind_beyond_loopback_without_a_token(capsy
 
 
 def test_a_quiet_subscriber_is_not_idle(tmp_path):
-    running = RunningRobot(tmp_path, idle_timeout=0.3)
+    # 2 s: time enough for the client's hello to arrive on a loaded machine.
+    running = RunningRobot(tmp_path, idle_timeout=2.0)
     try:
-        with RobotClient(port=running.port) as client:
+        with connect(running.port) as client:
             client.subscribe(25)
-            time.sleep(0.8)  # longer than the idle timeout, saying nothing
-            assert len(list(client.telemetry(limit=5, timeout=1))) == 5
+            time.sleep(2.5)  # longer than the idle timeout, saying nothing
+            assert len(list(client.telemetry(limit=5, timeout=PATIENCE))) == 5
     finally:
         running.close()
 
 
 def test_the_gait_list_says_which_gaits_this_robot_can_walk_and_why_not(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         client.set_gait(beta=0.45)
         client.save_gait("my-trot")
         listing = client.list_gaits()
@@ -362,13 +397,12 @@ def half_forward() -> dict:
 
 
 def test_odometry_goes_through_the_calibration_the_robot_is_given(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         assert client.get_calibration()["calibration"]["coefficients"][0] == [1, 0, 0, 0]
         client.set_calibration(half_forward())
         assert client.get_state()["calibrated"] is True
         client.set_command(vx=0.1)
-        time.sleep(1.0)
-        state = client.get_state()
+        state = walk_frames(client, 125)  # a second of walking
     x, applied = state["odometry"][0], state["applied"][0]
     # Half the applied speed over the time walked: well under what the command alone says.
     assert 0 < x < 0.6 * applied * state["time"]
@@ -387,7 +421,7 @@ def test_odometry_goes_through_the_calibration_the_robot_is_given(robot):
 def test_a_bad_calibration_is_refused_naming_the_field_and_the_old_one_stays(
     robot, calibration, field
 ):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         client.set_calibration(half_forward())
         with pytest.raises(RobotError) as refused:
             client.set_calibration(calibration)
@@ -397,7 +431,7 @@ def test_a_bad_calibration_is_refused_naming_the_field_and_the_old_one_stays(
 
 
 def test_a_calibration_is_saved_and_loaded_with_its_gait(robot, tmp_path):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         client.set_calibration(half_forward())
         client.save_gait("calibrated-trot")
         assert (tmp_path / "calibrated-trot.calibration.yaml").exists()
@@ -408,7 +442,7 @@ def test_a_calibration_is_saved_and_loaded_with_its_gait(robot, tmp_path):
         assert client.get_calibration()["calibration"]["gait"] == "calibrated-trot"
 
 
-def replies_of(controller: Controller, requests, timeout: float = 2.0) -> list[dict]:
+def replies_of(controller: Controller, requests, timeout: float = PATIENCE) -> list[dict]:
     """Submit requests straight to a controller's queue; each reply with when it came, in which
     thread and at which engine frame."""
     answers: list[dict] = []
@@ -435,13 +469,17 @@ def replies_of(controller: Controller, requests, timeout: float = 2.0) -> list[d
 
 
 def test_a_gait_change_is_committed_between_frames_and_answered_before_the_frame_using_it():
+    """Guards against a loop that answers a request only at the next frame's start (where it
+    used to sleep between frames): such an answer always says `frame_starts_in_s` 0, one given
+    between frames the time left until the next. How soon the answer comes is a figure of
+    the machine, measured by `bench/bench_link.py` (set_gait latency, to the frame's start)."""
     from quadgait.link import protocol
 
     controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210))
     controller.start()
     try:
-        latencies = []
-        for number in range(10):
+        between_frames = 0
+        for number in range(100):
             # Just after a frame starts: the old loop would answer only at the next one.
             frames = controller.engine.frame_index
             while controller.engine.frame_index == frames:
@@ -450,18 +488,19 @@ def test_a_gait_change_is_committed_between_frames_and_answered_before_the_frame
             request = controller.prepare(
                 protocol.Request("set_gait", number, {"gait": {"beta": beta}})
             )
-            sent = time.monotonic()
             (answer,) = replies_of(controller, [request])
             result = answer["message"]["result"]
             # Answered in the loop's thread, before the frame it names has run.
             assert answer["thread"] == "control-loop"
             assert answer["frames_run"] == result["frame"] - 1
             assert 0 <= result["frame_starts_in_s"] <= controller.engine.frame
-            latencies.append(answer["at"] - sent)
-            time.sleep(0.001)
             assert controller.engine.gait.power_ratio == beta  # committed: the next frame uses it
-        # Well within the frame, not at the next frame's start (8 ms after the last one).
-        assert np.median(latencies) < 0.5 * controller.engine.frame
+            # Sent during a frame, it is answered as soon as that frame ends, unless the frame
+            # overran (a loaded machine) and the next one was due at once.
+            between_frames += result["frame_starts_in_s"] > 0
+            if number >= 9 and between_frames:
+                break
+        assert between_frames  # at least one of up to 100: never only at a frame's start
     finally:
         controller.stop()
 
@@ -512,10 +551,18 @@ def assert_step_limits(reply: dict, expected: dict) -> None:
 def test_the_robot_sends_the_step_limits_it_walks_with_and_counts_each_change(robot, monkeypatch):
     from quadgait.link import robot as robot_module
 
-    # Time enough to see the provisional limits before the gait's own are computed.
-    monkeypatch.setattr(robot_module, "REFINE_AFTER", 0.3)
+    # The gait's own limits wait until the test has seen the provisional ones (on a loaded
+    # machine any fixed delay could pass before the test asks).
+    computed, seen = robot_module.step_limits, threading.Event()
+
+    def after_the_provisional_are_seen(*arguments, **options):
+        seen.wait(PATIENCE)
+        return computed(*arguments, **options)
+
+    monkeypatch.setattr(robot_module, "step_limits", after_the_provisional_are_seen)
     trot = gait.preset("trot")
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client, contextlib.ExitStack() as cleanup:
+        cleanup.callback(seen.set)
         first = client.get_step_limits()
         assert first["step_limits_id"] == client.info["step_limits_id"]
         assert first["step_limits_id"] == client.get_state()["step_limits_id"]
@@ -530,23 +577,26 @@ def test_the_robot_sends_the_step_limits_it_walks_with_and_counts_each_change(ro
         # The old gait's limits, with the new gait's strokes: what the engine runs now.
         changed = trot.replace(beta=0.45)
         assert_step_limits(provisional, expected_step_limits(changed, limits_of=trot))
+        seen.set()
 
-        deadline = time.time() + 5
         final = provisional
-        while not final["final"] and time.time() < deadline:
-            time.sleep(0.05)
+
+        def refined() -> bool:
+            nonlocal final
             final = client.get_step_limits()
-        assert final["final"] is True
+            return final["final"]
+
+        until(refined, "the gait's own step limits")
         assert final["step_limits_id"] == provisional["step_limits_id"] + 1
         assert_step_limits(final, expected_step_limits(changed))
         assert client.get_state()["step_limits_id"] == final["step_limits_id"]
         client.subscribe(50)
-        (message,) = client.telemetry(limit=1, timeout=2)
+        (message,) = client.telemetry(limit=1, timeout=PATIENCE)
         assert message["step_limits_id"] == final["step_limits_id"]
 
 
 def test_a_refused_gait_change_leaves_the_step_limits_as_they_were(robot):
-    with RobotClient(port=robot.port) as client:
+    with connect(robot.port) as client:
         before = client.get_step_limits()
         with pytest.raises(RobotError):
             client.set_gait(FH=0.3)

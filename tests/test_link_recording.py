@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -13,11 +12,11 @@ import pytest
 
 from quadgait import gait, record, robots
 from quadgait.command import Command
-from quadgait.link import RobotClient, RobotError
+from quadgait.link import RobotError
 from quadgait.link.robot import Controller
 from quadgait.record import RecordingError
 from quadgait.sim.backend import SimulatedBackend
-from test_link import RunningRobot
+from test_link import PATIENCE, RunningRobot, connect, walk_frames
 
 ERS210 = robots.load("ers210")
 
@@ -55,13 +54,13 @@ def test_a_client_records_and_its_gait_changes_are_signed(tmp_path):
     running = RunningRobot(tmp_path)
     running.controller.recordings.directory = tmp_path / "recordings"
     try:
-        with RobotClient(port=running.port, name="tester") as client:
+        with connect(running.port, name="tester") as client:
             started = client.start_recording("walk-1")["recording"]
             assert started["path"].endswith("recordings/walk-1.mcap")
             client.set_command(vx=0.1)
-            time.sleep(0.3)
+            walk_frames(client, 30)  # counted in frames: a loaded machine runs fewer a second
             client.set_gait(beta=0.45)
-            time.sleep(0.3)
+            walk_frames(client, 30)
             assert client.get_state()["recording"]["frames"] > 0
             summary = client.stop_recording()["recording"]
             assert client.get_state()["recording"] is None
@@ -80,7 +79,7 @@ def test_recording_requests_the_robot_refuses_leave_it_walking(tmp_path):
     blocker = tmp_path / "not-a-directory"
     blocker.write_text("a file where the recordings directory should be")
     try:
-        with RobotClient(port=running.port) as client:
+        with connect(running.port) as client:
             with pytest.raises(RobotError) as refused:
                 client.stop_recording()
             assert refused.value.code == "recording_failed"
@@ -100,9 +99,7 @@ def test_recording_requests_the_robot_refuses_leave_it_walking(tmp_path):
             with pytest.raises(RobotError, match="exists already"):
                 client.stop_recording()
                 client.start_recording("once")
-            before = client.get_state()["frame"]
-            time.sleep(0.1)
-            assert client.get_state()["frame"] > before
+            walk_frames(client, 5)  # still walking
     finally:
         running.close()
 
@@ -141,13 +138,13 @@ def test_quadgait_robot_record_writes_a_complete_file_when_terminated(tmp_path):
     )
     try:
         port = int(re.search(r":(\d+)$", process.stdout.readline().strip()).group(1))
-        with RobotClient(port=port) as client:
+        with connect(port) as client:
             client.set_command(vx=0.1)
-            time.sleep(0.5)
+            walk_frames(client, 60)
             frames = client.get_state()["recording"]["frames"]
     finally:
         process.terminate()
-        process.wait(10)
+        process.wait(PATIENCE)
     run = record.read(path)  # complete: the robot finished the file on SIGTERM
     assert run.complete and len(run) >= frames > 10
     assert run.commanded[-1, 0] == pytest.approx(0.1)

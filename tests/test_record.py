@@ -368,12 +368,18 @@ def test_an_unwritable_path_or_a_full_disk_at_the_start_is_an_error_at_open(tmp_
             record.Recorder("/dev/full", NAMES, SETTINGS)
 
 
-def test_walk_refuses_an_unwritable_recording_before_it_runs(tmp_path, capsys):
-    started = time.monotonic()
+def test_walk_refuses_an_unwritable_recording_before_it_runs(tmp_path, capsys, monkeypatch):
+    walked = []  # "before it runs": the walk is never started (not "within 5 s", a timing)
+
+    def walk(*arguments, **options):
+        walked.append(arguments)
+        raise AssertionError("walked before refusing the recording")
+
+    monkeypatch.setattr(sim_run, "walk", walk)
     target = str(tmp_path / "missing" / "run.mcap")
     assert main(["walk", "--seconds", "30", "--record", target]) == 2
     assert "cannot record to" in capsys.readouterr().err
-    assert time.monotonic() - started < 5
+    assert not walked
 
 
 def test_a_full_disk_later_stops_the_recording_is_reported_and_never_raised_into_the_loop(

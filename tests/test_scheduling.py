@@ -43,7 +43,7 @@ def test_the_loop_runs_ahead_of_ordinary_threads_where_the_system_allows(caplog)
     controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210), priority=True)
     controller.start()
     try:
-        deadline = time.monotonic() + 5
+        deadline = time.monotonic() + 60  # a liveness deadline, for a loaded machine
         while "control loop" not in caplog.text and time.monotonic() < deadline:
             time.sleep(0.01)
         policy = os.sched_getscheduler(controller._thread.native_id)
@@ -56,13 +56,30 @@ def test_the_loop_runs_ahead_of_ordinary_threads_where_the_system_allows(caplog)
         # A gait change starts the step-limit thread from the loop: an ordinary one.
         change = protocol.decode(b'{"type": "set_gait", "id": 1, "gait": {"beta": 0.45}}')
         controller.submit(controller.prepare(change), lambda message: None)
-        time.sleep(0.3)
-        workers = [t for t in threading.enumerate() if t.name.startswith("step-limits")]
+        # Until the loop has taken the change and each thread's start has set its policy (a
+        # new thread inherits the loop's until then): not a fixed 0.3 s, for a loaded machine.
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            workers = step_limit_threads()
+            if workers and all(ordinary(worker) for worker in workers):
+                break
+            time.sleep(0.01)
         assert workers
         for worker in workers:
-            assert os.sched_getscheduler(worker.native_id) == os.SCHED_OTHER
+            assert ordinary(worker)
     finally:
         controller.stop()
+
+
+def step_limit_threads() -> list[threading.Thread]:
+    return [t for t in threading.enumerate() if t.name.startswith("step-limits")]
+
+
+def ordinary(thread: threading.Thread) -> bool:
+    try:
+        return os.sched_getscheduler(thread.native_id) == os.SCHED_OTHER
+    except ProcessLookupError:  # ended meanwhile: no thread of the loop's class is left
+        return True
 
 
 def test_a_background_thread_is_ordinary_and_niced():

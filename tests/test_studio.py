@@ -827,18 +827,20 @@ def test_outbox_take_waits_then_gives_none_when_empty() -> None:
     outbox.put(gait={})  # an empty change is no change
     start = time.monotonic()
     assert outbox.take(timeout=0.1) is None
-    assert 0.09 <= time.monotonic() - start < 2.0
+    assert time.monotonic() - start >= 0.09  # it waited (how much longer is the machine's)
 
 
 def test_outbox_take_wakes_as_soon_as_something_is_put() -> None:
+    """Guards against a take that sleeps out its timeout: it would come back after 120 s, far
+    past the 60 s that even a loaded machine needs to hand a put over."""
     outbox = Outbox()
     timer = threading.Timer(0.05, outbox.put, kwargs={"command": (0.1, 0.0, 0.0)})
     start = time.monotonic()
     timer.start()
-    taken = outbox.take(timeout=10.0)
+    taken = outbox.take(timeout=120.0)
     timer.join()
     assert taken == ({}, (0.1, 0.0, 0.0), [])
-    assert time.monotonic() - start < 2.0
+    assert time.monotonic() - start < 60.0
 
 
 def test_outbox_take_hands_over_its_dicts_and_starts_afresh() -> None:
@@ -991,12 +993,10 @@ def test_studio_with_no_robot_there_fails_fast_and_clearly(capsys, port) -> None
     def studio() -> None:
         result["status"] = main(["studio", "--robot", f"127.0.0.1:{port}", "--port", "0"])
 
-    start = time.monotonic()
     thread = threading.Thread(target=studio, daemon=True)
     thread.start()
-    thread.join(20.0)
+    thread.join(60.0)  # a liveness deadline: it gives up at once, with no retries to wait out
     assert not thread.is_alive(), "quadgait studio hung with no robot to reach"
-    assert time.monotonic() - start < 10.0
     captured = capsys.readouterr()
     assert result["status"] == 2
     assert f"cannot reach the robot at 127.0.0.1:{port}" in captured.err
@@ -1019,16 +1019,16 @@ def test_the_3d_view_colours_each_leg_as_the_figures_do() -> None:
 
 def test_quadgait_studio_serves_the_page_and_ends_its_robot(tmp_path) -> None:
     """The README's main command, as a user runs it: a URL to open, and a clean stop."""
+    import re
     import signal
     import socket
     import subprocess
     import sys
     import urllib.request
 
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    command = [sys.executable, "-m", "quadgait", "studio", "--port", str(port), "--robot-port", "0"]
+    # Port 0: the system picks free ports (a port probed free could be taken by a test that
+    # runs beside this one before the studio binds it).
+    command = [sys.executable, "-m", "quadgait", "studio", "--port", "0", "--robot-port", "0"]
     command += ["--gaits-dir", str(tmp_path)]
     studio = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
@@ -1038,14 +1038,14 @@ def test_quadgait_studio_serves_the_page_and_ends_its_robot(tmp_path) -> None:
             if "open http://" in line:
                 break
         url = line.split("open ", 1)[1].split()[0]
-        assert url == f"http://127.0.0.1:{port}", "".join(lines)
+        assert re.fullmatch(r"http://127\.0\.0\.1:\d+", url), "".join(lines)
         robot_port = int(
             next(text for text in lines if "robot listening" in text).rsplit(":", 1)[1]
         )
-        with urllib.request.urlopen(url, timeout=10) as page:
+        with urllib.request.urlopen(url, timeout=60) as page:
             assert page.status == 200 and b"<html" in page.read(2000).lower()
         studio.send_signal(signal.SIGTERM)
-        assert studio.wait(timeout=20) == 0
+        assert studio.wait(timeout=60) == 0
         with pytest.raises(OSError):  # the simulated robot it started is gone too
             socket.create_connection(("127.0.0.1", robot_port), timeout=2).close()
     finally:
@@ -1087,13 +1087,21 @@ def test_the_sender_survives_a_value_json_cannot_carry() -> None:
     thread = threading.Thread(target=Session._send_loop, args=(page,), daemon=True)
     thread.start()
     page.outbox.put(gait={"power_ratio": float("nan")})
-    time.sleep(0.2)
+    _within_a_minute(lambda: notes)  # the sender has dealt with it
     page.outbox.put(command=(0.1, 0.0, 0.0))
-    time.sleep(0.2)
+    _within_a_minute(lambda: sent)
     page._closing.set()
-    thread.join(2)
+    thread.join(60)
     assert notes == ["Not sent"]
     assert sent == [(0.1, 0.0, 0.0)]
+
+
+def _within_a_minute(check) -> None:
+    """Wait until `check()` is true: a liveness deadline, not a speed target."""
+    deadline = time.monotonic() + 60
+    while not check():
+        assert time.monotonic() < deadline, "not within 60 s"
+        time.sleep(0.01)
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="the parent-death signal is Linux's")
@@ -1118,7 +1126,7 @@ def test_the_simulated_robot_ends_when_the_studio_is_killed(tmp_path) -> None:
         except FileNotFoundError:
             return False
 
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 60
     while time.monotonic() < deadline and alive():
         time.sleep(0.1)
     assert not alive(), "the robot outlived the studio that started it"

@@ -279,6 +279,9 @@ def test_the_studio_draws_the_robots_step_limits_without_computing_them(
 
 
 def _eventually(check, seconds: float) -> None:
+    """Wait until `check()` holds: `seconds` on an idle machine, at least a minute (a liveness
+    deadline: machines that run the suite are shared and loaded)."""
+    seconds = max(seconds, 60.0)
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
         if check():

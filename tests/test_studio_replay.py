@@ -8,11 +8,13 @@ records reads back with `quadgait.record.read`.
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import time
 import urllib.request
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -21,12 +23,13 @@ from quadgait import gait as gait_module
 from quadgait import record
 from quadgait.cli import main
 from quadgait.studio import Studio
+from quadgait.studio import replay as replay_module
 from quadgait.studio.launch import SimulatedRobot
 from quadgait.studio.recording import recording_text
 from quadgait.studio.replay import ReplaySession, telemetry_at
 from quadgait.studio.timeline import readout
 from replay_recording import trot_then_pace
-from studio_browser import eventually, free_port
+from studio_browser import eventually
 
 
 @pytest.fixture(scope="module")
@@ -99,20 +102,35 @@ def test_a_step_moves_one_recorded_frame_and_pauses(session) -> None:
     eventually(lambda: session.row() == row - 1, 5, "two frames back")
 
 
-def test_playing_moves_at_the_chosen_speed_and_stops_at_the_end(session) -> None:
-    session.set_speed(4.0)
-    session.play()
-    time.sleep(0.5)
-    assert 1.0 < session.time < 3.0  # about 2 s of recording in 0.5 s
-    eventually(lambda: not session.playing, 5, "the end")
-    assert session.time == session.end_time
-    session.play()  # at the end: from the start again
-    eventually(lambda: session.time < 1.0, 5, "playing again from the start")
+def test_playing_moves_at_the_chosen_speed_and_stops_at_the_end(recording, monkeypatch) -> None:
+    """The playback's clock (the replay's `time.monotonic`) is one the test moves: at 4x,
+    0.5 s of it are 2 s of recording, however late the playback's thread runs on a loaded
+    machine. Guards against a playback that ignores the speed or counts its ticks."""
+    clock = [1000.0]
+    monkeypatch.setattr(replay_module, "time", SimpleNamespace(monotonic=lambda: clock[0]))
+    session = ReplaySession(record.read(recording[0]))
+    session.start()  # its clock from the start: the one above
+    try:
+        eventually(lambda: session.time == session.start_time, 5, "at the start")
+        session.set_speed(4.0)
+        session.play()
+        time.sleep(0.2)  # the playback ticks on with its clock standing still: nothing moves
+        assert session.playing and session.time == session.start_time
+        clock[0] += 0.5
+        eventually(lambda: session.time > session.start_time, 5, "the clock's 0.5 s played")
+        assert session.time == pytest.approx(session.start_time + 2.0, abs=1e-9)
+        clock[0] += 100.0
+        eventually(lambda: not session.playing, 5, "the end")
+        assert session.time == session.end_time
+        session.play()  # at the end: from the start again
+        eventually(lambda: session.time < 1.0, 5, "playing again from the start")
+    finally:
+        session.close()
 
 
 def test_the_replay_studio_shows_the_gait_read_only_and_no_record_button(recording) -> None:
     path, change = recording
-    studio = Studio(port=free_port(), session=ReplaySession(record.read(path)))
+    studio = Studio(port=0, session=ReplaySession(record.read(path)))  # 0: a free port
     try:
         panel = studio.panel
         assert studio.recording is None
@@ -187,8 +205,8 @@ def test_replay_help_explains_both_forms(capsys) -> None:
 
 
 def test_quadgait_replay_serves_the_studio_on_a_recording_and_prints_its_url(recording) -> None:
-    port = free_port()
-    command = [sys.executable, "-m", "quadgait", "replay", str(recording[0]), "--port", str(port)]
+    # Port 0: a free port, which the line names (one probed free could be taken meanwhile).
+    command = [sys.executable, "-m", "quadgait", "replay", str(recording[0]), "--port", "0"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         assert process.stdout is not None
@@ -197,13 +215,13 @@ def test_quadgait_replay_serves_the_studio_on_a_recording_and_prints_its_url(rec
         while "open http" not in line and time.monotonic() < deadline:
             line = process.stdout.readline()
             assert line, "quadgait replay ended early"
-        url = f"http://127.0.0.1:{port}"
-        assert url in line and "378 frames" in line
-        with urllib.request.urlopen(url, timeout=10) as page:
+        served = re.search(r"http://127\.0\.0\.1:\d+", line)
+        assert served and "378 frames" in line, line
+        with urllib.request.urlopen(served.group(0), timeout=60) as page:
             assert page.status == 200
     finally:
         process.terminate()
-        assert process.wait(timeout=10) == 0  # SIGTERM: a clean stop
+        assert process.wait(timeout=60) == 0  # SIGTERM: a clean stop
 
 
 # -- the Record button -----------------------------------------------------------------------------
@@ -222,7 +240,7 @@ def test_the_record_button_records_the_simulated_robot(tmp_path) -> None:
     robot = SimulatedRobot(
         port=0, gaits_dir=str(tmp_path / "gaits"), recordings_dir=str(tmp_path / "runs")
     )
-    studio = Studio("127.0.0.1", robot.port, port=free_port())
+    studio = Studio("127.0.0.1", robot.port, port=0)
     button = studio.recording
     try:
         studio.drive(0.1, 0.0, 0.0)

@@ -12,6 +12,7 @@ import contextlib
 import http.client
 import logging
 import os
+import re
 import subprocess
 import sys
 import time
@@ -31,7 +32,7 @@ from quadgait.studio import Studio
 from quadgait.studio.gate import FIRST_LOCKOUT, SECRET, check_secret
 from quadgait.studio.launch import SimulatedRobot
 from replay_recording import trot_then_pace
-from studio_browser import PAGE_TIMEOUT, eventually, free_port, slider_row
+from studio_browser import PAGE_TIMEOUT, eventually, slider_row
 
 browser_test = studio_browser.pytestmark  # skipped without Chromium
 
@@ -41,8 +42,8 @@ class Gated:
 
     def __init__(self, gaits_dir) -> None:
         self.robot = SimulatedRobot(port=0, gaits_dir=str(gaits_dir))
-        self.studio = Studio("127.0.0.1", self.robot.port, host="0.0.0.0", port=free_port())
-        self.client = RobotClient("127.0.0.1", self.robot.port, name="test")
+        self.studio = Studio("127.0.0.1", self.robot.port, host="0.0.0.0", port=0)  # a free one
+        self.client = RobotClient("127.0.0.1", self.robot.port, name="test", timeout=60)
         self.base = f"http://127.0.0.1:{self.studio.port}"  # this machine's way in
 
     def command(self) -> list[float]:
@@ -236,9 +237,9 @@ def test_a_replay_beyond_loopback_asks_for_the_secret_too(tmp_path) -> None:
     """`quadgait replay --host 0.0.0.0`, its secret from $QUADGAIT_STUDIO_SECRET."""
     recording = tmp_path / "run.mcap"
     trot_then_pace(recording)
-    port, secret = free_port(), "replay-secret-0123456789"
+    secret = "replay-secret-0123456789"
     command = [sys.executable, "-m", "quadgait", "replay", str(recording)]
-    command += ["--host", "0.0.0.0", "--port", str(port)]
+    command += ["--host", "0.0.0.0", "--port", "0"]  # 0: a free port, said in the address
     environment = {**os.environ, "QUADGAIT_STUDIO_SECRET": secret}
     process = subprocess.Popen(
         command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=environment
@@ -248,13 +249,16 @@ def test_a_replay_beyond_loopback_asks_for_the_secret_too(tmp_path) -> None:
         while "open http" not in lines[-2]:
             lines.append(process.stdout.readline())
             assert lines[-1], "".join(lines)
-        assert f"open http://0.0.0.0:{port}/?secret={secret} in a browser" in lines[-2]
+        address = rf"open http://0\.0\.0\.0:(\d+)/\?secret={secret} in a browser"
+        announced = re.search(address, lines[-2])
+        assert announced, lines[-2]
+        port = int(announced.group(1))
         assert "asks for its secret" in lines[-1]
         assert get(port, "/").status == 403
         assert get(port, f"/?secret={secret}").status == 303
     finally:
         process.terminate()
-        process.wait(timeout=20)
+        process.wait(timeout=60)
 
 
 # -- in a browser ----------------------------------------------------------------------------------

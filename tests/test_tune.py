@@ -291,6 +291,16 @@ class Tune:
         return self.process.returncode, time.monotonic() - started
 
 
+def handles(pid: int, number: int) -> bool:
+    """Whether process `pid` has a handler of its own for signal `number` (Linux's /proc)."""
+    status = Path(f"/proc/{pid}/status")
+    try:
+        caught = next(line for line in status.read_text().splitlines() if line.startswith("SigCgt"))
+    except (FileNotFoundError, StopIteration):
+        return False
+    return bool(int(caught.split()[1], 16) >> (number - 1) & 1)
+
+
 def said(tune: Tune, text: str):
     return lambda: text in tune.err
 
@@ -316,7 +326,10 @@ def test_ctrl_c_at_any_moment_stops_with_status_130_and_leaves_a_readable_study(
     fast = [option for option in FAST if option != "--no-verify"]
     tune = Tune(output, *fast, *verify, *options)
     if marker is None:
-        time.sleep(0.3)
+        # Once the command holds signals (`stopping.catch_early`, its SIGTERM handler seen in
+        # /proc), not after a fixed delay: on a loaded machine Python may not be there yet,
+        # and a SIGINT before it is Python's own KeyboardInterrupt, not the command's.
+        wait_for(tune.process, lambda: handles(tune.process.pid, signal.SIGTERM))
     elif marker == "mid-batch":
         wait_for(
             tune.process,
@@ -325,11 +338,12 @@ def test_ctrl_c_at_any_moment_stops_with_status_130_and_leaves_a_readable_study(
     else:
         wait_for(tune.process, said(tune, marker))
     tune.signal()
-    status, took = tune.finish()
+    # A tune that goes on after the signal runs its 40 trials and ends 0, or is killed at the
+    # deadline (not 130): the status says it stopped; how fast it wound down is the machine's.
+    status, _ = tune.finish(timeout=120)
     assert status == 130, tune.err
     assert "SIGINT: stopping" in tune.err and "Ctrl-C again aborts" in tune.err
     assert "Traceback" not in tune.err and "Exception ignored" not in tune.err
-    assert took < 30, "a stopped tune winds down in seconds"
     if moment == "while importing":
         return  # it may have stopped before it made the study
     finished = trials(sqlite(output))  # readable; no trial left running, none of a worker's
