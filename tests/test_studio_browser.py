@@ -11,10 +11,12 @@ import pytest
 
 from quadgait.studio.keys import KEY_SPEEDS
 from quadgait.studio.launch import SimulatedRobot
-from studio_browser import (
+from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromium
+    PAGE_TIMEOUT,
     Running,
     eventually,
     open_studio,
+    pytestmark,
     robot_pixels,
     screenshot,
     slider_row,
@@ -62,7 +64,7 @@ def test_a_rejected_value_shows_the_robots_reason_and_the_gait_stays(page, runni
     box = slider_row(page, "FH front height mm").locator("input.mantine-NumberInput-input")
     box.fill("150")
     box.press("Enter")
-    page.get_by_text("out of reach", exact=False).first.wait_for(timeout=15_000)
+    page.get_by_text("out of reach", exact=False).first.wait_for(timeout=PAGE_TIMEOUT)
     assert page.get_by_text("Rejected:", exact=False).first.is_visible()
     assert running.gait()["front_height"] == pytest.approx(0.11)
     # The slider goes back to what the robot really has.
@@ -125,12 +127,12 @@ def test_the_page_says_when_the_robot_goes_away_and_when_it_is_back(browser, tmp
     try:
         page = open_studio(browser, setup.studio)
         setup.robot.close()  # the robot process ends
-        page.get_by_text("Robot disconnected").first.wait_for(timeout=20_000)
+        page.get_by_text("Robot disconnected").first.wait_for(timeout=PAGE_TIMEOUT)
         page.get_by_text("disconnected — reconnecting", exact=False).first.wait_for()
         screenshot(page, "disconnected")
         # A robot on the same port again: the studio finds it by itself.
         again = SimulatedRobot(port=setup.robot.port, gaits_dir=str(tmp_path))
-        page.get_by_text("Robot connected").first.wait_for(timeout=30_000)
+        page.get_by_text("Robot connected").first.wait_for(timeout=PAGE_TIMEOUT)
         assert setup.studio.session.connected
         page.close()
     finally:
@@ -146,7 +148,7 @@ def test_a_fall_is_shown_and_reset_stands_the_robot_up(page, running):
     # A real fall is hard to cause on purpose; the page is told of one as telemetry says it.
     state = {**running.studio.session.state, "fallen": True}
     running.studio.session._on_telemetry(state)
-    page.get_by_text("The robot fell").first.wait_for(timeout=15_000)
+    page.get_by_text("The robot fell").first.wait_for(timeout=PAGE_TIMEOUT)
     page.get_by_role("tab", name="Drive").click()
     page.get_by_role("button", name="Reset after a fall").click()
     # The robot itself was reset: back at the origin of its odometry.
@@ -206,5 +208,5 @@ def test_gait_files_download_and_upload_through_the_page(page, running, tmp_path
     broken = tmp_path / "broken.yaml"
     broken.write_text(yaml.safe_dump({"power_ratio": 3}))
     page.locator('input[type="file"]').set_input_files(str(broken))
-    page.get_by_text("broken.yaml is not a gait file").first.wait_for(timeout=15_000)
+    page.get_by_text("broken.yaml is not a gait file").first.wait_for(timeout=PAGE_TIMEOUT)
     assert running.gait()["name"] == "my-pace"  # still the last valid gait

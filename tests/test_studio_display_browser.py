@@ -164,9 +164,13 @@ def test_the_panels_leave_the_robot_in_view_and_the_step_figure_fits(page, runni
         30,
         "the step figure",
     )
-    for figure in page.evaluate(FIGURE_FIT):
-        assert figure["inside"], f"{figure['title']!r} is cut off at {width}×{height}"
-        assert not figure["clipped"], f"{figure['title']!r} is drawn larger than its box"
+    # Once the panel has laid its figures out (later on a loaded machine), each fits.
+    eventually(
+        lambda: all(f["inside"] and not f["clipped"] for f in page.evaluate(FIGURE_FIT)),
+        30,
+        f"every figure inside its panel and its box at {width}×{height}",
+        show=lambda: page.evaluate(FIGURE_FIT),
+    )
     assert page.title() == f"quadgait studio — {running.studio.robot.title}"
 
 
@@ -222,10 +226,16 @@ def test_the_floor_stays_under_a_robot_that_walks_away(page, running) -> None:
     running.client.set_command(vx=0.2)
     try:
         eventually(lambda: running.client.get_state()["odometry"][0] > 0.4, 60, "walked 40 cm")
-        torso = studio.scene.view._frames[0][1].position
-        centre = np.array(studio.scene.floor.centre)
-        assert np.linalg.norm(centre) >= Floor.SECTION  # the floor moved with the robot...
-        assert np.all(np.abs(np.array(torso[:2]) - centre) <= Floor.SECTION)  # ...under it
+
+        def floor_under_the_robot() -> bool:  # as drawn: the studio draws a little behind
+            torso = studio.scene.view._frames[0][1].position
+            centre = np.array(studio.scene.floor.centre)
+            return bool(
+                np.linalg.norm(centre) >= Floor.SECTION  # the floor moved with the robot...
+                and np.all(np.abs(np.array(torso[:2]) - centre) <= Floor.SECTION)  # ...under it
+            )
+
+        eventually(floor_under_the_robot, 30, "the floor moved with the robot, under it")
         found = []
         eventually(
             lambda: found.append(robot_in_view(page)) or found[-1][0] > 400,

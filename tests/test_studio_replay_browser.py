@@ -138,7 +138,7 @@ def test_the_record_button_records_the_robot_and_says_so(browser, tmp_path, monk
         page.get_by_role("tab", name="Drive").click()
         page.get_by_role("button", name="Record").click()
         stop_recording = page.get_by_role("button", name="Stop recording")
-        stop_recording.wait_for(timeout=15_000)
+        stop_recording.wait_for(timeout=PAGE_TIMEOUT)
         # The file by its absolute path, wherever the studio was started.
         page.get_by_text(f"recording to {tmp_path / 'runs'}/run-", exact=False).first.wait_for()
         # Two stops, told apart: the walk's red, the recording's not.
@@ -151,7 +151,7 @@ def test_the_record_button_records_the_robot_and_says_so(browser, tmp_path, monk
         eventually(lambda: studio.recording.status["frames"] > 100, 15, "frames recorded")
         screenshot(page, "recording")
         stop_recording.click()
-        page.get_by_text("last recording", exact=False).first.wait_for(timeout=15_000)
+        page.get_by_text("last recording", exact=False).first.wait_for(timeout=PAGE_TIMEOUT)
         files = list((tmp_path / "runs").glob("*.mcap"))
         assert len(files) == 1 and len(record.read(files[0])) > 100
         page.get_by_text(f"quadgait replay {files[0]}", exact=False).first.wait_for()

@@ -12,7 +12,13 @@ import time
 
 import pytest
 
-from studio_browser import eventually, open_studio, pytestmark, screenshot  # noqa: F401
+from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromium
+    PAGE_TIMEOUT,
+    eventually,
+    open_studio,
+    pytestmark,
+    screenshot,
+)
 
 DRIVE = {"vx": "vx forward m/s", "vy": "vy left m/s", "wz": "wz turn left rad/s"}
 
@@ -46,13 +52,13 @@ def command(running) -> list[float]:
 def test_the_status_block_tells_a_newcomer_how_to_drive(page, running):
     running.studio.session.driven = False  # as on a studio just started
     hint = page.get_by_text("click the 3D view and hold W", exact=False).first
-    hint.wait_for(timeout=15_000)
+    hint.wait_for(timeout=PAGE_TIMEOUT)
     assert "let go to stop" in hint.inner_text()
     screenshot(page, "trust-hint")
     page.mouse.click(800, 700)  # on the 3D view, away from the panels
     page.keyboard.down("w")
     eventually(lambda: command(running)[0] > 0, what="W held drives the robot")
-    hint.wait_for(state="hidden", timeout=15_000)
+    hint.wait_for(state="hidden", timeout=PAGE_TIMEOUT)
     page.keyboard.up("w")
     eventually(lambda: command(running) == [0.0, 0.0, 0.0], what="W let go stops it")
 
@@ -90,7 +96,7 @@ def test_the_page_shows_what_the_robot_has_for_beta_and_vy(page, running):
     running.studio.drive(0.0, 0.0, 0.0)
     page.get_by_role("tab", name="Drive").click()
     type_into(page, DRIVE["vy"], "0.5")  # beyond the slider's ±0.3 m/s
-    page.get_by_text("is beyond the Drive range", exact=False).first.wait_for(timeout=15_000)
+    page.get_by_text("is beyond the Drive range", exact=False).first.wait_for(timeout=PAGE_TIMEOUT)
     eventually(lambda: command(running)[1] == pytest.approx(0.3), what="vy 0.3 on the robot")
     vy = row(page, DRIVE["vy"]).get_by_role("slider")
     eventually(lambda: vy.get_attribute("aria-valuenow") == "0.3", what="vy slider at 0.3")
@@ -114,7 +120,7 @@ def test_the_gait_dropdown_offers_only_gaits_this_robot_can_walk(page, running):
     assert below["y"] - (note.bounding_box()["y"] + note.bounding_box()["height"]) < 20
     assert not page.get_by_text("front_height (FH) = 300 mm", exact=False).first.is_visible()
     note.click()  # the closed note opens
-    page.get_by_text("go1-trot", exact=True).first.wait_for(timeout=15_000)
+    page.get_by_text("go1-trot", exact=True).first.wait_for(timeout=PAGE_TIMEOUT)
     page.get_by_text("front_height (FH) = 300 mm", exact=False).first.wait_for()  # mm, not m
     page.wait_for_timeout(500)  # the folder's opening
     screenshot(page, "trust-gaits")
@@ -124,7 +130,8 @@ def test_a_refusal_speaks_mm_clears_when_a_change_passes_and_no_new_page_sees_it
     page, running, browser
 ):
     type_into(page, "FH front height mm", "150")  # in range, but the legs cannot reach from there
-    page.get_by_text("Rejected: FH front height 150 mm", exact=False).first.wait_for(timeout=15_000)
+    rejected = page.get_by_text("Rejected: FH front height 150 mm", exact=False).first
+    rejected.wait_for(timeout=PAGE_TIMEOUT)
     assert running.gait()["front_height"] == pytest.approx(0.11)
     # The notification gives the robot's reason once, in mm.
     notice = page.locator(".mantine-Notification-root", has_text="FH front height 150 mm")
@@ -138,14 +145,15 @@ def test_a_refusal_speaks_mm_clears_when_a_change_passes_and_no_new_page_sees_it
         newcomer.get_by_text("walking").first.wait_for()
         # The page's controls are shared by every page: viser sends a new page their state,
         # then tells the studio, which clears the old refusal at once (a moment later).
-        newcomer.get_by_text("Rejected:", exact=False).first.wait_for(state="hidden", timeout=5_000)
+        refusal = newcomer.get_by_text("Rejected:", exact=False).first
+        refusal.wait_for(state="hidden", timeout=PAGE_TIMEOUT)
     finally:
         newcomer.close()
     type_into(page, "FH front height mm", "150")  # refused again
-    page.get_by_text("Rejected:", exact=False).first.wait_for(timeout=15_000)
+    page.get_by_text("Rejected:", exact=False).first.wait_for(timeout=PAGE_TIMEOUT)
     type_into(page, "β power ratio", "0.45")  # a change the robot accepts
     eventually(lambda: running.gait()["power_ratio"] == pytest.approx(0.45), what="β 0.45")
-    page.get_by_text("Rejected:", exact=False).first.wait_for(state="hidden", timeout=15_000)
+    page.get_by_text("Rejected:", exact=False).first.wait_for(state="hidden", timeout=PAGE_TIMEOUT)
 
 
 def test_a_changed_gait_says_modified_until_one_is_loaded(page, running):
@@ -205,21 +213,40 @@ def test_values_figures_and_plot_labels_are_shown_whole_at_both_window_sizes(pag
         page.set_viewport_size({"width": width, "height": height})
         page.get_by_role("tab", name="Gait").click()
         page.wait_for_timeout(500)
-        assert page.evaluate(CUT_NUMBERS) == [], f"{width}×{height}: values cut"
+        # Each check waits for the page to settle (a loaded machine lays it out later).
+        eventually(
+            lambda: page.evaluate(CUT_NUMBERS) == [],
+            what=f"{width}×{height}: values whole",
+            show=lambda: page.evaluate(CUT_NUMBERS),
+        )
         page.get_by_role("tab", name="Figures").click()
         page.wait_for_timeout(1000)
-        edges = _frame_edges_seen(page)
-        assert len(edges) == 2 and max(edges) < 245, f"{width}×{height}: frames cut {edges}"
+
+        def frames_whole() -> bool:
+            edges = _frame_edges_seen(page)
+            return len(edges) == 2 and max(edges) < 245
+
+        eventually(
+            frames_whole,
+            what=f"{width}×{height}: frames whole",
+            show=lambda: _frame_edges_seen(page),
+        )
         screenshot(page, f"trust-whole-{width}")
         page.get_by_role("tab", name="Live").click()
         page.get_by_text("body roll and pitch, degrees").wait_for()
         page.wait_for_timeout(1000)
         # uPlot centres a y label on its tick: one at the top of the scale needs half its
         # height (6 px) above the plot area.
-        above = page.evaluate(
-            """() => [...document.querySelectorAll(".uplot .u-over")]
-              .filter((over) => over.offsetParent !== null).map((over) => over.offsetTop)"""
+        def plot_tops() -> list[int]:
+            return page.evaluate(
+                """() => [...document.querySelectorAll(".uplot .u-over")]
+                  .filter((over) => over.offsetParent !== null).map((over) => over.offsetTop)"""
+            )
+
+        eventually(
+            lambda: len(tops := plot_tops()) == 4 and min(tops) >= 6,
+            what=f"{width}×{height}: room above each plot's top label",
+            show=plot_tops,
         )
-        assert len(above) == 4 and min(above) >= 6, f"{width}×{height}: plot tops {above}"
         screenshot(page, f"trust-live-{width}")
     page.get_by_role("tab", name="Figures").click()

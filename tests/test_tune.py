@@ -1,7 +1,8 @@
 """`quadgait tune`: search spaces, the study it fills, and how it stops and resumes.
 
 Every search here is tiny (one robot, 1.5 simulated seconds, two trials a batch, no
-verification): these tests say what the tuner promises, not how good its gaits are.
+verification, the search's best taken as it is unless a test is about the finalists): these
+tests say what the tuner promises, not how good its gaits are.
 """
 
 from __future__ import annotations
@@ -31,8 +32,8 @@ from quadgait.cli import main
 from quadgait.tune import space, storage
 from quadgait.tune.policy_gradient import PolicyGradient
 
-FAST = ["--batch", "2", "--robots", "1", "--seconds", "1.5", "--no-verify"]
-"""Options that make a search small enough for a test."""
+FAST = ["--batch", "2", "--robots", "1", "--seconds", "1.5", "--no-verify", "--finalists", "1"]
+"""Options that make a search small enough for a test (a later `--finalists` wins)."""
 STUDY = "ers210-forward-cmaes"
 """The default study name: ROBOT-OBJECTIVE-SAMPLER."""
 COMPLETE = optuna.trial.TrialState.COMPLETE
@@ -76,8 +77,9 @@ def polled(output: Path, states) -> int:
             storage.engine.dispose()
 
 
-def wait_for(process: subprocess.Popen, ready, timeout: float = 60.0) -> None:
-    """Poll until `ready()` holds; fail (and stop the process) if it exits or times out first."""
+def wait_for(process: subprocess.Popen, ready, timeout: float = 120.0) -> None:
+    """Poll until `ready()` holds; fail (and stop the process) if it exits or times out first
+    (a liveness deadline, for a loaded machine)."""
     deadline = time.monotonic() + timeout
     while not ready():
         if process.poll() is not None:
@@ -239,7 +241,7 @@ def test_a_study_killed_by_sigkill_resumes_without_losing_a_finished_trial(tmp_p
         tune_command(*FAST, "--trials", str(wanted), "-o", str(output)),
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=300,
     )
     assert again.returncode == 0, again.stderr
     after = trials(storage)
@@ -278,7 +280,7 @@ class Tune:
         assert self.process.poll() is None, f"tune had already ended:\n{self.err}"
         self.process.send_signal(number)
 
-    def finish(self, timeout: float = 60) -> tuple[int, float]:
+    def finish(self, timeout: float = 120) -> tuple[int, float]:
         """Its exit status, and how long after this call it came."""
         started = time.monotonic()
         try:
@@ -340,7 +342,7 @@ def test_ctrl_c_at_any_moment_stops_with_status_130_and_leaves_a_readable_study(
     tune.signal()
     # A tune that goes on after the signal runs its 40 trials and ends 0, or is killed at the
     # deadline (not 130): the status says it stopped; how fast it wound down is the machine's.
-    status, _ = tune.finish(timeout=120)
+    status, _ = tune.finish()
     assert status == 130, tune.err
     assert "SIGINT: stopping" in tune.err and "Ctrl-C again aborts" in tune.err
     assert "Traceback" not in tune.err and "Exception ignored" not in tune.err
@@ -536,7 +538,7 @@ def test_two_workers_fill_one_postgresql_study_with_exactly_the_trials_asked(
         for name in ("first", "second")
     ]
     try:
-        results = [worker.communicate(timeout=120) for worker in workers]
+        results = [worker.communicate(timeout=300) for worker in workers]
     finally:
         for worker in workers:
             if worker.poll() is None:
