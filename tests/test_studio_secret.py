@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 import urllib.parse
+from types import SimpleNamespace
 
 import msgspec
 import pytest
@@ -29,6 +30,7 @@ import studio_browser
 from quadgait.link import RobotClient
 from quadgait.link.protocol import is_loopback
 from quadgait.studio import Studio
+from quadgait.studio import gate as gate_module
 from quadgait.studio.gate import FIRST_LOCKOUT, SECRET, check_secret
 from quadgait.studio.launch import SimulatedRobot
 from replay_recording import trot_then_pace
@@ -87,22 +89,36 @@ def messages(raw: bytes) -> list[dict]:
     return msgspec.msgpack.decode(inner)["messages"]
 
 
-def drive_over_websocket(url: str, vx: float) -> set[str]:
-    """Open the page's websocket as viser's client does, take what it sends for two seconds,
-    then set the vx Drive slider found among it as a browser would; returns the types of the
-    messages received."""
+def drive_over_websocket(url: str, vx: float, wanted: frozenset = frozenset()) -> set[str]:
+    """Open the page's websocket as viser's client does, take what it sends for two seconds
+    (longer, up to a minute, until the vx Drive slider and messages of the `wanted` types have
+    come: a loaded machine sends them later), then set that slider as a browser would; returns
+    the types of the messages received."""
     received: list[dict] = []
+
+    def vx_slider() -> dict | None:
+        return next(
+            (
+                message
+                for message in received
+                if message["type"] == "GuiSliderMessage"
+                and message["props"]["label"] == "vx forward m/s"
+            ),
+            None,
+        )
+
+    def complete() -> bool:
+        return vx_slider() is not None and wanted <= {message["type"] for message in received}
+
     with connect(url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None) as socket:
-        end = time.monotonic() + 2.0
-        while time.monotonic() < end:
+        started = time.monotonic()
+        while time.monotonic() < started + 2.0 or (
+            not complete() and time.monotonic() < started + 60.0
+        ):
             with contextlib.suppress(TimeoutError):
                 received += messages(socket.recv(timeout=0.2))
-        slider = next(
-            message
-            for message in received
-            if message["type"] == "GuiSliderMessage"
-            and message["props"]["label"] == "vx forward m/s"
-        )
+        slider = vx_slider()
+        assert slider is not None, "no vx slider among the page's messages"
         camera = {
             "type": "ViewerCameraMessage",
             "wxyz": [1.0, 0.0, 0.0, 0.0],
@@ -190,8 +206,9 @@ def test_a_websocket_with_a_cookie_of_another_secret_is_refused(gated) -> None:
 
 def test_with_the_secret_a_websocket_gets_the_scene_and_controls_and_drives_the_robot(still):
     url = f"ws://127.0.0.1:{still.studio.port}/?secret={still.studio.secret}"
-    received = drive_over_websocket(url, vx=0.05)
-    assert {"MeshMessage", "FrameMessage", "GuiSliderMessage"} <= received
+    scene_and_controls = frozenset({"MeshMessage", "FrameMessage", "GuiSliderMessage"})
+    received = drive_over_websocket(url, vx=0.05, wanted=scene_and_controls)
+    assert scene_and_controls <= received
     eventually(lambda: still.command()[0] == pytest.approx(0.05), what="vx 0.05 m/s on the robot")
 
 
@@ -209,8 +226,16 @@ def test_the_secret_in_the_address_becomes_a_cookie_and_leaves_the_address_bar(g
 
 
 def test_a_wrong_secret_is_refused_logged_and_locks_its_address_out_longer_each_time(
-    gated, caplog
+    gated, caplog, monkeypatch
 ) -> None:
+    """The gate's clock (its `time.monotonic`) is one the test moves, so that no request of a
+    loaded machine comes later than the lockout it is about."""
+    clock = [time.monotonic()]  # from now, as the lockouts of the tests before were counted
+    monkeypatch.setattr(gate_module, "time", SimpleNamespace(monotonic=lambda: clock[0]))
+
+    def wait(seconds: float) -> None:
+        clock[0] += seconds
+
     caplog.set_level(logging.WARNING, logger="quadgait.studio")
     port, right = gated.studio.port, gated.studio.secret
     wrong = right[::-1] if right[::-1] != right else "x" * len(right)
@@ -218,11 +243,11 @@ def test_a_wrong_secret_is_refused_logged_and_locks_its_address_out_longer_each_
     # Locked out: not even the right secret is compared for a while.
     locked = get(port, f"/?secret={right}")
     assert locked.status == 429 and int(locked.getheader("Retry-After")) >= 1
-    time.sleep(FIRST_LOCKOUT + 0.1)
+    wait(FIRST_LOCKOUT + 0.1)
     assert get(port, f"/?secret={wrong}").status == 403
-    time.sleep(FIRST_LOCKOUT + 0.1)
+    wait(FIRST_LOCKOUT + 0.1)
     assert get(port, f"/?secret={right}").status == 429  # the second lockout is twice as long
-    time.sleep(FIRST_LOCKOUT + 0.1)
+    wait(FIRST_LOCKOUT + 0.1)
     assert get(port, f"/?secret={right}").status == 303  # and the count starts again
     assert get(port, f"/?secret={wrong}").status == 403
     refusals = [record.getMessage() for record in caplog.records if "refused" in record.message]
@@ -230,7 +255,8 @@ def test_a_wrong_secret_is_refused_logged_and_locks_its_address_out_longer_each_
     assert "refused 127.0.0.1: wrong secret (2 in a row; locked out for 1.0 s)" in refusals
     assert refusals[-1] == "refused 127.0.0.1: wrong secret (1 in a row; locked out for 0.5 s)"
     assert all(right not in text and wrong not in text for text in refusals)
-    time.sleep(FIRST_LOCKOUT + 0.1)  # let the tests after this one in
+    wait(FIRST_LOCKOUT + 0.1)  # let the tests after this one in: the right secret, let in
+    assert get(port, f"/?secret={right}").status == 303
 
 
 def test_a_replay_beyond_loopback_asks_for_the_secret_too(tmp_path) -> None:

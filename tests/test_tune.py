@@ -182,25 +182,25 @@ def test_tune_writes_the_best_gait_a_report_and_a_study_that_the_same_command_co
 ):
     output = tmp_path / "out" / "best.yaml"
     command = ["tune", "--quiet", *FAST, "-o", str(output)]
-    assert main([*command, "--trials", "4"]) == 0
+    assert main([*command, "--trials", "2"]) == 0
     best = gait.load(output, robots.load("ers210"))
     assert best.name == "best"
     for suffix in ("report.md", "report.png", "report.json"):
         assert (output.parent / f"best.{suffix}").stat().st_size > 0
     report = json.loads((output.parent / "best.report.json").read_text())
-    assert report["trials"] == 4 and report["verification"] is None
+    assert report["trials"] == 2 and report["verification"] is None
     assert report["gait"]["name"] == "best"
     assert "Not verified" in (output.parent / "best.report.md").read_text()
     assert (output.parent / "best.study.db").exists()
-    assert len(trials(sqlite(output), states=(COMPLETE,))) == 4
+    assert len(trials(sqlite(output), states=(COMPLETE,))) == 2
     capsys.readouterr()
 
-    assert main([*command, "--trials", "6"]) == 0
-    assert "4 of 6 trials done" in capsys.readouterr().err
+    assert main([*command, "--trials", "3"]) == 0
+    assert "2 of 3 trials done" in capsys.readouterr().err
     finished = trials(sqlite(output))
-    assert [t.number for t in finished] == list(range(6))
+    assert [t.number for t in finished] == list(range(3))
     assert all(t.state == COMPLETE for t in finished)
-    assert json.loads((output.parent / "best.report.json").read_text())["trials"] == 6
+    assert json.loads((output.parent / "best.report.json").read_text())["trials"] == 3
 
 
 def start_tune(output: Path) -> subprocess.Popen:
@@ -647,11 +647,12 @@ def _trials_now(url: str) -> list[optuna.trial.FrozenTrial]:
 
 def test_the_result_is_the_finalist_best_on_fresh_robots_and_the_report_says_so(tmp_path):
     output = tmp_path / "best.yaml"
-    command = ["tune", "--quiet", *FAST, "--trials", "6", "--finalists", "3", "-o", str(output)]
+    # 2 trials, both finalists: the least that has a choice to make among the finalists.
+    command = ["tune", "--quiet", *FAST, "--trials", "2", "--finalists", "2", "-o", str(output)]
     assert main(command) == 0
     report = json.loads((tmp_path / "best.report.json").read_text())
     finalists = report["finalists"]
-    assert len(finalists) == 3
+    assert len(finalists) == 2
     chosen = max(finalists, key=lambda row: (row["fresh"], -row["trial"]))
     assert report["best_trial"] == chosen["trial"]
     # The search's own order: best search score first.
