@@ -8,15 +8,16 @@
     quadgait tune -o fast.yaml                  search for the fastest honest gait
     quadgait calibrate --variation 5            fit the odometry's calibration of a gait
     quadgait replay --physics run.mcap          re-simulate a recording, compare the path
+    quadgait motion play sit --json             a fixed motion on the simulated robot
     quadgait demo                               run the motion engine and draw the figures
 
 Every subcommand has --help. Errors (bad values, unreachable points, broken files) print one
 clear message and exit with status 2. Ctrl-C (or SIGTERM) asks a command to stop: long work
 checks for it, winds down, keeps what it finished and exits with status 130; a second Ctrl-C
 aborts at once (`quadgait.stopping`). Each sub-command is one small builder beside its handler:
-`design` (fk, ik, gait, plot, demo), `simulate` (walk, preview, export), `serve` (robot,
-studio), `replay`; the tuner's is `quadgait.tune.command`, the calibration's
-`quadgait.calibrate.command`.
+`design` (fk, ik, gait, plot, demo), `simulate` (walk, preview, export), `motion` (list,
+play), `serve` (robot, studio), `replay`; the tuner's is `quadgait.tune.command`, the
+calibration's `quadgait.calibrate.command`.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from collections.abc import Sequence
 
 from quadgait import __version__, stopping
 from quadgait.calibrate import command as calibrate_command
-from quadgait.cli import design, replay, serve, simulate
+from quadgait.cli import design, motion, replay, serve, simulate
 from quadgait.cli.options import gait_option, robot_option
 from quadgait.tune import command as tune_command
 
@@ -38,6 +39,7 @@ SUBCOMMANDS = (
     design.add_plot,
     simulate.add_walk,
     simulate.add_preview,
+    motion.add_motion,
     serve.add_robot,
     serve.add_studio,
     simulate.add_export,
