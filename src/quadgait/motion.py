@@ -27,10 +27,10 @@ runs in joint space, so paw key poses are met exactly and the paws move on a smo
 between them (not a straight line).
 
 Handing back to walking: `standing_pose` is a gait's standing pose (each paw at its stroke
-centre on the floor), `to_standing` the motion that goes there from anywhere; when it is done a
-new `quadgait.engine.Engine` for that gait takes over. `play` drives any `Backend` frame by
-frame (the simulated robot, later the link's controller or a hardware backend), and
-`MotionResult` measures what the body did.
+centre on the floor), `to_standing` the motion that goes there from anywhere; when it is done
+`walking_engine` gives the gait's engine, its servo limits starting from there. `play` drives
+any `Backend` frame by frame (the simulated robot, later the link's controller or a hardware
+backend), and `MotionResult` measures what the body did.
 """
 
 from __future__ import annotations
@@ -48,6 +48,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from quadgait import kinematics, measure, stopping
 from quadgait.backend import Backend, BodyState
+from quadgait.engine import Engine
 from quadgait.files import DataFileError, describe_validation_error, dump_yaml, read_yaml
 from quadgait.files import write_atomically as _write_atomically
 from quadgait.gait import Gait
@@ -647,6 +648,18 @@ def to_standing(robot: Robot, gait: Gait, seconds: float = 0.6) -> Motion:
             KeyPose(time=seconds, joints=dict(zip(robot.joint_names, pose.tolist(), strict=True))),
         ),
     )
+
+
+def walking_engine(robot: Robot, gait: Gait, joints: np.ndarray) -> Engine:
+    """The walking engine that takes over from a motion that ended at `joints` (12,), rad (the
+    gait's standing pose, `to_standing`): its servo limits start from those targets, so its
+    first frames move no joint faster than its limit, wherever the gait's clock starts."""
+    engine = Engine(robot, gait)
+    # `Engine.targets` is the engine's own last-targets row, where its rate limit starts.
+    engine.targets[:] = np.clip(
+        joints, robot.joint_array("lower").ravel(), robot.joint_array("upper").ravel()
+    )
+    return engine
 
 
 GET_UPS: dict[str, str] = {"side": "get-up-from-side", "back": "get-up-from-back"}
