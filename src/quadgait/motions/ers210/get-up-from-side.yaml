@@ -4,7 +4,7 @@
 # the lower legs reach fore and aft (rotators +1.6 rad) so the body can tip onto its belly,
 # then the legs fold under it (as `lie`) and push it up to `stand`'s pose.
 name: get-up-from-side
-description: "Get up from lying on the right side (rolled +90\xB0): roll onto the belly, fold, stand."
+description: "Get up from lying on the right side (rolled +90°): roll onto the belly, fold, stand."
 robot: ers210
 interpolation: minimum_jerk
 poses:

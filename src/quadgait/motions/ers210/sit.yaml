@@ -2,7 +2,7 @@
 # The body pitched 30° nose up with its rear bottom edge on the floor; front paws on the floor
 # ahead of the rear, rear paws folded beside the hips.
 name: sit
-description: "Sit: rear end on the floor, front legs straight, body pitched about 30\xB0 nose up."
+description: "Sit: rear end on the floor, front legs straight, body pitched about 30° nose up."
 robot: ers210
 interpolation: minimum_jerk
 poses:
