@@ -21,6 +21,7 @@ from quadgait import gait as gait_module
 from quadgait.cli.options import command_options, gait_option, robot_option
 from quadgait.command import Command
 from quadgait.gait_arrays import GaitArrays
+from quadgait.sim.conditions import ROBUST_CONDITIONS
 
 
 def add_walk(commands: argparse._SubParsersAction) -> None:
@@ -206,7 +207,8 @@ def _calibration_of(gait: str):
 
 def _print_walk(robot, gait, command: np.ndarray, result, robust: bool) -> None:
     """What `quadgait walk` says of a run (its `WalkResult`), in words."""
-    print(f"{robot.title}, gait {gait.name!r}{' (worst of 4 conditions)' if robust else ''}")
+    worst = f" (worst of {len(ROBUST_CONDITIONS)} conditions)" if robust else ""
+    print(f"{robot.title}, gait {gait.name!r}{worst}")
     print(f"commanded (vx, vy, wz): {np.round(command, 4).tolist()}  applied: {result.applied}")
     print(
         f"measured: vx {result.vx * 1000:.1f} mm/s, vy {result.vy * 1000:.1f} mm/s, "

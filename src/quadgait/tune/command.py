@@ -35,12 +35,14 @@ def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]
         help="search for the fastest honest gait in simulation (Optuna, CMA-ES)",
         description=(
             "Search gait parameters for speed on the simulated robot. Each trial walks one gait "
-            "at its largest command on several simulated robots (physics steps 2 and 1 ms, "
-            "floor frictions 0.8 and 1.0, varied servos, masses and centres of mass) and scores "
-            "the worst measured speed, upright, penalising swing paws on the floor and joints "
-            "past their motors' limits. The best gait is verified on fresh robots and conditions "
-            "and written to OUTPUT with a report beside it. Stop with Ctrl-C; the same command "
-            "continues the study. Watch it live with `optuna-dashboard STORAGE`."
+            "at its largest command on several simulated robots (varied servos, masses and "
+            "centres of mass), each under the robust set's conditions (time steps 2 and 1 ms, "
+            "frictions 0.6-1.2, uneven floors with ridges, steps and bumps, servo gains ±30% "
+            "and latency ±1 frame), and scores the worst measured speed, upright, penalising a "
+            "body that makes less than 80% of its command and joints past their motors' limits. "
+            "The best gait is verified on fresh robots and conditions and written to OUTPUT with "
+            "a report beside it. Stop with Ctrl-C; the same command continues the study. Watch "
+            "it live with `optuna-dashboard STORAGE`."
         ),
     )
     robot_option(tune)

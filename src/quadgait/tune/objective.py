@@ -257,7 +257,9 @@ def _direction_score(
 
 TRACKING = 0.8
 """The least share of its command a gait's body should make (a command means what it says):
-below it, the shortfall costs score one for one."""
+below it, the shortfall costs `PENALTY` per unit share, as a motor limit does. (At one for one,
+a search commanded twice what its gait walked: 249 mm/s for 428 commanded cost 0.22, less than
+the speed it gained by the larger step.)"""
 GUIDE = 0.25
 """Weight of the mean over the runs beside the worst in the score, and of the share of runs
 left standing: a gait that falls under one condition still scores below one that holds under
@@ -272,7 +274,8 @@ def _value(directions: Sequence[DirectionScore], swing_contact_limit: float) -> 
             max(0.0, one.swing_contact - swing_contact_limit)
             + one.over_no_load_speed
             + one.over_stall_torque
-        ) + max(0.0, TRACKING - tracking)
+            + max(0.0, TRACKING - tracking)
+        )
         guide = GUIDE * (one.mean_share - one.share_of_reference) - GUIDE * (1 - one.standing_share)
         values.append(one.share_of_reference + guide - penalty)
     return round(float(min(values)), 5)
