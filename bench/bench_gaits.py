@@ -5,7 +5,9 @@ Run:  .venv/bin/python bench/bench_gaits.py [--robot ers210] [--seconds 8] [--ga
 For every shipped gait a robot can take (`feasibility.walkable`) and each direction it has a
 step in, walks the largest command under the robust set of conditions
 (`quadgait.sim.conditions`: `quadgait walk --max DIR --robust`) and keeps the worst: the speed,
-whether every run stayed upright, the swing contact and swing load. Writes
+whether every run stayed upright, the swing contact and swing load; and, at a zero command for
+`--stand` seconds (60) under the same conditions, how far the body moved (the engine rests the
+legs: under 5 mm is standing still, `gait_record.STILL`). Writes
 src/quadgait/gaits/measured.json (`quadgait.gait_record`) and prints a markdown table for
 docs/performance.md.
 """
@@ -36,6 +38,9 @@ def main() -> None:
     parser.add_argument("--robot", action="append", help="robots (default: all)")
     parser.add_argument("--gait", action="append", help="gaits (default: every shipped one)")
     parser.add_argument("--seconds", type=float, default=8.0, help="simulated seconds a run (8)")
+    parser.add_argument(
+        "--stand", type=float, default=60.0, help="seconds at a zero command (60; 0: skip)"
+    )
     arguments = parser.parse_args()
     record = gait_record.load()
     started = time.perf_counter()
@@ -90,6 +95,20 @@ def main() -> None:
                     f"| {name} | {path.stem} | {direction} | {wanted:.3f} {unit} | {speed:.3f} "
                     f"| {speed / wanted:.0%} | {'yes' if upright else 'no'} "
                     f"| {worst.swing_contact:.1%} | {worst.swing_load:.1%} |",
+                    flush=True,
+                )
+            if arguments.stand > 0:
+                _, every = walk_robust(robot, gait, (0.0, 0.0, 0.0), arguments.stand + 1.0, 1.0)
+                moved = max(r.distance for r in every)
+                upright = not any(r.fell for r in every)
+                measured["stand"] = {
+                    "seconds": arguments.stand,
+                    "moved": round(moved, 6),
+                    "upright": upright,
+                }
+                print(
+                    f"| {name} | {path.stem} | zero command, {arguments.stand:g} s | 0 "
+                    f"| moved {moved * 1e3:.2f} mm | | {'yes' if upright else 'no'} | | |",
                     flush=True,
                 )
             gaits[path.stem] = measured

@@ -180,12 +180,22 @@ def test_cross_validation_chooses_the_kernel_model_where_the_body_bends():
 
 def test_a_trial_whose_body_makes_what_odometry_says_has_next_to_no_error():
     trial = walked(np.array([0.08, -0.02, 0.6]))
+    trial.applied = trial.commanded = np.array([0.01, 0.0, 0.0])
     exact = Calibration(coefficients=((0, 0, 0, 0.08), (0, 0, 0, -0.02), (0, 0, 0, 0.6)))
     position, heading = trial.error(exact)
     # A period's mean of an arc lies inside it, and the two ends' lie apart: 0.05% of the way.
     assert position < 1e-3 * trial.distance and heading < 1e-9
-    standing_still = trial.error(Calibration.identity())  # its command: (0, 0, 0)
-    assert standing_still[0] > 0.5 * trial.distance and standing_still[1] > 2.0
+    as_commanded = trial.error(Calibration.identity())  # 10 mm/s straight ahead
+    assert as_commanded[0] > 0.5 * trial.distance and as_commanded[1] > 2.0
+
+
+def test_a_zero_command_is_standing_still_whatever_the_model_learned():
+    """At a zero command the engine rests the legs (quadgait.engine): no drift is counted,
+    though the fit's constant term (a trot's steps in place) says the body moves."""
+    drifting = Calibration(coefficients=((1, 0, 0, 0.08), (0, 1, 0, -0.02), (0, 0, 1, 0.6)))
+    np.testing.assert_array_equal(drifting.velocity(np.zeros(3)), np.zeros(3))
+    both = drifting.velocity(np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]]))
+    np.testing.assert_allclose(both, [[0.0, 0.0, 0.0], [0.18, -0.02, 0.6]])
 
 
 # The trials and the command

@@ -271,3 +271,32 @@ def test_an_engine_given_its_step_limits_does_not_compute_them(monkeypatch):
     engine = Engine(ERS210, TROT, limits=limits)
     assert engine.step_limits is limits
     assert np.isfinite(engine.step(Command(0.1))).all()
+
+
+def test_at_a_zero_command_the_legs_come_to_rest_with_every_paw_down():
+    engine = Engine(ERS210, TROT)
+    run(engine, Command(0.1), 200)
+    assert engine.resting == 0.0 and not engine.stance.all()  # walking: two paws swing
+    frames = round(0.5 * TROT.period / engine.frame) + 1  # the lift fades over half a period
+    run(engine, Command(), frames)
+    assert engine.resting == 1.0 and engine.stance.all()
+    still = run(engine, Command(), 100)
+    np.testing.assert_allclose(still, still[:1].repeat(100, axis=0), atol=1e-12)
+    # At rest the paws stand on the floor at their stroke centres.
+    legs = kinematics.LegSet.of(list(ERS210.legs.values()))
+    posture = engine._batch.gaits.posture
+    paws = kinematics.forward(legs, engine.targets.reshape(4, 3))
+    np.testing.assert_allclose(paws, posture.leg_frame(posture.neutral)[0], atol=1e-9)
+
+
+def test_a_command_after_rest_lifts_the_swing_paws_at_the_next_frame():
+    engine = Engine(ERS210, TROT)
+    standing = run(engine, Command(), 100)[-1]  # the command is zero from the start
+    assert engine.resting == 1.0
+    moved = engine.step(Command(0.1))
+    assert engine.resting == 0.0 and not engine.stance.all()
+    assert not np.allclose(moved, standing)
+    batch = BatchEngine(ERS210, [TROT, TROT])
+    for _ in range(100):
+        batch.step(np.array([[0.1, 0.0, 0.0], [0.0, 0.0, 0.0]]))
+    np.testing.assert_array_equal(batch.resting, [0.0, 1.0])

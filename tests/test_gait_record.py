@@ -49,6 +49,20 @@ def test_the_physics_says_no_to_a_slow_or_falling_gait(ers210, entry, why):
     assert verdict.walks is False and "the physics says no" in verdict.said and why in verdict.said
 
 
+def test_a_gait_that_drifts_at_a_zero_command_does_not_walk(ers210):
+    still = {"seconds": 60.0, "moved": 0.0004, "upright": True}
+    drifting = {"seconds": 60.0, "moved": 0.0213, "upright": True}
+    record = record_of(
+        ers210,
+        still={"forward": one(0.2, 0.19), "stand": still},
+        drifting={"forward": one(0.2, 0.19), "stand": drifting},
+    )
+    verdict = gait_record.verdict(ers210, "still", record)
+    assert verdict.walks is True and "stands still (moved 0.4 mm in 60 s)" in verdict.said
+    verdict = gait_record.verdict(ers210, "drifting", record)
+    assert verdict.walks is False and "does not stand still (moved 21.3 mm in 60 s)" in verdict.said
+
+
 def test_a_record_on_other_servo_figures_is_stale_and_a_missing_one_says_so(ers210):
     record = record_of(ers210, fine={"forward": one(0.2, 0.19)})
     record["ers210"]["figures"] = {"servo": {"kp": 1.0}}

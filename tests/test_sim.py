@@ -360,3 +360,17 @@ def test_swing_contact_is_judged_on_the_legs_the_servos_swing_not_the_engines_fr
     variations = [sim_model.Variation(latency=0), sim_model.Variation(latency=6)]
     now, later = run.walk_batch(ERS210, [DEFAULT] * 2, command, 2.5, 1.0, variations)[0]
     assert later.swing_contact == pytest.approx(now.swing_contact, abs=0.03)
+
+
+@pytest.mark.parametrize(
+    ("robot", "name"),
+    [(ERS210, "ers210-trot"), (ERS210, "ers210-fast"), (GO1, "go1-fast")],
+    ids=["ers210-trot", "ers210-fast", "go1-fast"],
+)
+def test_at_a_zero_command_the_simulated_robot_stands_still(robot, name):
+    """The tuned trots stepping in place drifted 0.6-1.2 m a minute; at rest they stand (the
+    robust set's worst over 60 s is in bench_gaits and docs/performance.md)."""
+    chosen = gait.resolve(name, robot)
+    results, _ = run.walk_batch(robot, [chosen], [(0.0, 0.0, 0.0)], 11.0, 1.0, threads=1)
+    assert not results[0].fell and results[0].distance < 0.001
+    assert abs(results[0].heading_drift) < 0.01

@@ -187,11 +187,16 @@ class Calibration(BaseModel):
         return np.array(self.coefficients, dtype=float)
 
     def velocity(self, command: np.ndarray) -> np.ndarray:
-        """The body's velocity (..., 3) for applied commands (..., 3)."""
+        """The body's velocity (..., 3) for applied commands (..., 3); zero for a zero command,
+        at which the motion engine rests the legs and the body stands (`quadgait.engine`),
+        whatever drift the model's constant term learned from steps."""
         command = np.asarray(command, dtype=float)
         velocity = features(command, self.model) @ self.matrix.T
         if self.kernel is not None:
             velocity = velocity + self.kernel.correction(command)
+        standing = np.all(command == 0.0, axis=-1)
+        if np.any(standing):
+            velocity = np.where(standing[..., None], 0.0, velocity)
         return velocity
 
 

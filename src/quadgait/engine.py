@@ -18,6 +18,13 @@ One motion frame (8 ms on the ERS-210), following the paper from the walk comman
                  its joint range; a non-finite result gives a target inside that window (the
                  window's edge), never a NaN
 
+At a zero command the legs come to rest: the swing's lift fades out over half a period, so the
+paws stay on the floor at their stroke centres and the joints hold still (a robot stepping in
+place drifts: the tuned trots made 0.6-1.2 m a minute at a zero command). The gait clock runs
+on; a command that is not zero lifts the swing paws again from the next frame (the servo limits
+make that smooth), so a walk starts within a frame as before. `resting` says how far the legs
+are at rest (1: standing, paws down).
+
 A gait's `front_lead` and `back_lead` (s) make the targets lead the clock: each stroke is
 evaluated that much later in its period, to make up for the servos' lag behind their targets.
 
@@ -92,6 +99,10 @@ class BatchEngine:
         self._angles_flat = self._angles.reshape(self.size, 12)
         self._requested: np.ndarray | None = np.zeros((self.size, 3))
         self._requested_values = (0.0, 0.0, 0.0)  # one robot's, when that array is not made
+        # The share of the swing's lift the legs use (N, 1): 1 walking, 0 at rest (see the
+        # module's docstring); the command is zero at the start, so the legs start at rest.
+        self._lift = np.zeros((self.size, 1))
+        self._moving = np.zeros(self.size, dtype=bool)
         self.apply_gaits(self.prepare_gaits(gaits, limits))
         # Start in the pose of the current phase, inside the joint ranges.
         self.targets = np.empty((self.size, 12))
@@ -188,6 +199,7 @@ class BatchEngine:
         terms = np.matmul(command[:, None], self._matrix)[:, 0]
         self._scale = self._table.scale(terms[:, :8])
         self._requested = command
+        self._moving = np.any(command != 0.0, axis=1)
         self._use_terms(terms * self._scale[:, None])
 
     def _apply_one(self, values: tuple[float, float, float], array=None) -> None:
@@ -197,6 +209,7 @@ class BatchEngine:
         factor = self._table.scale_one(terms[:8].tolist())
         self._factor, self._scale = factor, None  # the (1,) arrays are made when asked for
         self._requested_values, self._requested = values, array
+        self._moving = np.array([values != (0.0, 0.0, 0.0)])
         self._use_terms(terms * factor if factor != 1.0 else terms)
 
     def _use_terms(self, terms: np.ndarray) -> None:
@@ -224,6 +237,7 @@ class BatchEngine:
         phase = self._phase
         phase += self._phase_step
         np.remainder(phase, _ONE, out=phase)
+        self._come_to_rest()
         raw = self._frame_targets()
         previous = self.targets
         # Servo limits: at most max_speed × frame from the last target, inside the joint range.
@@ -237,12 +251,28 @@ class BatchEngine:
         self.time += self.frame
         return targets
 
+    def _come_to_rest(self) -> None:
+        """The lift share for this frame: 1 at once for a robot with a command, fading to 0 over
+        half a period for one without."""
+        lift = self._lift
+        if self._moving.all():
+            if not lift.all():
+                lift[:] = 1.0
+            return
+        lift[self._moving] = 1.0
+        still = ~self._moving
+        if lift[still].any():
+            fade = 2.0 * self._phase_step[still, :1]
+            lift[still] = np.maximum(lift[still] - fade, 0.0)
+
     def _frame_targets(self) -> np.ndarray:
         """Joint angles (N, 12) for the present leg phases, before the servo limits."""
         phase = self._phase
         if self._lead is not None:
             phase = np.remainder(phase + self._lead, _ONE)
         along, height = self.gaits.progress(phase, self._step_length)
+        if self._lift.min() < 1.0:
+            height = height * self._lift
         self._along, self._height = along, height
         # The paw target in each leg's frame, all three coordinates at once (see `apply_gaits`).
         paw = stroke.on_stroke(
@@ -296,8 +326,14 @@ class BatchEngine:
 
     @property
     def stance(self) -> np.ndarray:
-        """(N, 4) True where a paw is on the floor this frame."""
-        return self._phase < self.gaits.leg_power_ratio
+        """(N, 4) True where a paw is on the floor this frame (every paw, at rest)."""
+        return (self._phase < self.gaits.leg_power_ratio) | (self._lift == 0.0)
+
+    @property
+    def resting(self) -> np.ndarray:
+        """(N,) how far each robot's legs are at rest: 0 stepping, 1 standing with the paws
+        down (a zero command; see the module's docstring)."""
+        return 1.0 - self._lift[:, 0]
 
     @property
     def reachable(self) -> np.ndarray:
@@ -424,6 +460,11 @@ class Engine:
     @property
     def stance(self) -> np.ndarray:
         return self._batch.stance[0]
+
+    @property
+    def resting(self) -> float:
+        """How far the legs are at rest: 0 stepping, 1 standing (a zero command)."""
+        return float(self._batch.resting[0])
 
     @property
     def command(self) -> np.ndarray:

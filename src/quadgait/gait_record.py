@@ -7,7 +7,8 @@ minutes: `bench/bench_gaits.py` walks every shipped gait each robot can take, at
 command in each direction, under the robust set of conditions (`quadgait.sim.conditions`), and
 writes the worst of each here (`gaits/measured.json`) with its date, command and the servo
 figures it ran on. `gait list` reads it: a gait whose body makes under `TRACKING` of its
-command, or that falls, is listed with what the physics said.
+command, that falls, or that does not stand still at a zero command, is listed with what the
+physics said.
 
 A record made on other servo figures than the robot file's now is reported as stale, never
 passed off as today's.
@@ -27,6 +28,9 @@ PATH = Path(__file__).resolve().parent / "gaits" / "measured.json"
 TRACKING = 0.8
 """A gait walks when, under every condition of the robust set, its body stays upright and makes
 at least this share of its command (a command means what it says)."""
+STILL = 0.005
+"""...and when at a zero command its body moves less than this, m, in the record's time (60 s):
+it stands still."""
 
 
 def servo_figures(robot: Robot) -> dict:
@@ -58,6 +62,12 @@ def verdict(robot: Robot, gait: str, record: dict | None = None) -> Verdict:
         return Verdict(None, f"measured {record[robot.name]['date']} on other servo figures: stale")
     parts, walks = [], True
     for direction, one in entry.items():
+        if direction == "stand":
+            still = one["upright"] and one["moved"] < STILL
+            walks &= still
+            moved = f"moved {one['moved'] * 1e3:.1f} mm in {one['seconds']:g} s"
+            parts.append(f"{'stands still' if still else 'does not stand still'} ({moved})")
+            continue
         unit = "rad/s" if direction == "turn" else "m/s"
         share = one["speed"] / one["command"] if one["command"] else 0.0
         fine = one["upright"] and share >= TRACKING
