@@ -3,20 +3,22 @@
 Run:  .venv/bin/python bench/bench_speed.py [--seconds 8] [--sensitivity GAIT]
 
 Each figure is what `quadgait walk --robot R --gait G --max DIR --seconds 8 --robust --json`
-measures on the simulated torso: the worst of physics steps 2 and 1 ms × floor frictions 0.8
-and 1.0, after 1 s of settling, with joint speeds, joint torques and swing contacts sampled at
-every physics step. Beside it: the paper's figure, the swing contact, the worst joint speed
+measures on the simulated torso: the worst over the robust set of conditions
+(`quadgait.sim.conditions`: time steps, frictions, uneven floors, servos off the model), after
+1 s of settling, with joint speeds, joint torques and swing contacts sampled at every physics
+step. Beside it: the paper's figure, the swing contact, the worst joint speed
 against its no-load speed, and the physical limit (`quadgait.speed_limit.physical_limit`: the
 best over postures of what the servos' loaded torque–speed curve allows stance and swing).
-Then the sensitivity of the fast gait's forward speed to the servo estimates (no-load speed
-3 / 4 / 5 rad/s, stall torque −40% / +40%) and to the contact model's softness. Prints
-markdown for docs/performance.md.
+Then, for each `--sensitivity` gait, its speed across the bracket of the servo estimates (the
+robot file's stall torque and no-load speed at 0.7 / 1 / 1.4 and 0.75 / 1 / 1.33 of their
+values: for the ERS-210 0.7–1.4 N·m and 4.5–8 rad/s, docs/servo.md) and across the contact
+model's softness (MuJoCo's contact time constant 0.01 / 0.02, the default / 0.03 / 0.04 s),
+each still the worst over the robust set. Prints markdown for docs/performance.md.
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import datetime
 import platform
 import sys
@@ -37,8 +39,9 @@ from quadgait.tune.objective import PAPER_FIGURES, speed_along
 
 DIRECTIONS = ("forward", "backward", "sideways", "turn")
 HEADER = (
-    "| run | command | measured (worst of 4) | paper | swing contact | fell | roll / pitch max "
-    "| joint speed p99 / no-load | past no-load | physical limit | measured / limit |\n"
+    "| run | command | measured (worst of the set) | paper | swing contact | fell "
+    "| roll / pitch max | joint speed p99 / no-load | past no-load | physical limit "
+    "| measured / limit |\n"
     "| --- | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: | ---: | ---: |"
 )
 
@@ -79,28 +82,42 @@ def table(robot, gait_name, seconds, limits):
         sys.stdout.flush()
 
 
-def sensitivity(robot, gait_name, seconds, limit):
+BRACKET = ((0.7, 1.0, 1.4), (0.75, 1.0, 4 / 3))
+"""The servo bracket's ends and middle, as shares of the robot file's stall torque and no-load
+speed (ERS-210: 0.7, 1.0, 1.4 N·m and 4.5, 6, 8 rad/s)."""
+SOFTNESS = (0.01, 0.02, 0.03, 0.04)
+"""Contact time constants, s (MuJoCo's solref; 0.02 is the default the model uses)."""
+
+
+def sensitivity(robot, gait_name, directions, seconds, limits):
     gait = gait_module.resolve(gait_name, robot)
-    print(f"\n#### {gait.name}: forward speed against the servo and contact estimates\n")
+    joint = next(iter(robot.legs.values())).joints[0]
+    stall, no_load = joint.max_torque, joint.no_load_speed
+    print(f"\n#### {gait.name}: speed across the servo bracket and the contact's softness\n")
     title, rule = HEADER.splitlines()
     print(f"{title} paw sinking |\n{rule} ---: |")
-    base = Variation()
-    for label, variation in (
-        ("as estimated (4 rad/s, 0.5 N·m)", base),
-        ("no-load speed 3 rad/s", dataclasses.replace(base, no_load_speed_scale=0.75)),
-        ("no-load speed 5 rad/s", dataclasses.replace(base, no_load_speed_scale=1.25)),
-        ("stall torque −40% (0.3 N·m)", dataclasses.replace(base, strength=0.6)),
-        ("stall torque +40% (0.7 N·m)", dataclasses.replace(base, strength=1.4)),
-        ("stiffer contact (time constant 0.01 s)", dataclasses.replace(base, floor_softness=0.01)),
-        ("softer contact (0.04 s)", dataclasses.replace(base, floor_softness=0.04)),
-        ("much softer contact (0.08 s)", dataclasses.replace(base, floor_softness=0.08)),
-    ):
-        command, worst, speed = measure(robot, gait, "forward", seconds, variation)
-        print(
-            row(label, robot, command, worst, speed, "forward", limit)
-            + f" {worst.sinking * 1000:.1f} mm |"
+    cases = [
+        (
+            f"stall {stall * strength:.2g} N·m, no-load {no_load * speed:.2g} rad/s",
+            Variation(strength=strength, no_load_speed_scale=speed),
         )
-        sys.stdout.flush()
+        for strength in BRACKET[0]
+        for speed in BRACKET[1]
+    ]
+    cases += [
+        (f"contact time constant {softness:g} s", Variation(floor_softness=softness))
+        for softness in SOFTNESS
+        if softness != 0.02
+    ]
+    for direction in directions:
+        for label, variation in cases:
+            command, worst, speed = measure(robot, gait, direction, seconds, variation)
+            print(
+                row(f"{direction}, {label}", robot, command, worst, speed, direction,
+                    limits[direction])
+                + f" {worst.sinking * 1000:.1f} mm |",
+                flush=True,
+            )  # fmt: skip
 
 
 def main() -> None:
@@ -112,7 +129,12 @@ def main() -> None:
         default=["ers210:ers210-fast", "ers210:ers210-trot", "go1:go1-fast", "go1:go1-trot"],
         help="ROBOT:GAIT pairs (default: the shipped tuned gaits and their starts)",
     )
-    parser.add_argument("--sensitivity", default="ers210:ers210-fast", help="ROBOT:GAIT or ''")
+    parser.add_argument(
+        "--sensitivity",
+        nargs="*",
+        default=["ers210:ers210-fast:forward", "ers210:ers210-trot:forward,sideways,turn"],
+        help="ROBOT:GAIT:DIRECTION,... (none: skip)",
+    )
     arguments = parser.parse_args()
     started = time.perf_counter()
     machine = platform.processor() or platform.machine()
@@ -130,11 +152,12 @@ def main() -> None:
             table(robot, gait_name, arguments.seconds, limits[robot_name])
         except gait_module.GaitError as error:
             print(f"\n{gait_name} on {robot_name}: refused ({error})")
-    if arguments.sensitivity:
-        robot_name, gait_name = arguments.sensitivity.split(":")
+    for triple in arguments.sensitivity:
+        robot_name, gait_name, directions = triple.split(":")
         robot = robots.load(robot_name)
-        limit = limits.get(robot_name, {}).get("forward") or physical_limit(robot).speed
-        sensitivity(robot, gait_name, arguments.seconds, limit)
+        if robot_name not in limits:
+            limits[robot_name] = {d: physical_limit(robot, d).speed for d in DIRECTIONS}
+        sensitivity(robot, gait_name, directions.split(","), arguments.seconds, limits[robot_name])
     print(f"\n(bench took {time.perf_counter() - started:.0f} s)")
 
 
