@@ -35,6 +35,7 @@ limit makes them smooth (no target jumps), and the clock stays continuous.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -495,3 +496,13 @@ class Engine:
     @property
     def clock(self) -> float:
         return float(self._batch.clock[0])
+
+    def frames_left_in_stride(self) -> int:
+        """Motion frames until the stride under way ends: the gait clock completes its period
+        (the front-left paw's touchdown, phase 0) on the last of them. 0 when the legs are at
+        rest (a zero command, paws down: no stride under way). A fixed motion takes over from
+        walking there (`quadgait.conductor`)."""
+        if self.resting >= 1.0:
+            return 0
+        step = self.frame / self.gait.period
+        return max(1, math.ceil((1.0 - self.clock) / step - 1e-9))
