@@ -157,6 +157,8 @@ class Conductor:
                 "are refused until it is done (or stop it with stop_motion)"
             )
         self.command = command
+        if self.phase is Phase.HOLDING and command != _STILL:
+            self._stand()  # a motion done: to the standing pose, then walk with this command
 
     def play(self, motion: Motion, angles: np.ndarray | None = None) -> None:
         """Play a motion: after the stride under way, or at once when not walking. Raises
@@ -242,8 +244,6 @@ class Conductor:
             self.targets = self.player.step()
             if self.player.done:
                 self._finished(state)
-        if phase is Phase.HOLDING and self.command.as_array().any():
-            self._stand()
         self.engine.targets[:] = self.targets
         return self.targets
 

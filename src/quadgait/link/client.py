@@ -154,6 +154,29 @@ class RobotClient:
         """Names of the gaits saved on the robot (`saved`) and shipped with it (`shipped`)."""
         return self.request("list_gaits")
 
+    def play_motion(
+        self, name: str | None = None, motion: dict[str, Any] | None = None
+    ) -> dict[str, Any]:
+        """Play a fixed motion: a shipped one by `name` (`list_motions`) or a motion file's
+        content (`motion`, the mapping a motion YAML file holds). Walking finishes its stride
+        first; while the motion plays, `set_command` is refused (`motion_playing`). Progress
+        arrives in telemetry's `motion`."""
+        if (name is None) == (motion is None):
+            raise ValueError("give either name or motion")
+        return self.request(
+            "play_motion", **({"name": name} if name is not None else {"motion": motion})
+        )
+
+    def stop_motion(self) -> dict[str, Any]:
+        """Stop the motion in progress: the robot goes to its gait's standing pose, then walks
+        on its next command. The reply's `stopped` names the motion, or is None."""
+        return self.request("stop_motion")
+
+    def list_motions(self) -> dict[str, Any]:
+        """The motions shipped for the robot: `motions`, each `{"name", "seconds", "poses",
+        "description"}`."""
+        return self.request("list_motions")
+
     @property
     def connected(self) -> bool:
         return not self._disconnected.is_set()

@@ -69,6 +69,9 @@ TYPES = (
     "get_step_limits",
     "start_recording",
     "stop_recording",
+    "play_motion",
+    "stop_motion",
+    "list_motions",
 )
 
 
@@ -258,6 +261,29 @@ def _nothing(kind: str):
     return validate
 
 
+def _play_motion(fields: dict[str, Any]) -> dict[str, Any]:
+    """`name` (a shipped motion) or `motion` (a motion file's content), exactly one; the
+    content itself is validated by the robot (`quadgait.motion.parse`, code `invalid_motion`)."""
+    _only(fields, ("name", "motion"), "play_motion")
+    if ("name" in fields) == ("motion" in fields):
+        raise ProtocolError(
+            "bad_field",
+            "play_motion takes either name (a shipped motion) or motion (a motion "
+            "file's content), exactly one",
+            "name",
+        )
+    if "name" in fields:
+        return _named("play_motion")(fields)
+    value = fields["motion"]
+    if not isinstance(value, dict) or not value:
+        raise ProtocolError(
+            "bad_field",
+            "motion must be an object: a motion file's content (docs/motions.md)",
+            "motion",
+        )
+    return {"motion": value}
+
+
 _VALIDATORS = {
     "hello": _hello,
     "set_gait": _set_gait,
@@ -274,6 +300,9 @@ _VALIDATORS = {
     "get_step_limits": _nothing("get_step_limits"),
     "start_recording": _named("start_recording", required=False),
     "stop_recording": _nothing("stop_recording"),
+    "play_motion": _play_motion,
+    "stop_motion": _nothing("stop_motion"),
+    "list_motions": _nothing("list_motions"),
 }
 
 

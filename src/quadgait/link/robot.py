@@ -17,8 +17,15 @@ runs with change, the robot counts one more `step_limits_id`, and `get_step_limi
 what they are (described off the loop too). A `list_gaits` is also computed off the loop:
 whether this robot can walk each gait it keeps (`link.gaits`). Frame timing is measured: each
 frame's compute time, how late it started after its deadline, and an overrun whenever a frame
-starts later than one frame after its deadline. In simulation a fall is detected (the robot
-reports it and its physics stop stepping) and `reset` stands it back up.
+starts later than one frame after its deadline.
+
+Fixed motions (`play_motion`, `stop_motion`, `list_motions`) and getting up after a fall go
+through the `quadgait.conductor.Conductor`, which decides each frame whether the walk or a
+motion drives the joints: walking hands over after the stride under way, a motion hands back at
+the gait's standing pose, and while a motion plays walk commands are refused (`motion_playing`).
+A body that reports its torso pose (the simulation) gets up by itself after a fall, through the
+physics; one that does not reports the fall, stops, and waits for a `reset` (which stays for
+tests in simulation too: it puts the body back on its feet by hand).
 """
 
 from __future__ import annotations
@@ -39,12 +46,14 @@ from quadgait import calibration as calibration_module
 from quadgait import measure
 from quadgait.backend import Backend, BodyState
 from quadgait.command import DIRECTIONS, Command
+from quadgait.conductor import Conductor, MotionBusyError
 from quadgait.engine import Engine, PreparedGaits
 from quadgait.feasibility import StepLimits, largest_command, step_limits
 from quadgait.gait import Gait, GaitError
 from quadgait.gait_arrays import GaitArrays
 from quadgait.link import protocol, scheduling
 from quadgait.link.gaits import GaitShelf
+from quadgait.link.motions import MotionShelf, PreparedMotion
 from quadgait.link.recording import RecordingShelf, RobotRecording
 from quadgait.odometry import Odometry
 from quadgait.record import RecordingError
@@ -54,7 +63,7 @@ log = logging.getLogger("quadgait.robot")
 
 Reply = Callable[[dict[str, Any]], None]
 
-PREPARED = ("set_gait", "load_gait", "set_calibration", "list_gaits")
+PREPARED = ("set_gait", "load_gait", "set_calibration", "list_gaits", "play_motion")
 """Requests with a costly part that `Controller.prepare` does off the loop; the others it
 passes through unchanged."""
 
@@ -167,9 +176,11 @@ class Controller:
         self.engine = Engine(robot, gait)
         self.backend = backend
         self.gaits = GaitShelf(robot, gait_store)
+        self.motions = MotionShelf(robot)
         self.realtime = realtime
         self.priority = priority  # ask for real-time scheduling of the loop (`link.scheduling`)
-        self.command = Command()
+        # The walk and the fixed motions: which drives the joints each frame, and the command.
+        self.conductor = Conductor(robot, self.engine)
         # Dead reckoning of the applied walk command through the gait's calibration (paper §8):
         # x, y (m), yaw (rad) in the frame the robot started in.
         self.odometry = Odometry(self.gaits.calibration(gait.name))
@@ -209,6 +220,15 @@ class Controller:
         self._late = False  # whether the frame being run started late
         self.backend.start(self.engine.targets)
         self.state = self.backend.read()
+
+    @property
+    def command(self) -> Command:
+        """The walk command (zero while a motion plays)."""
+        return self.conductor.command
+
+    @command.setter
+    def command(self, command: Command) -> None:
+        self.conductor.command = command
 
     # -- the loop --------------------------------------------------------------------------------
 
@@ -250,6 +270,11 @@ class Controller:
                 ) from None
             return protocol.Request(
                 request.type, request.id, {**request.fields, "_calibration": parsed}
+            )
+        if request.type == "play_motion":  # parsed and solved for the robot: a few ms
+            prepared_motion = self.motions.prepare(request.fields)
+            return protocol.Request(
+                request.type, request.id, {**request.fields, "_motion": prepared_motion}
             )
         if request.type == "list_gaits":  # whether each can be walked: tens of ms a gait
             return protocol.Request(
@@ -322,14 +347,17 @@ class Controller:
                 break
             self._take(*item)
         if not self.fallen:
-            targets = self.engine.step(self.command)
+            falls = self.conductor.falls
+            targets = self.conductor.step(self.state)
+            if self.conductor.falls != falls:
+                log.warning("robot fell at frame %d; getting up", self.engine.frame_index)
             self.odometry.step(self.engine.command, self.engine.frame)
             self.backend.write(targets)
             self.backend.advance()
             self.state = self.backend.read()
             if self.state.torso is not None:
                 self.track.add(self.engine.time, self.state.torso)
-            if self.state.fallen:
+            elif self.state.fallen:  # no pose to get up from: stop and wait for a reset
                 self.fallen = True
                 log.warning("robot fell at frame %d; send reset", self.engine.frame_index)
             if self.recording is not None:
@@ -427,7 +455,10 @@ class Controller:
 
     def _on_set_command(self, request) -> dict[str, Any]:
         fields = request.fields
-        self.command = Command(fields["vx"], fields["vy"], fields["wz"])
+        try:
+            self.conductor.set_command(Command(fields["vx"], fields["vy"], fields["wz"]))
+        except MotionBusyError as error:
+            raise protocol.ProtocolError("motion_playing", str(error)) from None
         return {"command": [fields["vx"], fields["vy"], fields["wz"]]}
 
     def _switch(self, change: _Change) -> dict[str, Any]:
@@ -492,12 +523,35 @@ class Controller:
         return {"rate": rate}
 
     def _on_stop(self, request) -> dict[str, Any]:
+        self.conductor.stop_motion()  # never refused: a motion asked for stops too
         self.command = Command()
         return {"command": [0.0, 0.0, 0.0]}
 
-    def _on_reset(self, request) -> dict[str, Any]:
+    def _on_play_motion(self, request) -> dict[str, Any]:
+        if "_motion" not in request.fields:
+            request = self.prepare(request)
+        prepared: PreparedMotion = request.fields["_motion"]
         try:
-            self.backend.reset(self.engine.targets)
+            self.conductor.play(prepared.motion, prepared.angles)
+        except MotionBusyError as error:
+            raise protocol.ProtocolError("motion_playing", str(error)) from None
+        status = self.conductor.status()
+        return {
+            "motion": prepared.motion.name,
+            "seconds": prepared.motion.duration,
+            "phase": status.phase.value if status is not None else "playing",
+        }
+
+    def _on_stop_motion(self, request) -> dict[str, Any]:
+        return {"stopped": self.conductor.stop_motion()}
+
+    def _on_list_motions(self, request) -> dict[str, Any]:
+        return self.motions.listing()
+
+    def _on_reset(self, request) -> dict[str, Any]:
+        pose = self.conductor.reset()
+        try:
+            self.backend.reset(pose)
         except NotImplementedError as error:
             raise protocol.ProtocolError("not_supported", str(error)) from None
         self.fallen = False
@@ -554,7 +608,7 @@ class Controller:
             "frame": engine.frame_index,
             "time": engine.time,
             "phase": round(engine.clock, 6),
-            "targets": _finite(engine.targets),
+            "targets": _finite(self.conductor.targets),
             "joints": _finite(state.joints) if state is not None else None,
             "torso": _finite(state.torso)
             if state is not None and state.torso is not None
@@ -576,7 +630,8 @@ class Controller:
             "measured": _finite(measured) if measured is not None else None,
             "clipped": engine.clipped,
             "scale": engine.scale,
-            "fallen": self.fallen,
+            "fallen": self.fallen or self.conductor.fallen,
+            "motion": status.as_dict() if (status := self.conductor.status()) else None,
             "gait": engine.gait.name,
             "step_limits_id": self.step_limits_id,
             "recording": self.recording.status() if self.recording is not None else None,

@@ -371,7 +371,8 @@ class Session:
             self.fallen = True
             self.on_notice(
                 "The robot fell",
-                "It lies on the floor and stopped stepping. Press Reset to stand it up.",
+                "It lies on the floor. A simulated robot gets up by itself (its get-up motions); "
+                "press Reset to stand it up by hand.",
                 "orange",
             )
         self.on_telemetry(message)
