@@ -165,3 +165,23 @@ def test_a_leg_that_cannot_step_admits_no_stroke_in_the_table():
     vectors = np.array([[0.01, 0.0, 0.0]])[:, None] @ stroke_map(arrays.centres, arrays.stance_time)
     assert table.scale(vectors[:, 0])[0] < 1e-6
     assert table.scale(np.zeros((1, 8)))[0] == 1.0
+
+
+def test_side_scale_lengthens_the_sideways_step_alone_up_to_the_whole_limit():
+    """A body may track a longer step sideways than forward (the ERS-210's reach allows 2/3 of
+    its forward command sideways): side_scale shapes the limit as an ellipse."""
+    ers210 = robots.load("ers210")
+    base = gait.resolve("ers210-trot", ers210).replace(step_fraction=0.3)
+
+    def largest(chosen):
+        arrays = GaitArrays.of(ers210, [chosen])
+        limits = step_limits(ers210, arrays)
+        return {d: np.abs(largest_command(arrays, limits, d)[0]).max() for d in DIRECTIONS}
+
+    plain, wider = largest(base), largest(base.replace(side_scale=2.0))
+    assert wider["forward"] == pytest.approx(plain["forward"], rel=1e-9)
+    assert wider["backward"] == pytest.approx(plain["backward"], rel=1e-9)
+    assert wider["sideways"] == pytest.approx(2.0 * plain["sideways"], rel=0.02)
+    whole = largest(base.replace(step_fraction=1.0, side_scale=1.0))
+    capped = largest(base.replace(side_scale=5.0))  # 0.3 × 5 = 1.5: at most the whole limit
+    assert capped["sideways"] == pytest.approx(whole["sideways"], rel=0.02)

@@ -219,8 +219,10 @@ def step_limits(
     For every direction a bisection finds the longest stroke whose `samples` points over one
     period (plus the exact lift-off point) are reachable, inside the joint ranges, and need no
     joint speed above its limit between consecutive samples (the last only for gaits whose
-    `step_limit` is `joint_speed`), times the gait's `step_fraction`. Zero where even stepping
-    in place is impossible at this posture (`why_stuck` says why).
+    `step_limit` is `joint_speed`), times the share the gait uses: `step_fraction` forward and
+    backward, `step_fraction` × `side_scale` (at most 1) sideways, and between them the ellipse
+    through both, 1/√((cos θ/fx)² + (sin θ/fy)²) at direction θ. Zero where even stepping in
+    place is impossible at this posture (`why_stuck` says why).
     """
     sampler = _StrokeSampler(robot, gaits, samples)
     angles = np.arange(directions) * (2 * np.pi / directions)
@@ -233,7 +235,10 @@ def step_limits(
         ok = sampler.feasible(middle[..., None] * unit)
         low = np.where(ok, middle, low)
         high = np.where(ok, high, middle)
-    fraction = np.array([gait.step_fraction for gait in gaits.gaits])[:, None, None]
+    along = np.array([gait.step_fraction for gait in gaits.gaits])[:, None, None]
+    scale = np.array([gait.side_scale for gait in gaits.gaits])[:, None, None]
+    side = np.minimum(1.0, along * scale)
+    fraction = 1.0 / np.hypot(np.cos(angles)[:, None] / along, np.sin(angles)[:, None] / side)
     length = np.where(possible, low, 0.0) * fraction
     return StepLimits(angles, np.swapaxes(length, 1, 2))  # (N, 4, K)
 

@@ -227,6 +227,15 @@ def parameters(robot: Robot) -> list[Parameter]:
             hint="share of its step limit the gait uses at most (1: all of it)",
         )
     )
+    listed.append(
+        Parameter(
+            "side_scale",
+            "side scale (of step fraction)",
+            *shown("side_scale"),
+            0.01,
+            hint="sideways the gait uses step fraction × this of its step limit (at most all)",
+        )
+    )
     return listed
 
 
