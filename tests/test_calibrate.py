@@ -13,7 +13,9 @@ from quadgait import calibration, gait, robots
 from quadgait.calibrate import fitting, trials
 from quadgait.calibration import Calibration, CalibrationError
 from quadgait.cli import main
+from quadgait.feasibility import largest_command, step_limits
 from quadgait.files import DataFileError
+from quadgait.gait_arrays import GaitArrays
 from quadgait.odometry import dead_reckoning
 from quadgait.posture import quaternion
 
@@ -216,8 +218,14 @@ def test_trials_walked_in_worker_processes_are_the_trials_walked_here():
 def test_composite_commands_combine_all_three_components_within_the_step_limits():
     trot = gait.resolve("ers210-trot", ERS210)
     chosen = trials.commands(ERS210, trot, ["composite"] * 50, np.random.default_rng(0))
-    scales = trials.axis_scales(ERS210, trot)
-    assert np.all(np.abs(chosen) <= scales + 1e-9)
+    # Within the step limits: no longer than the largest command along its own direction (a
+    # component may pass the largest along its axis alone: side_scale's ellipse lets a turn
+    # with a sideways step take a longer stride than a turn alone).
+    arrays = GaitArrays.of(ERS210, [trot])
+    limits = step_limits(ERS210, arrays)
+    for command in chosen:
+        top = largest_command(arrays, limits, tuple(command / np.linalg.norm(command)))[0]
+        assert np.linalg.norm(command) <= np.linalg.norm(top) * (1 + 1e-9)
     assert np.all(np.abs(chosen) > 0)
     assert np.all(chosen.min(axis=0) < 0) and np.all(chosen.max(axis=0) > 0)
 

@@ -171,7 +171,7 @@ def test_side_scale_lengthens_the_sideways_step_alone_up_to_the_whole_limit():
     """A body may track a longer step sideways than forward (the ERS-210's reach allows 2/3 of
     its forward command sideways): side_scale shapes the limit as an ellipse."""
     ers210 = robots.load("ers210")
-    base = gait.resolve("ers210-trot", ers210).replace(step_fraction=0.3)
+    base = gait.resolve("ers210-trot", ers210).replace(step_fraction=0.3, side_scale=1.0)
 
     def largest(chosen):
         arrays = GaitArrays.of(ers210, [chosen])

@@ -132,9 +132,11 @@ def test_sliders_show_the_trot_in_the_papers_units(ers210) -> None:
 
 
 def test_number_boxes_show_values_whole_rounded_to_a_sensible_step(ers210) -> None:
-    """The ERS-210's tuned trot has five decimals (period 0.20357 s); its boxes show six
-    characters at most: the period to 1 ms, shares to 0.001, lengths to 0.01 mm."""
-    tuned = gait_module.preset("ers210-trot")
+    """A tuned trot has five decimals (period 0.20357 s); its boxes show six characters at
+    most: the period to 1 ms, shares to 0.001, lengths to 0.01 mm."""
+    tuned = gait_module.preset("ers210-trot").replace(
+        period=0.20357, swing_rise=0.28415, front_height=0.13403
+    )
     far = tuned.replace(front_foot=[-0.123456, 0.0123456])
     for gait in (tuned, far):
         shown = {label: parameter.shown(gait) for label, parameter in by_label(ers210).items()}

@@ -204,9 +204,10 @@ def _frame_edges_seen(page) -> list[float]:
 
 
 def test_values_figures_and_plot_labels_are_shown_whole_at_both_window_sizes(page, running):
-    """The ERS-210's tuned trot has five decimals (period 0.20357 s): every box shows its value
-    whole, every figure its frame, every live plot room above for its top label."""
+    """A tuned trot has five decimals (period 0.20357 s): every box shows its value whole,
+    every figure its frame, every live plot room above for its top label."""
     running.client.load_gait("ers210-trot")
+    running.client.set_gait(period=0.20357, swing_rise=0.28415, front_height=0.13403)
     period = number_box(page, "period s")
     eventually(lambda: period.input_value() == "0.204", 15, "period shown to 1 ms")
     for width, height in ((1600, 1000), (1280, 720)):

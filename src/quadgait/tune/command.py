@@ -378,8 +378,12 @@ def _start_helpers(settings: study.Settings, count: int, stop: StopOnSignal) -> 
 
 
 def _stop_helpers(helpers: list) -> None:
+    """Ask each helper to stop, once: a second SIGTERM would abort it at once (`_helper`),
+    before it fails its own running trials (this is called at the first Ctrl-C and again as
+    this worker ends)."""
     for helper in helpers:
-        if helper.is_alive():
+        if helper.is_alive() and not getattr(helper, "asked_to_stop", False):
+            helper.asked_to_stop = True
             with contextlib.suppress(OSError):
                 os.kill(helper.pid, signal.SIGTERM)
 
