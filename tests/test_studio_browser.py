@@ -143,6 +143,10 @@ def test_the_page_says_when_the_robot_goes_away_and_when_it_is_back(browser, tmp
 
 
 def test_a_fall_is_shown_and_reset_stands_the_robot_up(page, running):
+    # From the default gait, standing: the tests before may leave the pace walking (it sways
+    # and may really fall, and a fallen robot gets up before it takes a command).
+    running.client.load_gait("ers210-trot")
+    running.client.reset()
     running.client.set_command(vx=0.1)
     eventually(lambda: running.client.get_state()["odometry"][0] > 0.02, what="walked 2 cm")
     # A real fall is hard to cause on purpose; the page is told of one as telemetry says it.
