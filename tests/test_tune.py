@@ -452,6 +452,31 @@ def test_a_trial_asked_when_other_workers_already_filled_the_study_is_dropped(tm
     assert shared.trials[first.number].state == RUNNING
 
 
+
+def test_a_worker_waits_for_the_last_trials_of_another_and_runs_them_again_if_it_dies(tmp_path):
+    # The study is full only while another worker's trial runs: this worker must not end there
+    # (a kill a moment later would leave the study one short, as a CI run saw); it waits, and
+    # when the other dies, fails its trial and runs one of its own in its place.
+    output = tmp_path / "best.yaml"
+    url = sqlite(output)
+    command = ["tune", "--quiet", *FAST, "--batch", "1", "--storage", url, "-o", str(output)]
+    assert main([*command, "--trials", "2"]) == 0
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        shared = optuna.load_study(study_name=STUDY, storage=url)
+        held = shared.ask()
+        held.set_user_attr("worker", f"{storage.HOST}:{other.pid}")
+        threading.Timer(3.0, other.kill).start()
+        started = time.monotonic()
+        assert main([*command, "--trials", "3"]) == 0
+        assert time.monotonic() - started > 2.5  # it waited for the other worker
+    finally:
+        other.kill()
+        other.wait()
+    every = trials(url)
+    assert [t.state for t in every].count(COMPLETE) == 3
+    assert every[held.number].state == FAIL
+
 # --- PostgreSQL: several workers, one study -------------------------------------------------
 
 

@@ -15,6 +15,7 @@ import random
 import socket
 import threading
 import time
+from pathlib import Path
 
 import optuna
 import sqlalchemy.exc
@@ -103,12 +104,18 @@ def fail_orphans(study: optuna.Study) -> int:
 
 
 def _alive(pid: int) -> bool:
+    """Whether process `pid` of this machine still runs (a killed one that its parent has not
+    yet reaped, a zombie, runs no more)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
-        return True
+        pass
+    with contextlib.suppress(OSError, IndexError):
+        # /proc/PID/stat: "pid (name) state ...", the name may hold spaces and parentheses
+        stat = Path(f"/proc/{pid}/stat").read_text()
+        return stat[stat.rindex(")") + 2] != "Z"
     return True
 
 

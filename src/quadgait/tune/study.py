@@ -161,14 +161,24 @@ def work(
     checker = BatchEngine(settings.robot, [settings.start])
     best = _best_value(study)
     worker = storage_module.worker_name()
+    waiting = False
     try:
         while not should_stop():
             storage_module.fail_orphans(study)  # a dead worker's trials: failed by the living
             trials = _ask(settings, study, policy, worker)
             if trials is None:
                 break
-            if not trials:
+            if not trials:  # the last trials run in other workers: wait, take over if they die
+                if not waiting:
+                    print(
+                        f"worker {worker}: the study's last trials run in other workers; "
+                        "waiting for them (their trials are run again here if they die)",
+                        file=sys.stderr,
+                    )
+                waiting = True
+                time.sleep(OTHERS_POLL)
                 continue
+            waiting = False
             candidates = [_candidate(settings, checker, trial) for trial in trials]
             gaits = [gait for gait, _ in candidates]
             with storage_module.Heartbeat(study, trials, settings.heartbeat):
@@ -204,6 +214,10 @@ def work(
         raise
 
 
+OTHERS_POLL = 1.0
+"""Seconds between looks at the study while its last trials run in other workers."""
+
+
 def _ask(
     settings: Settings, study: optuna.Study, policy: PolicyGradient, worker: str
 ) -> list[optuna.Trial] | None:
@@ -212,7 +226,11 @@ def _ask(
     waiting = (optuna.trial.TrialState.WAITING,)
     count = min(settings.batch, settings.trials - len(study.get_trials(False, states=taken)))
     if count <= 0:
-        return None
+        # Full only while other workers' trials run: if one of them dies, its trials are
+        # failed (`fail_orphans`) and this worker runs them again, so the study still ends
+        # with `settings.trials` finished ones.
+        done = len(study.get_trials(False, states=(optuna.trial.TrialState.COMPLETE,)))
+        return [] if done < settings.trials else None
     # Each trial is queued with its worker's name before it is asked, so that it names its
     # worker from the moment it exists: a worker killed at any moment (even while the sampler
     # works) leaves only trials that `fail_orphans` recognises. Trials queued already (the
