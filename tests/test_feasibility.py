@@ -185,3 +185,48 @@ def test_side_scale_lengthens_the_sideways_step_alone_up_to_the_whole_limit():
     whole = largest(base.replace(step_fraction=1.0, side_scale=1.0))
     capped = largest(base.replace(side_scale=5.0))  # 0.3 × 5 = 1.5: at most the whole limit
     assert capped["sideways"] == pytest.approx(whole["sideways"], rel=0.02)
+
+
+def test_turn_scale_lengthens_the_turn_alone_and_never_past_the_legs_reach():
+    """A body tracked its turning command to 2.5 rad/s where it tracked forward only 42% of the
+    same share (docs/performance.md): turn_scale gives the turn its own share."""
+    from quadgait.engine import BatchEngine
+
+    base = gait.resolve("ers210-trot", ERS210).replace(step_fraction=0.2, turn_scale=1.0)
+
+    def largest(chosen):
+        arrays = GaitArrays.of(ERS210, [chosen])
+        limits = step_limits(ERS210, arrays)
+        return {d: largest_command(arrays, limits, d)[0] for d in DIRECTIONS}, arrays, limits
+
+    plain, _, _ = largest(base)
+    turning, _, _ = largest(base.replace(turn_scale=1.5))
+    for direction in ("forward", "backward", "sideways", "left"):
+        assert turning[direction] == pytest.approx(plain[direction], rel=1e-9)
+    assert turning["turn"][2] == pytest.approx(1.5 * plain["turn"][2], rel=1e-6)
+    # Past the whole reach it stops there: the turning strokes at most touch it.
+    capped, _, _ = largest(base.replace(turn_scale=5.0))
+    whole, _, _ = largest(base.replace(step_fraction=1.0))
+    assert abs(capped["turn"][2]) == pytest.approx(abs(whole["turn"][2]), rel=0.02)
+    assert abs(capped["turn"][2]) < 5.0 * abs(plain["turn"][2])
+    # The engine scales a command as largest_command says, alone and with a step beside it,
+    # and no leg's stroke leaves its reach.
+    engine = BatchEngine(ERS210, [base.replace(turn_scale=1.5)])
+    turning, _, limits = largest(base.replace(turn_scale=1.5))
+    engine.set_commands(np.array([2.0 * turning["turn"]]))
+    assert engine.command[0] == pytest.approx(turning["turn"], rel=1e-6)
+    for mixed in ([0.3, 0.0, -3.0], [0.0, 0.2, 2.5], [-0.1, -0.1, 1.0], [0.0, 0.0, 9.0]):
+        engine.set_commands(np.array([mixed]))
+        direction = np.array(mixed) / np.linalg.norm(mixed)
+        top = largest_command(engine.gaits, limits, tuple(direction))[0]
+        expected = top if np.linalg.norm(top) < np.linalg.norm(mixed) else np.array(mixed)
+        assert engine.command[0] == pytest.approx(expected, rel=1e-6, abs=1e-9)
+        vectors = stroke_vectors(engine.command, engine.gaits.centres, engine.gaits.stance_time)
+        reach = StepLimits(limits.directions, limits.reach).along(vectors)
+        assert np.all(np.hypot(vectors[..., 0], vectors[..., 1]) <= reach + 1e-9)
+    # Robots side by side, one turning on a larger share, one not: each as alone.
+    pair = BatchEngine(ERS210, [base.replace(turn_scale=1.5), base])
+    plain, _, _ = largest(base)
+    pair.set_commands(np.array([2.0 * turning["turn"], 2.0 * turning["turn"]]))
+    assert pair.command[0] == pytest.approx(turning["turn"], rel=1e-6)
+    assert pair.command[1] == pytest.approx(plain["turn"], rel=1e-6)

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadgait import kinematics, stroke
+from quadgait import feasibility, kinematics, stroke
 from quadgait.command import COMMAND_BOUNDS, Command, CommandError, check_field
 from quadgait.feasibility import ScaleTable, StepLimits, check_gaits, step_limits
 from quadgait.gait import Gait
@@ -142,8 +142,18 @@ class BatchEngine:
     def update_step_limits(self, limits: StepLimits) -> None:
         """Replace the step limits of the running gaits (see `prepare_gaits`)."""
         self.step_limits = limits
-        self._table = ScaleTable.of(limits)
+        self._tables(limits)
         self._apply_command(self.requested)
+
+    def _tables(self, limits: StepLimits) -> None:
+        """The gauges a command is scaled by: the shares', and the whole reach's where a gait
+        turns on a larger share than it translates (`feasibility.command_gauge`)."""
+        self._table = ScaleTable.of(limits)
+        self._reach = (
+            ScaleTable.of(StepLimits(limits.directions, limits.reach))
+            if self._turning and limits.reach is not None
+            else None
+        )
 
     def apply_gaits(self, prepared: PreparedGaits) -> None:
         """Switch to gaits made ready by `prepare_gaits` (from the next frame on)."""
@@ -162,7 +172,6 @@ class BatchEngine:
         # the clock itself.
         lead = arrays.lead / arrays.period[:, None]
         self._lead = np.ascontiguousarray(lead) if lead.any() else None
-        self._table = ScaleTable.of(limits)
         # The paw formula, landing + along·step + height·ẑ (`stroke.on_stroke`), is affine, and
         # so are the landing and the step in the command: in each leg's frame the landing is
         # the stroke centre's point plus s·D·command and the step −2·s·D·command, s the
@@ -182,6 +191,11 @@ class BatchEngine:
         )
         half = np.swapaxes(half, 2, 3).reshape(self.size, 3, 12)
         matrix = np.concatenate((to_stroke, half, -2.0 * half), axis=-1)  # (N, 3, 32)
+        self._turning = bool(np.any(feasibility.turn_scales(arrays) != 1.0))
+        self._tables(limits)
+        if self._turning:  # 8 more: the stroke vectors held to the shares
+            shared = feasibility.shared_map(to_stroke, feasibility.turn_scales(arrays))
+            matrix = np.concatenate((matrix, shared), axis=-1)
         self._matrix = np.ascontiguousarray(matrix[0] if self.size == 1 else matrix)
         self._rectangle = any(shape is stroke.Shape.RECTANGLE for shape in arrays.shapes)
         self._apply_command(self.requested)
@@ -198,16 +212,27 @@ class BatchEngine:
             self._apply_one(tuple(command[0].tolist()), command)
             return
         terms = np.matmul(command[:, None], self._matrix)[:, 0]
-        self._scale = self._table.scale(terms[:, :8])
+        if not self._turning:
+            self._scale = self._table.scale(terms[:, :8])
+        else:
+            self._scale = self._table.scale(terms[:, 32:])
+            if self._reach is not None:
+                self._scale = np.minimum(self._scale, self._reach.scale(terms[:, :8]))
         self._requested = command
         self._moving = np.any(command != 0.0, axis=1)
-        self._use_terms(terms * self._scale[:, None])
+        self._use_terms(terms[:, :32] * self._scale[:, None])
 
     def _apply_one(self, values: tuple[float, float, float], array=None) -> None:
         """`_apply_command` for one robot's checked (vx, vy, wz): a joystick's frame, in plain
         floats where NumPy on a few numbers costs more (`ScaleTable.scale_one`)."""
-        terms = np.dot(values, self._matrix)  # (32,)
-        factor = self._table.scale_one(terms[:8].tolist())
+        terms = np.dot(values, self._matrix)  # (32,), or (40,) with the shared strokes
+        if not self._turning:
+            factor = self._table.scale_one(terms[:8].tolist())
+        else:
+            factor = self._table.scale_one(terms[32:].tolist())
+            if self._reach is not None:
+                factor = min(factor, self._reach.scale_one(terms[:8].tolist()))
+            terms = terms[:32]
         self._factor, self._scale = factor, None  # the (1,) arrays are made when asked for
         self._requested_values, self._requested = values, array
         self._moving = np.array([values != (0.0, 0.0, 0.0)])

@@ -36,11 +36,14 @@ class StepLimits:
     """Each leg's maximum stroke length by direction of travel (the paper's Fig. 7).
 
     ``length`` (N, 4, K) m for ``directions`` (K,) rad, evenly spaced from 0 (forward),
-    counter-clockwise (π/2 = left).
+    counter-clockwise (π/2 = left): the share of the reach a gait uses (`step_fraction`,
+    `side_scale`). ``reach`` (N, 4, K), where known: the whole reachable stroke, which a turn
+    that counts shorter than it is (`turn_scale`) must still keep within.
     """
 
     directions: np.ndarray
     length: np.ndarray
+    reach: np.ndarray | None = None
 
     def along(self, vectors: np.ndarray) -> np.ndarray:
         """Maximum length (N, 4) in the direction of each stroke vector (N, 4, 2)."""
@@ -148,11 +151,47 @@ class ScaleTable:
         )
 
 
+def turn_scales(gaits: GaitArrays) -> np.ndarray:
+    """(N,) each gait's `turn_scale`."""
+    return np.array([gait.turn_scale for gait in gaits.gaits], dtype=float)
+
+
+def shared_map(to_stroke: np.ndarray, turn_scale: np.ndarray) -> np.ndarray:
+    """(N, 3, 8) the command's map to the stroke vectors that are held to the shares
+    (`StepLimits.length`): the stroke vectors' own (`walk.stroke_map`, (N, 3, 8)), with the
+    turn's divided by the gait's `turn_scale` (N,)."""
+    shared = np.array(to_stroke, dtype=float)
+    shared[:, 2] /= np.asarray(turn_scale, dtype=float)[:, None]
+    return shared
+
+
+def command_gauge(
+    to_stroke: np.ndarray, turn_scale: np.ndarray, limits: StepLimits, commands: np.ndarray
+) -> np.ndarray:
+    """(N,) how far commands (N, 3) reach past the step limits, as the motion engine measures
+    it: above 1, the command is that many times too large and is scaled down as a whole.
+
+    `to_stroke` (N, 3, 8) is the gaits' `walk.stroke_map`, `turn_scale` (N,) their
+    `turn_scale`. The strokes, with the turn's counted `turn_scale` times shorter, are held to
+    the shares (a `ScaleTable` of `limits.length`); where a gait turns on a larger share than
+    it translates, the strokes themselves to the whole reach (`limits.reach`) as well.
+    """
+    commands = np.asarray(commands, dtype=float)
+    turn_scale = np.asarray(turn_scale, dtype=float)
+    shared = (commands[:, None] @ shared_map(to_stroke, turn_scale))[:, 0]
+    gauge = ScaleTable.of(limits).gauge(shared)
+    if limits.reach is not None and np.any(turn_scale > 1.0):
+        strokes = (commands[:, None] @ to_stroke)[:, 0]
+        whole = ScaleTable.of(StepLimits(limits.directions, limits.reach)).gauge(strokes)
+        gauge = np.maximum(gauge, np.where(turn_scale > 1.0, whole, 0.0))
+    return gauge
+
+
 def largest_command(
     gaits: GaitArrays, limits: StepLimits, direction: str | Sequence[float]
 ) -> np.ndarray:
     """The largest command (N, 3) along a direction that every leg's step limit allows, as the
-    motion engine applies the limits (`ScaleTable`): a larger command is scaled down.
+    motion engine applies the limits (`command_gauge`): a larger command is scaled down.
 
     direction: a name from `quadgait.command.DIRECTIONS`, or a unit command (vx, vy, wz).
 
@@ -160,8 +199,8 @@ def largest_command(
     by its gauge.
     """
     unit = np.broadcast_to(np.asarray(unit_command(direction), dtype=float), (len(gaits.gaits), 3))
-    vectors = (unit[:, None] @ stroke_map(gaits.centres, gaits.stance_time))[:, 0]
-    gauge = ScaleTable.of(limits).gauge(vectors)
+    to_stroke = stroke_map(gaits.centres, gaits.stance_time)
+    gauge = command_gauge(to_stroke, turn_scales(gaits), limits, unit)
     return unit * np.where(gauge > 0, 1.0 / np.maximum(gauge, 1e-300), np.inf)[:, None]
 
 
@@ -221,8 +260,9 @@ def step_limits(
     joint speed above its limit between consecutive samples (the last only for gaits whose
     `step_limit` is `joint_speed`), times the share the gait uses: `step_fraction` forward and
     backward, `step_fraction` × `side_scale` (at most 1) sideways, and between them the ellipse
-    through both, 1/√((cos θ/fx)² + (sin θ/fy)²) at direction θ. Zero where even stepping in
-    place is impossible at this posture (`why_stuck` says why).
+    through both, 1/√((cos θ/fx)² + (sin θ/fy)²) at direction θ (the whole reach is kept too,
+    for `turn_scale`). Zero where even stepping in place is impossible at this posture
+    (`why_stuck` says why).
     """
     sampler = _StrokeSampler(robot, gaits, samples)
     angles = np.arange(directions) * (2 * np.pi / directions)
@@ -239,8 +279,8 @@ def step_limits(
     scale = np.array([gait.side_scale for gait in gaits.gaits])[:, None, None]
     side = np.minimum(1.0, along * scale)
     fraction = 1.0 / np.hypot(np.cos(angles)[:, None] / along, np.sin(angles)[:, None] / side)
-    length = np.where(possible, low, 0.0) * fraction
-    return StepLimits(angles, np.swapaxes(length, 1, 2))  # (N, 4, K)
+    reach = np.swapaxes(np.where(possible, low, 0.0), 1, 2)  # (N, 4, K)
+    return StepLimits(angles, reach * np.swapaxes(fraction, 1, 2), reach)
 
 
 def can_step_in_place(robot: Robot, gaits: GaitArrays, samples: int = 32) -> np.ndarray:

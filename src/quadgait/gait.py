@@ -27,6 +27,9 @@ field                  paper   meaning
 ``side_scale``         —       sideways, the share is ``step_fraction`` times this (at most
                                1), blended between as an ellipse: a body may track a longer
                                step sideways than forward, or a shorter one (default 1)
+``turn_scale``         —       turning, the share is this many times the translation's: a
+                               turn's strokes count this many times shorter against the
+                               shares, never past the legs' whole reach (default 1)
 ``step_limit``         —       what bounds a step: ``joint_speed`` (the designed path must
                                need no joint faster than its recommended speed) or ``reach``
                                (reach and joint ranges alone, the paper's maximum step; the
@@ -77,6 +80,7 @@ BOUNDS: dict[str, tuple[str, float, float, str]] = {
     "back_lift": ("BackZ", 0.0, 0.5, "m"),
     "step_fraction": ("step_fraction", 0.05, 1.0, ""),
     "side_scale": ("side_scale", 0.2, 5.0, ""),
+    "turn_scale": ("turn_scale", 0.2, 5.0, ""),
     "swing_rise": ("swing_rise", 0.02, 1.0, ""),
     "swing_fall": ("swing_fall", 0.02, 1.0, ""),
     "swing_lead": ("swing_lead", 0.0, 1.0, ""),
@@ -141,6 +145,7 @@ class Gait(BaseModel):
     step_limit: StepLimit = Field(StepLimit.JOINT_SPEED, description="what bounds a step")
     step_fraction: float = Field(1.0, description="share of the step limit the gait uses")
     side_scale: float = Field(1.0, description="sideways share: step_fraction × this (≤ 1)")
+    turn_scale: float = Field(1.0, description="turning share: the translation's × this")
 
     @field_validator(*BOUNDS)
     @classmethod

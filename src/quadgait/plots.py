@@ -33,13 +33,13 @@ from quadgait import kinematics
 from quadgait import stroke as stroke_module
 from quadgait.command import Command
 from quadgait.engine import Engine
-from quadgait.feasibility import ScaleTable, StepLimits, step_limits
+from quadgait.feasibility import StepLimits, command_gauge, step_limits
 from quadgait.files import write_atomically
 from quadgait.gait import Gait
 from quadgait.gait_arrays import GaitArrays
 from quadgait.posture import rotation_y
 from quadgait.robots import LEG_NAMES, Robot
-from quadgait.walk import stroke_vectors
+from quadgait.walk import stroke_map, stroke_vectors
 
 # Longer than the ~400 lines a module should be: the figures' data (shared with the studio's
 # browser figures) and their matplotlib drawings, kept together while the studio's figures are
@@ -220,14 +220,18 @@ def scaled_strokes(
     arrays: GaitArrays, limits: StepLimits, command: np.ndarray
 ) -> tuple[np.ndarray, float]:
     """The command's (vx, vy, wz) stroke vectors (4, 2) m for the first gait of `arrays`,
-    scaled as a whole within the step limits as the motion engine scales it (`ScaleTable`), and
-    the scale factor in [0, 1]."""
-    vectors = stroke_vectors(
-        np.asarray(command, dtype=float)[None], arrays.centres[:1], arrays.stance_time[:1]
+    scaled as a whole within the step limits as the motion engine scales it
+    (`feasibility.command_gauge`), and the scale factor in [0, 1]."""
+    command = np.asarray(command, dtype=float)[None]
+    vectors = stroke_vectors(command, arrays.centres[:1], arrays.stance_time[:1])
+    limits = StepLimits(
+        limits.directions,
+        limits.length[:1],
+        None if limits.reach is None else limits.reach[:1],
     )
-    flat = np.concatenate((vectors[..., 0], vectors[..., 1]), axis=-1)
-    limits = StepLimits(limits.directions, limits.length[:1])
-    scale = float(ScaleTable.of(limits).scale(flat)[0])
+    to_stroke = stroke_map(arrays.centres[:1], arrays.stance_time[:1])
+    gauge = float(command_gauge(to_stroke, [arrays.gaits[0].turn_scale], limits, command)[0])
+    scale = 1.0 / max(gauge, 1.0)
     return vectors[0] * scale, scale
 
 

@@ -103,6 +103,10 @@ def step_limits_reply(arrays: GaitArrays, limits: StepLimits, final: bool) -> di
         "final": final,
         "directions": limits.directions.tolist(),
         "length": {name: length[leg].tolist() for leg, name in enumerate(LEG_NAMES)},
+        # The whole reachable stroke, which a turn on a larger share must keep within.
+        "reach": None
+        if limits.reach is None
+        else {name: limits.reach[0][leg].tolist() for leg, name in enumerate(LEG_NAMES)},
         # No limit at all (no leg's stroke grows along that direction): null, not Infinity.
         "largest": {
             name: [value if np.isfinite(value) else None for value in command.tolist()]

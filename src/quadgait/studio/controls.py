@@ -236,6 +236,16 @@ def parameters(robot: Robot) -> list[Parameter]:
             hint="sideways the gait uses step fraction × this of its step limit (at most all)",
         )
     )
+    listed.append(
+        Parameter(
+            "turn_scale",
+            "turn scale (of step fraction)",
+            *shown("turn_scale"),
+            0.01,
+            hint="turning the gait uses this many times the share it translates on "
+            "(never past the legs' whole reach)",
+        )
+    )
     return listed
 
 

@@ -84,11 +84,17 @@ class RobotStepLimits:
     @classmethod
     def from_reply(cls, reply: dict[str, Any]) -> RobotStepLimits:
         length = np.array([reply["length"][name] for name in LEG_NAMES], dtype=float)[None]
+        whole = reply.get("reach")
+        reach = (
+            None
+            if whole is None
+            else np.array([whole[name] for name in LEG_NAMES], dtype=float)[None]
+        )
         return cls(
             id=int(reply["step_limits_id"]),
             gait=str(reply["gait"]),
             final=bool(reply["final"]),
-            limits=StepLimits(np.asarray(reply["directions"], dtype=float), length),
+            limits=StepLimits(np.asarray(reply["directions"], dtype=float), length, reach),
             largest={name: tuple(map(float, value)) for name, value in reply["largest"].items()},
         )
 

@@ -26,7 +26,8 @@ parameters:
   front_lead: [0.0, 0.06]          # s: targets ahead of the clock, for the servos' lag
   back_lead: [0.0, 0.06]
   step_fraction: [0.10, 0.90]      # share of the reach-limited step the gait uses
-  side_scale: [0.5, 3.0]           # ... sideways, as a share of step_fraction's
+  side_scale: [0.5, 4.0]           # ... sideways, as a share of step_fraction's
+  turn_scale: [0.8, 3.0]           # ... turning, as a multiple of the translation's share
 constraints:
   # no limit on swing contact: a speed counts when it holds on the uneven floors of the robust
   # set (quadgait.sim.conditions), where a dragging paw catches on the ridges
