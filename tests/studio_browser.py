@@ -122,6 +122,15 @@ def slider_row(page, label: str):
     )
 
 
+def row(page, label: str):
+    """The row of one control by its whole label (`slider_row` reads only the label's first
+    text node; viser breaks "m/s" and "fl_knee" into several)."""
+    return page.locator(
+        f'xpath=//label[normalize-space(.)="{label}"]'
+        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
+    )
+
+
 def robot_pixels(png: bytes) -> int:
     """How many pixels in the 3D view have the torso's hue (orange: red well above blue)."""
     import io

@@ -17,19 +17,11 @@ from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromiu
     eventually,
     open_studio,
     pytestmark,
+    row,
     screenshot,
 )
 
 DRIVE = {"vx": "vx forward m/s", "vy": "vy left m/s", "wz": "wz turn left rad/s"}
-
-
-def row(page, label: str):
-    """The row of one control by its whole label (`slider_row` reads only the label's first
-    text node; viser breaks "m/s" into two)."""
-    return page.locator(
-        f'xpath=//label[normalize-space(.)="{label}"]'
-        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
-    )
 
 
 def number_box(page, label: str):

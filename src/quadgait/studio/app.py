@@ -35,6 +35,7 @@ from quadgait.studio.figure_panel import FigurePanel
 from quadgait.studio.gate import Gate, check_secret, new_secret
 from quadgait.studio.kinematic import KinematicPreview
 from quadgait.studio.live import LiveData, LivePlots
+from quadgait.studio.motions import MotionsTab
 from quadgait.studio.panel import ControlPanel
 from quadgait.studio.recording import RecordButton
 from quadgait.studio.replay import ReplaySession
@@ -179,6 +180,16 @@ class Studio:
         if self.replay is None:
             with self.panel.drive_tab, gui.add_folder("Record"):
                 self.recording = RecordButton(gui, session.outbox)
+        with self.panel.tabs.add_tab("Motions", viser.Icon.STRETCHING):
+            self.motions = MotionsTab(
+                gui,
+                self.robot,
+                session.motion_names() or [],
+                session.outbox,
+                joints_now=lambda: session.state.get("joints"),
+                notify=self._notify,
+                read_only=self.replay is not None,
+            )
         # Both panels docked, one at each edge: the 3D view is the space between them, so no
         # panel covers the robot at any window size (the camera aims at its middle).
         gui.main_panel.dock_right()
@@ -256,6 +267,7 @@ class Studio:
             self.scene.aim_initial_camera(message.get("torso"))
             if self.recording is not None:
                 self.recording.show(message.get("recording"))
+            self.motions.show(message.get("motion"))
         if self.replay is not None:
             self._show_recorded_command()
 
@@ -309,6 +321,8 @@ class Studio:
             condition = "⚠️ **fallen** — press Reset"
         elif self.preview.on:
             condition = "kinematic preview (no physics)"
+        elif state.get("motion") is not None:
+            condition = f"motion **{state['motion'].get('name', '?')}** (Motions tab)"
         else:
             condition = "walking"
         modified = " (modified)" if session.modified else ""

@@ -154,7 +154,6 @@ class SimulatedRobot:
                 self.process.wait()
 
 
-
 def run(
     robot: str | None = None,
     port: int = 8080,

@@ -64,7 +64,7 @@ class ControlPanel:
         self._shown_name = gait.name
         self._driving = threading.RLock()  # the Drive sliders and the command sent from them
         self.held = HeldKeys()  # the drive keys down now (under `_driving`)
-        tabs = gui.add_tab_group()
+        self.tabs = tabs = gui.add_tab_group()
         with tabs.add_tab("Gait", viser.Icon.WALK):
             if read_only is not None:
                 gui.add_markdown(read_only)

@@ -205,6 +205,10 @@ class ReplaySession:
     def current_refusal(self, now: float | None = None) -> Refusal | None:
         return None
 
+    def motion_names(self) -> list[str]:
+        """A recording plays no motion on request: none to offer."""
+        return []
+
     def gait_names(self) -> dict[str, Any]:
         """The gaits the recording walks, as a robot's `list_gaits` reply would list them."""
         names = list(dict.fromkeys(gait.name for _, gait in self.gaits))

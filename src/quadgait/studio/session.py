@@ -232,6 +232,14 @@ class Session:
             return self.client.list_gaits()
         return None
 
+    def motion_names(self) -> list[str] | None:
+        """The names of the robot's shipped motions (`list_motions`); None if it cannot say."""
+        if self.client is None:
+            return None
+        with contextlib.suppress(RobotError, ConnectionError, TimeoutError, OSError):
+            return [entry["name"] for entry in self.client.list_motions()["motions"]]
+        return None
+
     # -- the connection --------------------------------------------------------------------------
 
     def _connect(self) -> RobotClient:
@@ -325,6 +333,14 @@ class Session:
                 client.reset()
                 self.fallen = False
                 self.on_done(kind, argument)
+            elif kind in ("play_motion", "stop_motion"):
+                try:
+                    if kind == "play_motion":
+                        client.play_motion(**argument)
+                    else:
+                        client.stop_motion()
+                except RobotError as error:  # a motion's refusal: not the gait's
+                    self.on_notice("The robot refused the motion", error.message, "red", 10.0)
             elif kind in ("start_recording", "stop_recording"):
                 try:
                     status = getattr(client, kind)(**argument)["recording"]

@@ -1,0 +1,266 @@
+"""Which fixed motions can a person play from the studio, and how does one design a new one?
+The Motions tab.
+
+`MotionsTab` plays the robot's shipped motions (its `list_motions` reply) and stops the one in
+progress, and shows the robot's own word on it (telemetry's `motion`). Below, a key-pose
+editor: twelve joint sliders (degrees, each over its joint's range in the robot file), "Take
+the robot's pose" to start from where the joints are, key poses added at a time after the last
+one, deleted, listed; the draft plays on the robot as a motion file's content (`play_motion`
+with `motion`), and is downloaded or loaded as a motion file. `MotionDraft` is the editor's
+model, and `quadgait.motion.parse` (the one validation layer) checks every motion it makes: a
+refused one is said, with the key pose and the field, and nothing is sent.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import viser
+import yaml
+
+from quadgait import motion as motion_module
+from quadgait.motion import Interpolation, Motion, MotionError
+from quadgait.robots import Robot
+from quadgait.studio.session import Outbox
+
+NONE_SHIPPED = "(none shipped)"
+PHASE_WORDS = {
+    "handing_over": "the walk finishes its stride first",
+    "holding": "holding its last pose (a walk command walks on)",
+    "settling": "fallen, coming to rest",
+    "standing": "going to the gait's standing pose",
+    "walking": "walking",
+}
+"""Telemetry's motion phases (`quadgait.conductor.Phase`) in the page's words."""
+GAP = (0.2, 5.0, 0.05, 1.0)
+"""The "seconds after the last key pose" slider: min, max, step, initial (the first key pose's
+time is how long the motion takes to blend in from wherever the joints are)."""
+
+
+class MotionDraft:
+    """The key poses of a motion being designed: (time s, twelve angles rad), by time."""
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.poses: list[tuple[float, np.ndarray]] = []
+
+    def add(self, after: float, angles: Sequence[float]) -> None:
+        """A key pose `after` seconds after the last one (after the start, for the first)."""
+        if not (math.isfinite(after) and after > 0):
+            raise MotionError(f"a key pose comes a positive time after the last, got {after!r}")
+        last = self.poses[-1][0] if self.poses else 0.0
+        self.poses.append((round(last + after, 6), np.array(angles, dtype=float)))
+
+    def delete_last(self) -> None:
+        if self.poses:
+            self.poses.pop()
+
+    def motion(self, name: str, interpolation: str) -> Motion:
+        """The draft as a checked motion for the robot (`MotionError` says what is wrong)."""
+        if not self.poses:
+            raise MotionError("the motion has no key pose yet: add one first", "poses")
+        names = self.robot.joint_names
+        data = {
+            "name": name.strip() or "custom",
+            "robot": self.robot.name,
+            "interpolation": interpolation,
+            "poses": [
+                {
+                    "time": time,
+                    "joints": {n: round(float(a), 6) for n, a in zip(names, angles, strict=True)},
+                }
+                for time, angles in self.poses
+            ],
+        }
+        return motion_module.parse(data, self.robot)
+
+    def load(self, motion: Motion) -> None:
+        """Replace the draft with a motion's key poses (as joint angles)."""
+        angles = motion_module.key_angles(motion, self.robot)
+        self.poses = [(pose.time, row) for pose, row in zip(motion.poses, angles, strict=True)]
+
+    def describe(self) -> str:
+        if not self.poses:
+            return "No key pose yet: set the joints (or take the robot's pose), then add one."
+        lines = []
+        for index, (time, angles) in enumerate(self.poses):
+            if index == 0:
+                change = "from wherever the joints are"
+            else:
+                moved = np.degrees(angles - self.poses[index - 1][1])
+                big = np.argsort(-np.abs(moved))[:3]
+                names = self.robot.joint_names
+                change = (
+                    ", ".join(f"{names[j]} {moved[j]:+.0f}°" for j in big if abs(moved[j]) >= 1)
+                    or "no joint moves 1° or more"
+                )
+            lines.append(f"{index + 1}. at **{time:.2f} s**: {change}")
+        return "  \n".join(lines)
+
+
+class MotionsTab:
+    """The Motions tab's controls, inside the tab being built (`with tabs.add_tab(...)`).
+
+    `names`: the robot's shipped motions; `joints_now()`: the robot's joint angles (rad, 12) from
+    its telemetry, or None; `notify(title, body, colour, seconds)` tells the person something.
+    Every control that sends goes through `outbox` actions `play_motion` and `stop_motion`.
+    """
+
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        robot: Robot,
+        names: list[str],
+        outbox: Outbox,
+        joints_now: Callable[[], Sequence[float] | None],
+        notify: Callable[..., None],
+        read_only: bool = False,
+    ) -> None:
+        self.robot, self.outbox, self._joints_now, self._notify = robot, outbox, joints_now, notify
+        self.draft = MotionDraft(robot)
+        gui.add_markdown(
+            "Fixed motions: the walk finishes its stride, the motion plays, and the robot "
+            "stands in its gait's pose after it (walk commands wait until then)."
+        )
+        self.shipped = gui.add_dropdown(
+            "motion", options=names or [NONE_SHIPPED], initial_value=(names or [NONE_SHIPPED])[0]
+        )
+        self.play_button = gui.add_button("Play motion", icon=viser.Icon.PLAYER_PLAY)
+        self.stop_button = gui.add_button(
+            "Stop the motion", icon=viser.Icon.PLAYER_STOP, color="red"
+        )
+        self.status = gui.add_markdown("no motion playing")
+        with gui.add_folder("Design a motion", expand_by_default=False):
+            self.name = gui.add_text("name", initial_value="my-motion")
+            self.interpolation = gui.add_dropdown(
+                "between key poses",
+                options=[kind.value for kind in Interpolation],
+                initial_value=Interpolation.MINIMUM_JERK.value,
+            )
+            low, high, step, initial = GAP
+            self.gap = gui.add_slider(
+                "seconds after the last key pose", min=low, max=high, step=step,
+                initial_value=initial,
+            )  # fmt: skip
+            self.take_button = gui.add_button("Take the robot's pose", icon=viser.Icon.MAN)
+            self.joints: list[viser.GuiInputHandle] = []
+            with gui.add_folder("Joints, degrees", expand_by_default=True):
+                for leg in robot.legs.values():
+                    for joint in leg.joints:
+                        lower, upper = math.degrees(joint.lower), math.degrees(joint.upper)
+                        start = min(max(0.0, lower), upper)
+                        slider = gui.add_slider(
+                            joint.name,
+                            min=round(lower, 1),
+                            max=round(upper, 1),
+                            step=0.5,
+                            initial_value=round(start, 1),
+                        )
+                        self.joints.append(slider)
+            self.add_button = gui.add_button("Add key pose", icon=viser.Icon.PLUS)
+            self.delete_button = gui.add_button("Delete the last key pose", icon=viser.Icon.TRASH)
+            self.poses = gui.add_markdown(self.draft.describe())
+            self.play_draft = gui.add_button(
+                "Play this motion on the robot", icon=viser.Icon.KEYFRAMES
+            )
+            download = gui.add_button("Download motion file", icon=viser.Icon.DOWNLOAD)
+            self.upload = gui.add_upload_button(
+                "Load motion file", icon=viser.Icon.UPLOAD, mime_type=".yaml,.yml"
+            )
+        self.play_button.on_click(lambda _: self._play_shipped())
+        self.stop_button.on_click(lambda _: self.outbox.put(action=("stop_motion", None)))
+        self.take_button.on_click(lambda _: self.take_pose())
+        self.add_button.on_click(lambda _: self.add_pose())
+        self.delete_button.on_click(lambda _: self._delete())
+        self.play_draft.on_click(lambda _: self.play_draft_motion())
+        download.on_click(self._download)
+        self.upload.on_upload(lambda _: self._load(self.upload.value))
+        if read_only:
+            for control in (self.play_button, self.stop_button, self.play_draft, self.take_button):
+                control.disabled = True
+
+    # -- playing ---------------------------------------------------------------------------------
+
+    def set_names(self, names: list[str]) -> None:
+        self.shipped.options = names or [NONE_SHIPPED]
+        if self.shipped.value not in self.shipped.options:
+            self.shipped.value = self.shipped.options[0]
+
+    def _play_shipped(self) -> None:
+        if self.shipped.value == NONE_SHIPPED:
+            self._notify("No motion to play", "The robot ships no motion.", "orange", 5.0)
+            return
+        self.outbox.put(action=("play_motion", {"name": self.shipped.value}))
+
+    def play_draft_motion(self) -> None:
+        motion = self._checked()
+        if motion is not None:
+            self.outbox.put(action=("play_motion", {"motion": motion.model_dump(mode="json")}))
+
+    def show(self, status: dict[str, Any] | None) -> None:
+        """The robot's word on its motion (telemetry's `motion`)."""
+        if status is None:
+            text = "no motion playing"
+        else:
+            phase = status.get("phase", "")
+            doing = PHASE_WORDS.get(phase, phase)
+            if phase == "playing":
+                doing = f"playing, {status.get('progress', 0.0):.0%}"
+            elif phase == "getting_up":
+                doing = f"getting up (attempt {status.get('attempts', 1)})"
+            ended = " · played to its end" if status.get("done") else ""
+            text = f"**{status.get('name', '?')}**: {doing}{ended}"
+        if self.status.content != text:
+            self.status.content = text
+
+    # -- designing -------------------------------------------------------------------------------
+
+    def take_pose(self) -> None:
+        """Set the joint sliders to the robot's joints now."""
+        angles = self._joints_now()
+        if angles is None:
+            self._notify("No pose yet", "The robot has not said where its joints are.", "orange")
+            return
+        for slider, angle in zip(self.joints, angles, strict=True):
+            value = min(max(math.degrees(angle), slider.min), slider.max)
+            slider.value = round(value, 1)
+
+    def slider_angles(self) -> np.ndarray:
+        return np.radians([slider.value for slider in self.joints])
+
+    def add_pose(self) -> None:
+        self.draft.add(float(self.gap.value), self.slider_angles())
+        self.poses.content = self.draft.describe()
+
+    def _delete(self) -> None:
+        self.draft.delete_last()
+        self.poses.content = self.draft.describe()
+
+    def _checked(self) -> Motion | None:
+        try:
+            return self.draft.motion(self.name.value, self.interpolation.value)
+        except MotionError as error:
+            self._notify("This motion cannot be played", str(error), "red", 10.0)
+            return None
+
+    def _download(self, event) -> None:
+        motion = self._checked()
+        if motion is not None:
+            event.client.send_file_download(
+                f"{motion.name}.yaml", motion.to_yaml().encode(), save_immediately=True
+            )
+
+    def _load(self, file) -> None:
+        try:
+            data = yaml.safe_load(file.content.decode("utf-8"))
+            motion = motion_module.parse(data, self.robot)
+            self.draft.load(motion)
+        except (yaml.YAMLError, UnicodeDecodeError, MotionError) as error:
+            self._notify(f"{file.name} is not a motion file for this robot", str(error), "red")
+            return
+        self.name.value = motion.name
+        self.interpolation.value = motion.interpolation.value
+        self.poses.content = self.draft.describe()

@@ -1,0 +1,47 @@
+"""The studio's key-pose editor without a browser: what it makes is a motion the robot takes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from quadgait import motion, robots
+from quadgait.motion import MotionError
+from quadgait.studio.motions import MotionDraft
+
+ERS210 = robots.load("ers210")
+
+
+def test_a_draft_of_two_key_poses_is_a_checked_motion_that_loads_back():
+    draft = MotionDraft(ERS210)
+    sitting = motion.key_angles(motion.resolve("sit", ERS210), ERS210)[-1]
+    draft.add(1.0, sitting)
+    bent = sitting.copy()
+    bent[2] += math.radians(10)
+    draft.add(0.5, bent)
+    made = draft.motion("  ", "cubic")
+    assert made.name == "custom" and made.interpolation == "cubic"
+    assert [pose.time for pose in made.poses] == [1.0, 1.5]
+    assert np.allclose(motion.key_angles(made, ERS210), [sitting, bent], atol=1e-6)
+    again = MotionDraft(ERS210)
+    again.load(motion.parse(made.model_dump(mode="json"), ERS210))
+    assert [time for time, _ in again.poses] == [1.0, 1.5]
+    assert "fl_knee +10°" in again.describe()
+
+
+def test_a_draft_the_robot_would_refuse_says_which_key_pose_and_joint():
+    draft = MotionDraft(ERS210)
+    with pytest.raises(MotionError, match="no key pose"):
+        draft.motion("empty", "linear")
+    with pytest.raises(MotionError, match="positive time"):
+        draft.add(0.0, np.zeros(12))
+    angles = np.zeros(12)
+    angles[2] = math.radians(170)  # past the knee's range
+    draft.add(1.0, angles)
+    with pytest.raises(MotionError) as refused:
+        draft.motion("bent", "linear")
+    assert "fl_knee" in str(refused.value) and "key pose 0" in str(refused.value)
+    draft.delete_last()
+    assert draft.poses == []

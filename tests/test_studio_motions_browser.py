@@ -1,0 +1,97 @@
+"""The studio's Motions tab in a real browser: play a shipped motion, design one and play it.
+
+Each test works the page as a person would and then asks the robot, over the protocol, what its
+joints did (issue 21 item 5).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from quadgait import robots
+from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromium
+    eventually,
+    pytestmark,
+    row,
+    screenshot,
+)
+
+ERS210 = robots.load("ers210")
+KNEE = ERS210.joint_names.index("fl_knee")
+
+
+def _motions_tab(page) -> None:
+    page.get_by_role("tab", name="Motions").click()
+    page.get_by_role("button", name="Play motion").wait_for()
+
+
+def _motion(running):
+    return running.client.get_state()["motion"]
+
+
+def test_a_shipped_motion_plays_from_the_page_and_stops(page, running):
+    _motions_tab(page)
+    page.get_by_role("combobox", name="motion", exact=True).click()
+    page.get_by_role("option", name="sit", exact=True).click()
+    page.get_by_role("button", name="Play motion").click()
+    eventually(lambda: (_motion(running) or {}).get("name") == "sit", what="the robot sits")
+    page.get_by_text("sit:").first.wait_for()  # the page says so, in its words
+    screenshot(page, "motion-sit")
+    page.get_by_role("button", name="Stop the motion").click()
+    eventually(
+        lambda: _motion(running) is None or _motion(running)["phase"] == "standing",
+        what="the sit stopped: back to the gait's pose",
+    )
+    eventually(lambda: _motion(running) is None, what="walking again")
+    page.get_by_text("no motion playing").wait_for()
+
+
+def test_a_two_pose_motion_designed_on_the_page_plays_on_the_robot(page, running):
+    running.client.stop()
+    _motions_tab(page)
+    page.get_by_text("Design a motion").click()
+    page.get_by_role("button", name="Take the robot's pose").click()
+    screenshot(page, "motion-editor")
+    thumb = row(page, "fl_knee").get_by_role("slider")
+    standing = math.radians(float(thumb.get_attribute("aria-valuenow")))
+    eventually(
+        lambda: abs(running.client.get_state()["joints"][KNEE] - standing) < math.radians(1),
+        what="the slider shows the robot's knee",
+    )
+    poses = []
+    for _ in range(2):  # each key pose bends the knee 10° more than the last
+        thumb.focus()
+        for _ in range(20):
+            thumb.press("ArrowRight")  # 0.5° a step
+        poses.append(math.radians(float(thumb.get_attribute("aria-valuenow"))))
+        page.get_by_role("button", name="Add key pose").click()
+    page.get_by_text("at 2.00 s: fl_knee +10°").wait_for()  # 1 s apart: the default
+    assert abs(poses[1] - poses[0] - math.radians(10)) < 1e-9
+    page.get_by_role("button", name="Play this motion on the robot").click()
+    path = []
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        state = running.client.get_state()
+        motion = state["motion"] or {}
+        path.append((motion.get("phase"), state["targets"][KNEE], state["joints"][KNEE]))
+        if motion.get("name") == "my-motion" and motion.get("done"):
+            break
+        time.sleep(0.05)
+    screenshot(page, "motion-designed")
+    phases = [phase for phase, _, _ in path]
+    assert "playing" in phases and phases[-1] == "holding", phases[-5:]
+    targets = np.array([target for phase, target, _ in path if phase == "playing"])
+    # The robot's knee target went through the first key pose on its way to the second ...
+    assert np.min(np.abs(targets - poses[0])) < math.radians(1.5)
+    assert np.all(np.diff(targets) >= -1e-6)  # bending on, never back
+    # ... and holds the second, its knee there (the servo's error under load, a few degrees).
+    assert abs(path[-1][1] - poses[1]) < 1e-5
+    eventually(
+        lambda: abs(running.client.get_state()["joints"][KNEE] - poses[1]) < math.radians(4),
+        what="the knee at the last key pose",
+    )
+    page.get_by_text("my-motion").first.wait_for()
+    running.client.set_command(0.0, 0.0, 0.0)
