@@ -1,5 +1,5 @@
 # quadgait motion: stand (docs/motions.md)
-# Paws: ers210-trot's stroke centres on the floor (FH 123 mm, BH 125 mm) in the body frame,
+# Paws: ers210-trot's stroke centres on the floor (FH 119 mm, BH 121 mm) in the body frame,
 # as quadgait.motion.standing_pose gives them.
 name: stand
 description: Stand in the default gait's (ers210-trot) standing pose, ready to walk.
@@ -8,7 +8,7 @@ interpolation: minimum_jerk
 poses:
 - time: 1.25
   paws:
-    fl: [0.0716, 0.0792, -0.109]
-    fr: [0.0716, -0.0792, -0.109]
-    rl: [-0.0643, 0.0966, -0.111]
-    rr: [-0.0643, -0.0966, -0.111]
+    fl: [0.0724, 0.0764, -0.1053]
+    fr: [0.0724, -0.0764, -0.1053]
+    rl: [-0.0719, 0.0988, -0.1069]
+    rr: [-0.0719, -0.0988, -0.1069]
