@@ -272,7 +272,8 @@ def _markdown(
         "",
     ]
     if verification is None:
-        lines.append("Not verified (--no-verify).")
+        why = "stopped early: Ctrl-C skips it" if summary.get("interrupted") else "--no-verify"
+        lines.append(f"Not verified ({why}).")
     else:
         physics = "; ".join(condition.describe() for condition in VERIFY_PHYSICS)
         lines += [
