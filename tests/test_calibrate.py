@@ -272,7 +272,11 @@ def test_calibrate_writes_to_output_with_a_figure_and_says_what_it_found(tmp_pat
         (["--trials", "3"], "--trials must be at least 5"),
         (["--held-out", "0"], "--held-out must be at least 1"),
         (["--jobs", "0"], "--jobs must be at least 1"),
-        (["--seconds", "1.2"], "--seconds must be at least 1.41 s"),
+        # 1 s of settling and two of the shipped trot's periods (to 0.01 s)
+        (
+            ["--seconds", "1.2"],
+            f"--seconds must be at least {1 + 2 * gait.resolve('ers210-trot').period:.2f} s",
+        ),
         (["--held-out-seconds", "nan"], "--held-out-seconds must be at least"),
         (["--floor-friction", "-1"], "--floor-friction must be positive"),
         (["--variation", "-2"], "--variation must be a seed of 0 or more"),
