@@ -74,6 +74,28 @@ def test_a_client_records_and_its_gait_changes_are_signed(tmp_path):
         running.close()
 
 
+def test_motions_asked_for_and_stopped_are_in_the_recording_with_who_asked(tmp_path):
+    running = RunningRobot(tmp_path)
+    running.controller.recordings.directory = tmp_path / "recordings"
+    try:
+        with connect(running.port, name="tester") as client:
+            client.start_recording("motions")
+            client.play_motion("sit")
+            walk_frames(client, 40)
+            client.stop_motion()
+            walk_frames(client, 10)
+            summary = client.stop_recording()["recording"]
+        run = record.read(summary["path"])
+        events = [(m.event, m.name, m.source) for m in run.motions]
+        assert events == [("play", "sit", "tester"), ("stop", "sit", "tester")]
+        played = run.motions[0].motion
+        assert played["name"] == "sit" and played["robot"] == "ers210" and played["poses"]
+        assert 0 <= run.motions[0].time < run.motions[1].time <= run.time[-1] + 0.1
+        assert run.channels["/motion"].schema == "quadgait.Motion"
+    finally:
+        running.close()
+
+
 def test_recording_requests_the_robot_refuses_leave_it_walking(tmp_path):
     running = RunningRobot(tmp_path)
     blocker = tmp_path / "not-a-directory"

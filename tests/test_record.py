@@ -88,7 +88,7 @@ def test_a_walk_recording_has_every_channel_json_with_its_json_schema_named_as_f
         body = json.loads(schema.data)
         assert body == SCHEMAS[schema.name] and body["title"] == schema.name
         assert body["type"] == "object"
-        for message in messages[topic]:  # every message has what its schema lists, no more
+        for message in messages.get(topic, []):  # every message has what its schema lists
             assert set(message) <= set(body["properties"]), topic
         assert set(FOXGLOVE_FIELDS.get(schema.name, ())) <= set(body["properties"])
     transform = json.loads(channels["/tf"][0].data)["properties"]["transforms"]["items"]

@@ -77,6 +77,17 @@ class RobotRecording:
         """A gait change the next frame uses, and who made it."""
         self.recorder.gait(controller.engine.time - self._start, gait, source)
 
+    def motion(
+        self,
+        controller: Controller,
+        event: str,
+        name: str,
+        motion: dict[str, Any] | None,
+        source: str,
+    ) -> None:
+        """A fixed motion asked for (`play`, with its content), stopped, or a get-up begun."""
+        self.recorder.motion(controller.engine.time - self._start, event, name, motion, source)
+
     def status(self) -> dict[str, Any]:
         """For telemetry: the file, frames written and dropped, and the error if one stopped it."""
         recorder = self.recorder

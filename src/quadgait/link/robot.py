@@ -46,7 +46,7 @@ from quadgait import calibration as calibration_module
 from quadgait import measure
 from quadgait.backend import Backend, BodyState
 from quadgait.command import DIRECTIONS, Command
-from quadgait.conductor import Conductor, MotionBusyError
+from quadgait.conductor import Conductor, MotionBusyError, Phase
 from quadgait.engine import Engine, PreparedGaits
 from quadgait.feasibility import StepLimits, largest_command, step_limits
 from quadgait.gait import Gait, GaitError
@@ -218,6 +218,7 @@ class Controller:
         # A recording of the frames (`start_recording`), where clients' recordings go, and who
         # each client is (its hello's name: a recorded gait change says who made it).
         self.recording: RobotRecording | None = None
+        self._get_up_recorded: tuple[str, int] | None = None  # the last get-up recorded
         self.recordings = RecordingShelf(recordings)
         self._client_names: dict[int, str] = {}
         self._client = 0  # the client whose request is being handled
@@ -365,8 +366,19 @@ class Controller:
                 self.fallen = True
                 log.warning("robot fell at frame %d; send reset", self.engine.frame_index)
             if self.recording is not None:
+                self._record_get_up()
                 self.recording.frame(self, targets, time.monotonic() - started, self._late)
         self._publish()
+
+    def _record_get_up(self) -> None:
+        """A get-up the robot began by itself (a fall), into the recording, once each try."""
+        status = self.conductor.status()
+        if status is None or status.phase is not Phase.GETTING_UP:
+            return
+        attempt = (status.name, status.attempts)
+        if attempt != self._get_up_recorded:
+            self._get_up_recorded = attempt
+            self.recording.motion(self, "get_up", status.name, None, "robot")
 
     # -- recording ---------------------------------------------------------------------------------
 
@@ -527,9 +539,17 @@ class Controller:
         return {"rate": rate}
 
     def _on_stop(self, request) -> dict[str, Any]:
-        self.conductor.stop_motion()  # never refused: a motion asked for stops too
+        self._stop_motion()  # never refused: a motion asked for stops too
         self.command = Command()
         return {"command": [0.0, 0.0, 0.0]}
+
+    def _stop_motion(self) -> str | None:
+        """Stop the motion asked for, if one plays, into the recording too: its name or None."""
+        stopped = self.conductor.stop_motion()
+        if stopped is not None and self.recording is not None:
+            source = self._client_names.get(self._client, f"client {self._client}")
+            self.recording.motion(self, "stop", stopped, None, source)
+        return stopped
 
     def _on_play_motion(self, request) -> dict[str, Any]:
         if "_motion" not in request.fields:
@@ -539,6 +559,10 @@ class Controller:
             self.conductor.play(prepared.motion, prepared.angles)
         except MotionBusyError as error:
             raise protocol.ProtocolError("motion_playing", str(error)) from None
+        if self.recording is not None:
+            source = self._client_names.get(self._client, f"client {self._client}")
+            content = prepared.motion.model_dump(mode="json", exclude_none=True)
+            self.recording.motion(self, "play", prepared.motion.name, content, source)
         status = self.conductor.status()
         return {
             "motion": prepared.motion.name,
@@ -547,7 +571,7 @@ class Controller:
         }
 
     def _on_stop_motion(self, request) -> dict[str, Any]:
-        return {"stopped": self.conductor.stop_motion()}
+        return {"stopped": self._stop_motion()}
 
     def _on_list_motions(self, request) -> dict[str, Any]:
         return self.motions.listing()

@@ -242,4 +242,3 @@ def serve(
         controller.stop()
         timing = controller.timing.as_dict()
         announce(f"stopped after {timing['frames']} frames, {timing['overruns']} overruns")
-

@@ -35,6 +35,10 @@ BODY_ODOMETRY = "body_odometry"
 """The torso's frame where odometry (dead reckoning, paper §8) puts it, on the floor."""
 
 
+MOTION_EVENTS = ("play", "stop", "get_up")
+"""A `/motion` message's `event`: a motion asked for, one stopped, a get-up the robot began."""
+
+
 def _number(description: str) -> dict:
     return {"type": "number", "description": description}
 
@@ -173,6 +177,19 @@ SCHEMAS: dict[str, dict] = {
             "parameters": {"type": "object", "description": "every parameter (paper §5), SI"},
         },
     ),
+    "quadgait.Motion": _schema(
+        "quadgait.Motion",
+        "A fixed motion asked for, stopped, or begun by the robot itself (a get-up after a fall)",
+        {
+            "event": {"type": "string", "enum": list(MOTION_EVENTS)},
+            "name": {"type": "string", "description": "the motion's name"},
+            "source": {"type": "string", "description": "who asked (the robot: itself)"},
+            "motion": {
+                "type": ["object", "null"],
+                "description": "the motion file's content as played (play), else null",
+            },
+        },
+    ),
 }
 """Schema name -> JSON schema."""
 
@@ -185,6 +202,7 @@ TOPICS: dict[str, str] = {
     "/tilt": "quadgait.Tilt",
     "/timing": "quadgait.FrameTiming",
     "/gait": "quadgait.Gait",
+    "/motion": "quadgait.Motion",
 }
 """Topic -> schema name, in the order they are registered."""
 
@@ -292,6 +310,20 @@ def encode_frame(
 def encode_gait(log_time: int, name: str, parameters: dict, source: str) -> bytes:
     message = {"timestamp": stamp(log_time), "source": source, "name": name}
     return _json({**message, "parameters": parameters})
+
+
+def encode_motion(log_time: int, event: str, name: str, motion: dict | None, source: str) -> bytes:
+    """A `/motion` message: `event` one of `MOTION_EVENTS`."""
+    if event not in MOTION_EVENTS:
+        raise ValueError(f"a motion event is one of {', '.join(MOTION_EVENTS)}, got {event!r}")
+    message = {
+        "timestamp": stamp(log_time),
+        "event": event,
+        "name": name,
+        "source": source,
+        "motion": motion,
+    }
+    return _json(message)
 
 
 def _json(message: dict) -> bytes:

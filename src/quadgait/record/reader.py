@@ -40,6 +40,18 @@ class GaitChange:
 
 
 @dataclass(frozen=True)
+class MotionEvent:
+    """A fixed motion at `time` (s): `event` (`play`, `stop`, `get_up`), its `name`, who made it,
+    and for `play` the motion file's content as played."""
+
+    time: float
+    event: str
+    name: str
+    source: str
+    motion: dict[str, Any] | None
+
+
+@dataclass(frozen=True)
 class ChannelInfo:
     topic: str
     schema: str
@@ -86,6 +98,7 @@ class RecordedRun:
     overruns: np.ndarray
     dropped: int
     gaits: list[GaitChange] = field(default_factory=list)
+    motions: list[MotionEvent] = field(default_factory=list)
     channels: dict[str, ChannelInfo] = field(default_factory=dict)
 
     def __len__(self) -> int:
@@ -293,6 +306,12 @@ def _arrays(path: str, settings: dict, start_ns: int, messages: dict) -> Recorde
         GaitChange((log_time - start_ns) / 1e9, m["name"], m["source"], m["parameters"])
         for log_time, m in sorted(messages.get("/gait", []), key=lambda item: item[0])
     ]
+    motions = [
+        MotionEvent(
+            (log_time - start_ns) / 1e9, m["event"], m["name"], m["source"], m.get("motion")
+        )
+        for log_time, m in sorted(messages.get("/motion", []), key=lambda item: item[0])
+    ]
     return RecordedRun(
         path=path,
         settings=settings,
@@ -320,4 +339,5 @@ def _arrays(path: str, settings: dict, start_ns: int, messages: dict) -> Recorde
         overruns=np.array([int(m.get("overruns") or 0) for m in timing_messages]),
         dropped=int(timing_messages[-1].get("dropped") or 0),
         gaits=gaits,
+        motions=motions,
     )

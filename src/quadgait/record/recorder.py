@@ -181,6 +181,18 @@ class Recorder:
         json.dumps(parameters)  # not serialisable: fail here, in the caller, not in the writer
         self._put(("gait", float(time), parameters, str(source)), droppable=False)
 
+    def motion(
+        self, time: float, event: str, name: str, motion: Mapping[str, Any] | None, source: str
+    ) -> None:
+        """Record a fixed motion's `event` at `time` (`channels.MOTION_EVENTS`: asked for, with
+        the motion file's content as played; stopped; a get-up the robot began), and who made
+        it. Never dropped."""
+        if event not in channels.MOTION_EVENTS:
+            raise ValueError(f"a motion event is one of {channels.MOTION_EVENTS}, got {event!r}")
+        content = None if motion is None else dict(motion)
+        json.dumps(content)  # not serialisable: fail here, in the caller, not in the writer
+        self._put(("motion", float(time), event, str(name), content, str(source)), False)
+
     def _put(self, item: tuple, droppable: bool) -> bool:
         buffer = self._buffer
         if droppable and len(buffer) >= self._capacity:
@@ -240,6 +252,11 @@ class Recorder:
             name = str(parameters.get("name", ""))
             data = channels.encode_gait(log_time, name, parameters, source)
             self._writer.add_message(self._channel["/gait"], log_time, data, log_time)
+            return time
+        if kind == "motion":
+            event, name, content, source = item[2:]
+            data = channels.encode_motion(log_time, event, name, content, source)
+            self._writer.add_message(self._channel["/motion"], log_time, data, log_time)
             return time
         arrays, (scale, tilt, index, compute, late, overruns) = item[2], item[3]
         frame = dict(zip(_FIELDS, arrays, strict=True))
