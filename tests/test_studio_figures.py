@@ -288,3 +288,24 @@ def _eventually(check, seconds: float) -> None:
             return
         time.sleep(0.1)
     raise AssertionError(f"not within {seconds} s")
+
+
+def test_figures_left_waiting_for_the_limits_catch_up_once_they_settle(ers210, trot, limits):
+    """After a gait change the robot's limits are not yet settled: the step figure must not
+    stay on the previous gait when the limits come without another request."""
+    shown = _Shown(trot, limits)
+    panel, _ = _panel(ers210, shown)
+    try:
+        panel.draw()
+        other = trot.replace(name="other", front_height=trot.front_height - 0.01)
+        shown.gait, shown.limits = other, None  # switched; the limits not yet the new gait's
+        panel.request()
+        time.sleep(4 * figure_panel.FIGURE_DELAY)
+        assert "other" not in panel.steps_plot.figure.to_json()
+        shown.limits = step_limits(ers210, GaitArrays.of(ers210, [other]))  # settled, unasked
+        deadline = time.monotonic() + 30
+        while "other" not in panel.steps_plot.figure.to_json() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert "other" in panel.steps_plot.figure.to_json()
+    finally:
+        panel.close()

@@ -45,3 +45,20 @@ def test_a_draft_the_robot_would_refuse_says_which_key_pose_and_joint():
     assert "fl_knee" in str(refused.value) and "key pose 0" in str(refused.value)
     draft.delete_last()
     assert draft.poses == []
+
+
+def test_a_key_pose_moves_in_time_between_its_neighbours_only():
+    draft = MotionDraft(ERS210)
+    for _ in range(3):
+        draft.add(1.0, np.zeros(12))
+    bent = np.zeros(12)
+    bent[2] = 0.5
+    draft.edit(1, 1.5, bent)
+    assert [time for time, _ in draft.poses] == [1.0, 1.5, 3.0]
+    assert draft.poses[1][1][2] == 0.5
+    for index, time in ((1, 3.0), (1, 0.9), (0, 0.0), (2, float("nan"))):
+        with pytest.raises(MotionError, match=f"key pose {index + 1}"):
+            draft.edit(index, time, bent)
+    with pytest.raises(MotionError, match="no key pose 4"):
+        draft.edit(3, 4.0, bent)
+    assert [time for time, _ in draft.poses] == [1.0, 1.5, 3.0]  # refused: nothing changed

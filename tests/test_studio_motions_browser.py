@@ -28,6 +28,15 @@ def _motions_tab(page) -> None:
     page.get_by_role("button", name="Play motion").wait_for()
 
 
+def _type(page, label: str, text: str) -> None:
+    """As a person types into a number box: click, select what is there, type, Enter."""
+    box = row(page, label).locator("input.mantine-NumberInput-input")
+    box.click()
+    box.press("Control+a")
+    box.press_sequentially(text, delay=30)
+    box.press("Enter")
+
+
 def _motion(running):
     return running.client.get_state()["motion"]
 
@@ -70,6 +79,13 @@ def test_a_two_pose_motion_designed_on_the_page_plays_on_the_robot(page, running
         page.get_by_role("button", name="Add key pose").click()
     page.get_by_text("at 2.00 s: fl_knee +10°").wait_for()  # 1 s apart: the default
     assert abs(poses[1] - poses[0] - math.radians(10)) < 1e-9
+    # The second key pose moved half a second later, its joints kept (the sliders show it).
+    page.get_by_text("Change a key pose").click()
+    _type(page, "key pose", "2")
+    page.get_by_role("button", name="Show it on the sliders").click()
+    _type(page, "its time s", "2.5")
+    page.get_by_role("button", name="Set it to the sliders and this time").click()
+    page.get_by_text("at 2.50 s: fl_knee +10°").wait_for()
     page.get_by_role("button", name="Play this motion on the robot").click()
     path = []
     deadline = time.monotonic() + 60

@@ -158,12 +158,19 @@ class FigurePanel:
         self._closing.wait(FIGURE_DELAY)
         self._due.clear()
         try:
-            self.draw()
+            settled = self.draw()
         except Exception:  # a figure must never take the studio down
             log.exception("could not draw the figures")
+            return
+        if not settled and not self._closing.is_set():
+            # Right after a gait change the robot's limits are not yet the new gait's: look
+            # again until they are, so that no figure stays on the previous gait's limits
+            # (the request that announced them may have come while this one was queued).
+            self.request()
 
-    def draw(self) -> None:
-        """Rebuild each figure whose inputs changed since it was drawn (`figure_inputs`)."""
+    def draw(self) -> bool:
+        """Rebuild each figure whose inputs changed since it was drawn (`figure_inputs`).
+        Whether the step limits were settled (False: the figures that need them wait)."""
         with self._lock:
             gait, command, limits = self._now()
             keys = figure_inputs(gait, command, limits)
@@ -177,6 +184,7 @@ class FigurePanel:
                 self._draw_limits(gait, np.array(command), limits, changed)
             self._drawn.update((name, keys[name]) for name in changed)
             self.rebuilds.update(changed)
+            return limits is not None
 
     def _draw_limits(
         self, gait: Gait, command: np.ndarray, limits: StepLimits, changed: set[str]

@@ -5,10 +5,11 @@ The Motions tab.
 progress, and shows the robot's own word on it (telemetry's `motion`). Below, a key-pose
 editor: twelve joint sliders (degrees, each over its joint's range in the robot file), "Take
 the robot's pose" to start from where the joints are, key poses added at a time after the last
-one, deleted, listed; the draft plays on the robot as a motion file's content (`play_motion`
-with `motion`), and is downloaded or loaded as a motion file. `MotionDraft` is the editor's
-model, and `quadgait.motion.parse` (the one validation layer) checks every motion it makes: a
-refused one is said, with the key pose and the field, and nothing is sent.
+one, one changed (its time, between its neighbours', and its joints), deleted, listed; the
+draft plays on the robot as a motion file's content (`play_motion` with `motion`), and is
+downloaded or loaded as a motion file. `MotionDraft` is the editor's model, and
+`quadgait.motion.parse` (the one validation layer) checks every motion it makes: a refused one
+is said, with the key pose and the field, and nothing is sent.
 """
 
 from __future__ import annotations
@@ -57,6 +58,22 @@ class MotionDraft:
     def delete_last(self) -> None:
         if self.poses:
             self.poses.pop()
+
+    def edit(self, index: int, time: float, angles: Sequence[float]) -> None:
+        """Key pose `index` (from 0) moved to `time` s with `angles`: between its neighbours'
+        times (`MotionError` otherwise, naming the key pose)."""
+        if not 0 <= index < len(self.poses):
+            raise MotionError(f"no key pose {index + 1}: the motion has {len(self.poses)}")
+        before = self.poses[index - 1][0] if index > 0 else 0.0
+        after = self.poses[index + 1][0] if index + 1 < len(self.poses) else math.inf
+        if not (math.isfinite(time) and before < time < after):
+            bound = f"and {after:g} s" if math.isfinite(after) else "s and later"
+            raise MotionError(
+                f"key pose {index + 1}: its time must lie between {before:g} {bound}, got {time!r}",
+                f"poses.{index}.time",
+                index,
+            )
+        self.poses[index] = (round(float(time), 6), np.array(angles, dtype=float))
 
     def motion(self, name: str, interpolation: str) -> Motion:
         """The draft as a checked motion for the robot (`MotionError` says what is wrong)."""
@@ -163,6 +180,13 @@ class MotionsTab:
             self.add_button = gui.add_button("Add key pose", icon=viser.Icon.PLUS)
             self.delete_button = gui.add_button("Delete the last key pose", icon=viser.Icon.TRASH)
             self.poses = gui.add_markdown(self.draft.describe())
+            with gui.add_folder("Change a key pose", expand_by_default=False):
+                self.chosen = gui.add_number("key pose", initial_value=1, min=1, step=1)
+                self.chosen_time = gui.add_number(
+                    "its time s", initial_value=1.0, min=0.01, step=0.05
+                )
+                show = gui.add_button("Show it on the sliders")
+                replace = gui.add_button("Set it to the sliders and this time")
             self.play_draft = gui.add_button(
                 "Play this motion on the robot", icon=viser.Icon.KEYFRAMES
             )
@@ -175,6 +199,8 @@ class MotionsTab:
         self.take_button.on_click(lambda _: self.take_pose())
         self.add_button.on_click(lambda _: self.add_pose())
         self.delete_button.on_click(lambda _: self._delete())
+        show.on_click(lambda _: self.show_chosen())
+        replace.on_click(lambda _: self.replace_chosen())
         self.play_draft.on_click(lambda _: self.play_draft_motion())
         download.on_click(self._download)
         self.upload.on_upload(lambda _: self._load(self.upload.value))
@@ -233,6 +259,26 @@ class MotionsTab:
 
     def add_pose(self) -> None:
         self.draft.add(float(self.gap.value), self.slider_angles())
+        self.poses.content = self.draft.describe()
+
+    def show_chosen(self) -> None:
+        """The chosen key pose on the joint sliders and its time in the box."""
+        index = int(self.chosen.value) - 1
+        if not 0 <= index < len(self.draft.poses):
+            self._notify("No such key pose", f"The motion has {len(self.draft.poses)}.", "orange")
+            return
+        time, angles = self.draft.poses[index]
+        self.chosen_time.value = time
+        for slider, angle in zip(self.joints, angles, strict=True):
+            slider.value = round(min(max(math.degrees(angle), slider.min), slider.max), 1)
+
+    def replace_chosen(self) -> None:
+        try:
+            index = int(self.chosen.value) - 1
+            self.draft.edit(index, float(self.chosen_time.value), self.slider_angles())
+        except MotionError as error:
+            self._notify("The key pose was not changed", str(error), "red", 10.0)
+            return
         self.poses.content = self.draft.describe()
 
     def _delete(self) -> None:
