@@ -48,17 +48,22 @@ class Parameter:
     hint: str = ""
     unit: str = ""  # the display unit, as the label ends ("mm", "s", "ms"; "" for a share)
 
+    def places(self, value: float) -> int:
+        """The decimals its number box shows `value` (display units) with, so that it shows
+        whole (`BOX_CHARACTERS`): 0.01 mm or ms, 0.001 of anything else (1 ms of the period),
+        fewer for a long number (-123.5 mm). Set on the box with each value: viser otherwise
+        keeps the first value's digits (a period of 0.18 would show every later one to 0.01)."""
+        decimals = 2 if self.unit in ("mm", "ms") else 3
+        whole = len(f"{value:.0f}")  # the sign and the digits before the point
+        return max(0, min(decimals, BOX_CHARACTERS - 1 - whole))
+
     def shown(self, gait: Gait) -> float:
-        """The gait's value in display units, rounded so that its number box shows it whole
-        (`BOX_CHARACTERS`): to 0.01 mm or ms, 1 ms of the period, 0.001 of a share, fewer
-        decimals for a long number (-123.5 mm)."""
+        """The gait's value in display units, rounded as its box shows it (`places`)."""
         value = getattr(gait, self.field)
         if self.coordinate is not None:
             value = value[self.coordinate]
         value = value * self.scale
-        decimals = 2 if self.unit in ("mm", "ms") else 3
-        whole = len(f"{value:.0f}")  # the sign and the digits before the point
-        return round(value, max(0, min(decimals, BOX_CHARACTERS - 1 - whole)))
+        return round(value, self.places(value))
 
 
 def with_limits(robot: Robot, limits: dict[str, Any] | None) -> Robot:

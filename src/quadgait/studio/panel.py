@@ -102,6 +102,9 @@ class ControlPanel:
             value = parameter.shown(gait)
             if not slider.min <= value <= slider.max:  # beyond the slider: widen it, never clip
                 slider.min, slider.max = min(slider.min, value), max(slider.max, value)
+            places = parameter.places(value)
+            if getattr(slider, "precision", None) != places:
+                slider.precision = places
             slider.value = value
         self.stroke_shape.value = gait.stroke.value
         self.step_limit.value = gait.step_limit.value
@@ -188,6 +191,7 @@ class ControlPanel:
                 initial_value=min(max(parameter.shown(self.gait), parameter.low), parameter.high),
                 hint=parameter.hint,
             )
+            slider.precision = parameter.places(slider.value)  # viser: the first value's
             self.sliders[parameter] = slider
             slider.on_update(self._slider_callback(parameter))
         self.step_limit = gui.add_dropdown(
