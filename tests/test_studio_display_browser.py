@@ -144,6 +144,9 @@ FIGURE_FIT = """() => [...document.querySelectorAll(".js-plotly-plot")]
 def test_the_panels_leave_the_robot_in_view_and_the_step_figure_fits(page, running, size) -> None:
     width, height = size
     page.set_viewport_size({"width": width, "height": height})
+    # A pointer left over the robot (an earlier test clicked the view) lights the hovered mesh
+    # and puts viser's hover layer on top: that is no panel; move it onto the figure panel.
+    page.mouse.move(5, height - 5)
     found = []
     eventually(
         lambda: found.append(robot_in_view(page)) or found[-1][0] > 400,
