@@ -370,6 +370,10 @@ class Controller:
                 self.recording.frame(self, targets, time.monotonic() - started, self._late)
         self._publish()
 
+    def _source(self) -> str:
+        """Who made the change being handled, as a recording signs it (the client's name)."""
+        return self._client_names.get(self._client, f"client {self._client}")
+
     def _record_get_up(self) -> None:
         """A get-up the robot began by itself (a fall), into the recording, once each try."""
         status = self.conductor.status()
@@ -484,7 +488,7 @@ class Controller:
         self.engine.apply_gait(prepared)
         gait, arrays = prepared.gaits[0], prepared.arrays
         if self.recording is not None:
-            source = self._client_names.get(self._client, f"client {self._client}")
+            source = self._source()
             self.recording.gait(self, gait, source)
         self.track.fit_to_period(gait.period)
         self._switches += 1
@@ -547,7 +551,7 @@ class Controller:
         """Stop the motion asked for, if one plays, into the recording too: its name or None."""
         stopped = self.conductor.stop_motion()
         if stopped is not None and self.recording is not None:
-            source = self._client_names.get(self._client, f"client {self._client}")
+            source = self._source()
             self.recording.motion(self, "stop", stopped, None, source)
         return stopped
 
@@ -560,7 +564,7 @@ class Controller:
         except MotionBusyError as error:
             raise protocol.ProtocolError("motion_playing", str(error)) from None
         if self.recording is not None:
-            source = self._client_names.get(self._client, f"client {self._client}")
+            source = self._source()
             content = prepared.motion.model_dump(mode="json", exclude_none=True)
             self.recording.motion(self, "play", prepared.motion.name, content, source)
         status = self.conductor.status()
