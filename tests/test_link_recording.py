@@ -7,10 +7,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
 from quadgait import gait, record, robots
+from quadgait.cli import main
 from quadgait.command import Command
 from quadgait.link import RobotError
 from quadgait.link.robot import Controller
@@ -48,6 +50,34 @@ def test_every_frame_the_loop_ran_is_in_the_recording_as_it_was(tmp_path):
     assert run.paw_frame == "body"
     assert [change.source for change in run.gaits] == ["start"]
     assert run.gaits[0].parameters == gait.preset("trot").model_dump(mode="json")
+
+
+def test_a_simulated_robots_recording_carries_what_its_servos_got_and_plain_mujoco_replays_it(
+    tmp_path,
+):
+    controller = Controller(ERS210, gait.preset("trot"), SimulatedBackend(ERS210), realtime=False)
+    controller.command = Command(0.1, 0.0, 0.0)
+    body = controller.backend.body
+    start = np.concatenate((body.torso[0], body.joints[0]))  # standing, at rest: qvel is zero
+    controller.start_recording(tmp_path / "run.mcap")
+    for _ in range(60):
+        controller.step_frame()
+    controller.stop_recording()
+    run = record.read(tmp_path / "run.mcap")
+    steps = round(run.settings["frame"] / run.settings["timestep"])
+    assert run.controls.shape == (60, steps, 12) and np.isfinite(run.controls).all()
+    xml = tmp_path / "ers210.xml"
+    assert main(["export", "mjcf", "-o", str(xml)]) == 0
+    model = mujoco.MjModel.from_xml_path(str(xml))
+    data = mujoco.MjData(model)
+    data.qpos[:] = start
+    for row in range(len(run)):  # row t: the state after frame t, its controls those of frame t
+        for controls in run.controls[row]:
+            data.ctrl[:12] = controls
+            mujoco.mj_step(model, data)
+        np.testing.assert_allclose(data.qpos[:7], run.torso[row], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(data.qpos[7:], run.joints[row], rtol=0, atol=1e-6)
+    assert run.torso[-1, 0] > run.torso[0, 0] + 0.01
 
 
 def test_a_client_records_and_its_gait_changes_are_signed(tmp_path):

@@ -12,6 +12,7 @@ import threading
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 from mcap.reader import make_reader
@@ -145,6 +146,28 @@ def test_a_walk_recordings_values_are_the_runs_own(walked, ers210):
     assert np.all(np.abs(run.roll) < 0.3) and np.all(np.isfinite(run.pitch))
     assert run.odometry[-1, 0] > 0.05  # the applied command carried it forward
     assert run.at(0.5) == round(0.5 / 0.008)
+
+
+def test_plain_mujoco_fed_a_walk_recordings_servo_controls_replays_the_run(walked, tmp_path):
+    path, _ = walked
+    run = record.read(path)
+    steps = round(run.settings["frame"] / run.settings["timestep"])
+    assert run.controls.shape == (len(run), steps, 12)
+    assert np.isnan(run.controls[0]).all()  # the standing start: no frame ended there
+    _, messages = mcap_messages(path)
+    assert messages["/servo_controls"][0]["step"] == pytest.approx(run.settings["timestep"])
+    xml = tmp_path / "ers210.xml"
+    assert main(["export", "mjcf", "-o", str(xml)]) == 0
+    model = mujoco.MjModel.from_xml_path(str(xml))
+    data = mujoco.MjData(model)
+    data.qpos[:7], data.qpos[7:] = run.torso[0], run.joints[0]
+    for row in range(1, len(run)):
+        for controls in run.controls[row]:
+            data.ctrl[:12] = controls  # 12-23: the back-EMF dampers take none
+            mujoco.mj_step(model, data)
+        np.testing.assert_allclose(data.qpos[:7], run.torso[row], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(data.qpos[7:], run.joints[row], rtol=0, atol=1e-6)
+    assert run.torso[-1, 0] > run.torso[0, 0] + 0.02  # it walked: the replay is not of a pose
 
 
 def test_the_npz_form_stays_for_numpy_users(tmp_path):

@@ -26,7 +26,9 @@ class BodyState:
     ``joints`` the measured joint positions (12,); ``torso`` x y z and the quaternion w x y z
     where the backend knows it (simulation, motion capture), else None; ``contacts`` whether
     each paw (fl, fr, rl, rr) bears load; ``fallen`` whether the robot lies on the floor;
-    ``speeds`` (rad/s) and ``torques`` (N·m at the joint) where the backend measures them.
+    ``speeds`` (rad/s) and ``torques`` (N·m at the joint) where the backend measures them;
+    ``controls`` (physics steps of the frame, 12) what a simulation's servos acted on at each
+    physics step of the frame (rad, MuJoCo's ctrl), for recordings that plain MuJoCo replays.
     """
 
     joints: np.ndarray
@@ -35,6 +37,7 @@ class BodyState:
     fallen: bool = False
     speeds: np.ndarray | None = None
     torques: np.ndarray | None = None
+    controls: np.ndarray | None = None
 
 
 class Backend(abc.ABC):

@@ -71,6 +71,7 @@ class RobotRecording:
             compute=compute,
             late=late,
             overruns=controller.timing.overruns,
+            controls=state.controls,
         )
 
     def gait(self, controller: Controller, gait: Gait, source: str) -> None:

@@ -168,6 +168,21 @@ SCHEMAS: dict[str, dict] = {
             "dropped": {"type": "integer", "description": "frames the recorder dropped so far"},
         },
     ),
+    "quadgait.ServoControls": _schema(
+        "quadgait.ServoControls",
+        "What the servos acted on at each physics step of the frame that ends at this message's "
+        "time: MuJoCo's ctrl for the twelve servos (actuators 0-11 of `quadgait export mjcf`), "
+        "after the command pipeline's latency and the target's speed term. Plain MuJoCo fed "
+        "these, step by step, replays the run.",
+        {
+            "step": _number("the physics time step, s"),
+            "controls": {
+                "type": "array",
+                "items": _numbers("one physics step's twelve controls, rad"),
+                "description": "one row per physics step of the frame, in order",
+            },
+        },
+    ),
     "quadgait.Gait": _schema(
         "quadgait.Gait",
         "The gait in force from this moment, on every change",
@@ -201,6 +216,7 @@ TOPICS: dict[str, str] = {
     "/command": "quadgait.Command",
     "/tilt": "quadgait.Tilt",
     "/timing": "quadgait.FrameTiming",
+    "/servo_controls": "quadgait.ServoControls",
     "/gait": "quadgait.Gait",
     "/motion": "quadgait.Motion",
 }
@@ -304,6 +320,11 @@ def encode_frame(
         "dropped": frame["dropped"],
     }
     messages.append(("/timing", {"timestamp": time, **timing}))
+    if frame["controls"] is not None:
+        step = scalar(frame["step"])
+        controls = values(frame["controls"])
+        message = {"timestamp": time, "step": step, "controls": controls}
+        messages.append(("/servo_controls", message))
     return [(topic, _json(message)) for topic, message in messages]
 
 

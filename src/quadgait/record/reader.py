@@ -68,8 +68,12 @@ class RecordedRun:
     rad, rad, rad/s, N·m; torso (T, 7) x y z m and the quaternion w x y z, world frame;
     odometry (T, 3) x y m, yaw rad; paws (T, 4, 3) m in `paw_frame`; contacts (T, 4);
     commanded, applied (T, 3) vx vy m/s, wz rad/s; scale (T,); roll, pitch (T,) rad;
-    compute (T,) s; late (T,); overruns (T,). `settings`: the model settings (robot, frame,
-    timestep, floor_friction, variation, ...). `complete`: False for a truncated file.
+    compute (T,) s; late (T,); overruns (T,). `controls` (T, physics steps a frame, 12) rad:
+    what the servos acted on at each physics step of the frame ending at each row (MuJoCo's ctrl
+    for actuators 0-11; NaN where a row has none: the first, or a robot without them), or None
+    when the file has none (hardware, an older recording). `settings`: the model settings
+    (robot, frame, timestep, floor_friction, variation, ...). `complete`: False for a truncated
+    file.
     """
 
     path: str
@@ -97,6 +101,7 @@ class RecordedRun:
     late: np.ndarray
     overruns: np.ndarray
     dropped: int
+    controls: np.ndarray | None = None
     gaits: list[GaitChange] = field(default_factory=list)
     motions: list[MotionEvent] = field(default_factory=list)
     channels: dict[str, ChannelInfo] = field(default_factory=dict)
@@ -301,6 +306,9 @@ def _arrays(path: str, settings: dict, start_ns: int, messages: dict) -> Recorde
         )
 
     tilt = per_row("/tilt", lambda m: (m["roll"], m["pitch"]))
+    control_rows = per_row("/servo_controls", lambda m: m["controls"])
+    steps = max((len(row) for row in control_rows if row is not None), default=0)
+    controls = _floats(control_rows, (steps, 12)) if steps else None
     timing_messages = [message for _, message in timing]
     gaits = [
         GaitChange((log_time - start_ns) / 1e9, m["name"], m["source"], m["parameters"])
@@ -338,6 +346,7 @@ def _arrays(path: str, settings: dict, start_ns: int, messages: dict) -> Recorde
         late=np.array([bool(m.get("late")) for m in timing_messages], dtype=bool),
         overruns=np.array([int(m.get("overruns") or 0) for m in timing_messages]),
         dropped=int(timing_messages[-1].get("dropped") or 0),
+        controls=controls,
         gaits=gaits,
         motions=motions,
     )

@@ -64,6 +64,7 @@ _FIELDS = (
     "contacts",
     "commanded",
     "applied",
+    "controls",
 )
 
 
@@ -145,6 +146,7 @@ class Recorder:
         compute: float | None = None,
         late: bool = False,
         overruns: int = 0,
+        controls: np.ndarray | None = None,
     ) -> bool:
         """Record one motion frame at `time` (s since the recording's start); False if it
         was dropped (buffer full, or the recording stopped on an error).
@@ -154,7 +156,9 @@ class Recorder:
         m in `paw_frame`; contacts (4,) bool; commanded and applied (3,): vx vy m/s, wz rad/s;
         scale: applied / commanded; tilt: (roll, pitch) rad, from the torso if None; index:
         the motion frame number (by default, how many frames were offered before); compute:
-        the frame's compute time, s; late: it overran; overruns: the count so far.
+        the frame's compute time, s; late: it overran; overruns: the count so far; controls
+        (physics steps of the frame, 12): what the servos acted on at each of its physics steps
+        (a simulation's MuJoCo ctrl; hardware has none).
         """
         number = self._calls if index is None else int(index)
         self._calls += 1
@@ -166,10 +170,11 @@ class Recorder:
         commands = tuple(
             None if a is None else np.array(a, dtype=float) for a in (commanded, applied)
         )
+        steps = None if controls is None else np.array(controls, dtype=float).reshape(-1, 12)
         item = (
             "frame",
             float(time),
-            copies + commands,
+            (*copies, *commands, steps),
             (scale, tilt, number, compute, bool(late), int(overruns)),
         )
         return self._put(item, droppable=True)
@@ -269,6 +274,8 @@ class Recorder:
             overruns=overruns,
             dropped=self.dropped,
         )
+        if frame["controls"] is not None:
+            frame["step"] = float(self.settings["frame"]) / len(frame["controls"])
         messages = channels.encode_frame(
             log_time, frame, self.joint_names, list(LEGS), self.paw_frame
         )

@@ -4,8 +4,8 @@
 (`quadgait.backend`): the same model, standing pose, physics stepping and samples as
 `quadgait walk`, so that the link's figures and `walk`'s agree (a test runs both). Its state
 each frame: the joints, the torso pose, which paws bear load, whether it fell
-(`quadgait.measure.has_fallen`), and the joint speeds and torques at the frame's last physics
-step.
+(`quadgait.measure.has_fallen`), the joint speeds and torques at the frame's last physics
+step, and the servos' controls at each of its physics steps.
 """
 
 from __future__ import annotations
@@ -37,18 +37,21 @@ class SimulatedBackend(Backend):
         self.body = SimulatedBodies(robot, [self.variation], frame, threads=1)
         self.model = self.body.models[0]
         self._load = measure.load_threshold(robot)
+        self._controls: list[np.ndarray] = []  # the last frame's, one row per physics step
 
     def start(self, targets: np.ndarray) -> None:
         self.reset(targets)
 
     def reset(self, targets: np.ndarray) -> None:
         self.body.stand(np.asarray(targets)[None])
+        self._controls = []
 
     def write(self, targets: np.ndarray) -> None:
         self.body.write(np.asarray(targets)[None])
 
     def advance(self) -> None:
-        self.body.step()
+        controls = self._controls = []
+        self.body.step(lambda substep, k, ids: controls.append(self.body.controls[0].copy()))
 
     def read(self) -> BodyState:
         body = self.body
@@ -60,6 +63,7 @@ class SimulatedBackend(Backend):
             fallen=bool(measure.has_fallen(torso, body.stand_height[0])),
             speeds=body.joint_speeds[0].copy(),
             torques=body.joint_torques[0].copy(),
+            controls=np.array(self._controls) if self._controls else None,
         )
 
     def recording_settings(self) -> dict[str, Any]:

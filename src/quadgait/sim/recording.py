@@ -116,6 +116,7 @@ class Recording:
             recorder.gait(0.0, self.gait, source)
         odometry = Odometry(calibration)
         pose = odometry.pose
+        controls = self._controls().get("controls")  # row t - 1: the frame ending at row t
         for index, time in enumerate(self.time.tolist()):
             if index:
                 pose = odometry.step(self.applied[index], self.frame)
@@ -134,6 +135,7 @@ class Recording:
                 scale=None if self.scale is None else float(self.scale[index]),
                 index=index,
                 compute=None if self.compute is None else float(self.compute[index]),
+                controls=None if controls is None or not index else controls[index - 1],
             )
         summary = recorder.close()
         if summary.error is not None:
