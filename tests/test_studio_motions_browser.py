@@ -86,6 +86,17 @@ def test_a_two_pose_motion_designed_on_the_page_plays_on_the_robot(page, running
     _type(page, "its time s", "2.5")
     page.get_by_role("button", name="Set it to the sliders and this time").click()
     page.get_by_text("at 2.50 s: fl_knee +10°").wait_for()
+    # On the 3D robot first, by kinematics: the page says what the view shows, and nothing
+    # is sent to the robot.
+    page.get_by_role("checkbox", name="Show on the 3D robot").check()
+    page.get_by_text("the 3D view shows the motion being designed").first.wait_for()
+    page.get_by_text("Preview on the 3D robot").click()
+    page.get_by_role("button", name="Play on the 3D robot").click()
+    time.sleep(3.0)  # the draft's 2.5 s, played on the page's robot
+    screenshot(page, "motion-draft-on-the-3d-robot")
+    assert running.client.get_state()["motion"] is None
+    page.get_by_role("checkbox", name="Show on the 3D robot").uncheck()
+    page.get_by_text("the 3D view shows the motion being designed").first.wait_for(state="hidden")
     page.get_by_role("button", name="Play this motion on the robot").click()
     path = []
     deadline = time.monotonic() + 60

@@ -117,7 +117,7 @@ class Studio:
         self.live.fit_to_period(session.gait.period)
         self.scene = Scene(self.server, self.robot, TELEMETRY_RATE)
         self.preview = KinematicPreview(
-            self.robot, lambda: session.command, self.scene.show, TELEMETRY_RATE
+            self.robot, lambda: session.command, self._show_preview, TELEMETRY_RATE
         )
         self._build_gui()
         session.on_gait = self._on_gait
@@ -189,6 +189,10 @@ class Studio:
                 joints_now=lambda: session.state.get("joints"),
                 notify=self._notify,
                 read_only=self.replay is not None,
+                scene=self.server.scene,
+                draw=self.scene.view.show,
+                where=lambda: session.state.get("torso"),
+                on_switch=self._show_status,
             )
         # Both panels docked, one at each edge: the 3D view is the space between them, so no
         # panel covers the robot at any window size (the camera aims at its middle).
@@ -205,6 +209,15 @@ class Studio:
             self.live_plots = LivePlots(gui, self.live)
         side.dock_left()
         side.set_width(FIGURES_WIDTH)
+
+    def _drafting(self) -> bool:
+        """Whether the 3D robot shows the motion being designed (not the robot)."""
+        view = getattr(self, "motions", None) and self.motions.view
+        return bool(view and view.on)
+
+    def _show_preview(self, torso: np.ndarray, joints: np.ndarray) -> None:
+        if not self._drafting():
+            self.scene.show(torso, joints)
 
     def _drive(self, vx: float, vy: float, wz: float) -> None:
         self.session.set_command(vx, vy, wz)
@@ -254,7 +267,7 @@ class Studio:
     def _on_telemetry(self, message: dict[str, Any]) -> None:
         now = time.monotonic()
         self.live.add(message)
-        if not self.preview.on and message.get("torso") is not None:
+        if not self._drafting() and not self.preview.on and message.get("torso") is not None:
             if message.get("odometry") is not None:
                 self.scene.paths.add(message["torso"], message["odometry"])
             self.scene.show(np.asarray(message["torso"]), np.asarray(message["joints"]))
@@ -319,6 +332,8 @@ class Studio:
             condition = "⛔ **disconnected** — reconnecting…"
         elif session.fallen:
             condition = "⚠️ **fallen** — press Reset"
+        elif self._drafting():
+            condition = "the 3D view shows the motion being designed (Motions tab)"
         elif self.preview.on:
             condition = "kinematic preview (no physics)"
         elif state.get("motion") is not None:

@@ -7,7 +7,9 @@ editor: twelve joint sliders (degrees, each over its joint's range in the robot 
 the robot's pose" to start from where the joints are, key poses added at a time after the last
 one, one changed (its time, between its neighbours', and its joints), deleted, listed; the
 draft plays on the robot as a motion file's content (`play_motion` with `motion`), and is
-downloaded or loaded as a motion file. `MotionDraft` is the editor's model, and
+downloaded or loaded as a motion file. The draft can be shown on the 3D robot by kinematics
+(`quadgait.studio.draft`): its paws dragged there set the sliders, and its trajectory is scrubbed
+or played there without the robot. `MotionDraft` is the editor's model, and
 `quadgait.motion.parse` (the one validation layer) checks every motion it makes: a refused one
 is said, with the key pose and the field, and nothing is sent.
 """
@@ -25,6 +27,7 @@ import yaml
 from quadgait import motion as motion_module
 from quadgait.motion import Interpolation, Motion, MotionError
 from quadgait.robots import Robot
+from quadgait.studio.draft import DraftView
 from quadgait.studio.session import Outbox
 
 NONE_SHIPPED = "(none shipped)"
@@ -124,6 +127,9 @@ class MotionsTab:
     `names`: the robot's shipped motions; `joints_now()`: the robot's joint angles (rad, 12) from
     its telemetry, or None; `notify(title, body, colour, seconds)` tells the person something.
     Every control that sends goes through `outbox` actions `play_motion` and `stop_motion`.
+    With `scene` and `draw` (the 3D robot's `RobotView.show`), the draft can be shown on the 3D
+    robot (`view`, a `DraftView`), standing where `where()` says the robot is (its torso pose);
+    `on_switch()` after it is switched on or off.
     """
 
     def __init__(
@@ -135,9 +141,19 @@ class MotionsTab:
         joints_now: Callable[[], Sequence[float] | None],
         notify: Callable[..., None],
         read_only: bool = False,
+        scene: viser.SceneApi | None = None,
+        draw: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+        where: Callable[[], Sequence[float] | None] = lambda: None,
+        on_switch: Callable[[], None] = lambda: None,
     ) -> None:
         self.robot, self.outbox, self._joints_now, self._notify = robot, outbox, joints_now, notify
+        self._where, self._on_switch = where, on_switch
         self.draft = MotionDraft(robot)
+        self.view = (
+            DraftView(scene, robot, draw, self.set_leg, notify)
+            if scene is not None and draw is not None
+            else None
+        )
         gui.add_markdown(
             "Fixed motions: the walk finishes its stride, the motion plays, and the robot "
             "stands in its gait's pose after it (walk commands wait until then)."
@@ -163,6 +179,13 @@ class MotionsTab:
                 initial_value=initial,
             )  # fmt: skip
             self.take_button = gui.add_button("Take the robot's pose", icon=viser.Icon.MAN)
+            self.on_view = gui.add_checkbox(
+                "Show on the 3D robot",
+                initial_value=False,
+                hint="The draft on the 3D robot, by kinematics alone (the robot itself walks on "
+                "unseen): drag a paw's arrows to pose its leg; scrub or play the key poses below.",
+                disabled=self.view is None,
+            )
             self.joints: list[viser.GuiInputHandle] = []
             with gui.add_folder("Joints, degrees", expand_by_default=True):
                 for leg in robot.legs.values():
@@ -187,6 +210,15 @@ class MotionsTab:
                 )
                 show = gui.add_button("Show it on the sliders")
                 replace = gui.add_button("Set it to the sliders and this time")
+            with gui.add_folder("Preview on the 3D robot", expand_by_default=False):
+                self.preview_time = gui.add_slider(
+                    "time s", min=0.0, max=1.0, step=0.01, initial_value=0.0,
+                    hint="The draft as the robot would play it from its joints now (slowed "
+                    "where a joint would be too fast), at this time.",
+                )  # fmt: skip
+                self.preview_play = gui.add_button(
+                    "Play on the 3D robot", icon=viser.Icon.PLAYER_PLAY
+                )
             self.play_draft = gui.add_button(
                 "Play this motion on the robot", icon=viser.Icon.KEYFRAMES
             )
@@ -202,6 +234,11 @@ class MotionsTab:
         show.on_click(lambda _: self.show_chosen())
         replace.on_click(lambda _: self.replace_chosen())
         self.play_draft.on_click(lambda _: self.play_draft_motion())
+        self.on_view.on_update(lambda _: self.show_on_view(self.on_view.value))
+        for slider in self.joints:
+            slider.on_update(lambda _: self._redraw())
+        self.preview_time.on_update(lambda _: self.scrub(self.preview_time.value))
+        self.preview_play.on_click(lambda _: self.play_on_view())
         download.on_click(self._download)
         self.upload.on_upload(lambda _: self._load(self.upload.value))
         if read_only:
@@ -271,6 +308,60 @@ class MotionsTab:
         self.chosen_time.value = time
         for slider, angle in zip(self.joints, angles, strict=True):
             slider.value = round(min(max(math.degrees(angle), slider.min), slider.max), 1)
+
+    # -- the draft on the 3D robot ----------------------------------------------------------------
+
+    def show_on_view(self, on: bool) -> None:
+        """The draft on the 3D robot (the sliders' pose), or the robot itself again."""
+        if self.view is None:
+            return
+        self.view.switch(on, self.slider_angles(), self._where())
+        if self.on_view.value != on:
+            self.on_view.value = on
+        self._on_switch()
+
+    def set_leg(self, index: int, angles: Sequence[float]) -> None:
+        """A leg's three sliders to these angles (rad), as a paw dragged on the 3D robot sets."""
+        for slider, angle in zip(self.joints[3 * index : 3 * index + 3], angles, strict=True):
+            slider.value = round(min(max(math.degrees(angle), slider.min), slider.max), 1)
+
+    def _redraw(self) -> None:
+        if self.view is not None and self.view.on and not self.view.playing:
+            self.view.show(self.slider_angles())
+
+    def _trajectory(self) -> motion_module.Trajectory | None:
+        """The draft as the robot would play it from its joints now (or its first key pose)."""
+        motion = self._checked()
+        if motion is None:
+            return None
+        start = self._joints_now()
+        if start is None:
+            start = self.draft.poses[0][1]
+        trajectory = motion_module.plan(self.robot, motion, np.asarray(start)).trajectory
+        self.preview_time.max = max(round(trajectory.duration, 2), 0.01)
+        return trajectory
+
+    def scrub(self, at: float) -> None:
+        """The draft's pose at `at` s on the 3D robot (switched on if it was not)."""
+        if self.view is None:
+            return
+        trajectory = self._trajectory()
+        if trajectory is None:
+            return
+        if not self.view.on:
+            self.show_on_view(True)
+        self.view.scrub(trajectory, at)
+
+    def play_on_view(self) -> None:
+        """Play the draft on the 3D robot in real time, without the robot."""
+        if self.view is None:
+            return
+        trajectory = self._trajectory()
+        if trajectory is None:
+            return
+        if not self.view.on:
+            self.show_on_view(True)
+        self.view.play(trajectory)
 
     def replace_chosen(self) -> None:
         try:
