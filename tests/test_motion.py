@@ -11,6 +11,7 @@ from quadgait.motion import Interpolation, MotionError, MotionPlayer, Trajectory
 from quadgait.posture import quaternion, yaw_roll_pitch
 
 ROBOT = robots.load("ers210")
+GO1 = robots.load("go1")
 GAIT = gait_module.resolve(ROBOT.default_gait, ROBOT)
 STANDING = motion.standing_pose(ROBOT, GAIT)
 LIMIT = ROBOT.joint_array("max_speed").ravel()
@@ -37,6 +38,9 @@ def test_every_shipped_motion_loads_for_its_robot():
         loaded = motion.resolve(name, ROBOT)
         assert loaded.name == name
         assert motion.key_angles(loaded, ROBOT).shape == (len(loaded.poses), 12)
+    assert set(motion.shipped("go1")) == {"stand", "sit", "lie"}
+    for name in motion.shipped("go1"):
+        assert motion.key_angles(motion.resolve(name, GO1), GO1).shape[1] == 12
 
 
 def test_a_joint_outside_its_range_is_named_with_its_key_pose_and_range():
@@ -280,6 +284,31 @@ def test_stand_from_lying_down_ends_standing_in_the_gaits_pose():
     assert stood.height == pytest.approx(height, rel=0.05)
     assert np.allclose(played.states[-1].joints, STANDING, atol=0.05)
     assert max(np.array(stood.target_peak_speed) / stood.speed_limit) <= 1 + 1e-9
+
+
+def test_the_go1_sits_lies_down_and_stands_up_again():
+    sat, _, _ = simulate(GO1, motion.resolve("sit", GO1), hold=0.5)
+    assert abs(sat.roll) < np.radians(5)
+    assert np.radians(-35) < sat.pitch < np.radians(-15)  # nose up, rear low
+    assert sat.height < 0.6 * sat.standing_height and not sat.standing
+    assert sat.paws_loaded[:2] == [True, True]
+    lay, _, _ = simulate(GO1, motion.resolve("lie", GO1), hold=0.5)
+    assert lay.upright and abs(lay.pitch) < np.radians(5)
+    assert lay.height < 0.3 * lay.standing_height  # the trunk, 114 mm tall, 1 cm off the floor
+    # From the simulated Go1 lying there: `stand` from the joints it lies with.
+    from quadgait.sim.backend import SimulatedBackend
+
+    standing = motion.standing_pose(GO1, gait_module.resolve(GO1.default_gait, GO1))
+    backend = SimulatedBackend(GO1)
+    backend.start(standing)
+    height = float(backend.body.stand_height[0])
+    backend.reset(motion.key_angles(motion.resolve("lie", GO1), GO1)[-1])
+    start = backend.read().joints
+    player = MotionPlayer(GO1, motion.resolve("stand", GO1), start)
+    played = motion.play(backend, player, hold=0.5)
+    stood = motion.measure_played(GO1, player, played, height, start)
+    assert stood.standing and stood.upright
+    assert stood.height == pytest.approx(height, rel=0.05)
 
 
 def test_kick_forward_swings_a_front_paw_forward_and_back_while_upright():
