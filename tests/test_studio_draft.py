@@ -142,17 +142,28 @@ def test_scrubbing_the_draft_shows_its_trajectory_as_the_robot_would_play_it(pag
     assert page.outbox.take(timeout=0.05) is None  # nothing sent to the robot
 
 
-def test_a_draft_played_on_the_3d_robot_ends_at_its_last_key_pose_without_the_robot(page):
+def test_a_draft_played_on_the_3d_robot_goes_through_its_trajectory_without_the_robot(page):
     tab = page.tab
     set_sliders(tab, SITTING)
     tab.gap.value = 0.3
     tab.add_pose()
-    tab.play_on_view()
-    view, last = tab.view, tab.draft.poses[-1][1]
+    drawn = []
+    draw = tab.view._draw
+    tab.view._draw = lambda torso, joints: drawn.append(joints.copy()) or draw(torso, joints)
+    tab.play_on_view()  # from the robot's joints now (standing) to the sitting key pose
+    view = tab.view
     deadline = time.monotonic() + 60.0  # 0.3 s of motion; a loaded machine is slow, not wrong
-    while not np.allclose(view.angles, last, atol=1e-9) and time.monotonic() < deadline:
+    while view.playing and time.monotonic() < deadline:
         time.sleep(0.05)
-    np.testing.assert_allclose(view.angles, last, atol=1e-9)
+    assert not view.playing
+    planned = motion.plan(ERS210, tab.draft.motion("x", "minimum_jerk"), STANDING).trajectory
+    # It went from the standing pose through poses between to the sitting one, at the end
+    # as the plan has it (the key pose as a motion file holds it, to 1e-6 rad).
+    np.testing.assert_allclose(drawn[-1], planned.at(planned.duration), atol=1e-12)
+    np.testing.assert_allclose(drawn[-1], tab.draft.poses[-1][1], atol=1e-6)
+    ends = (STANDING, drawn[-1])
+    between = [j for j in drawn if not any(np.allclose(j, end, atol=1e-3) for end in ends)]
+    assert between, "no pose between the start and the key pose was drawn"
     assert page.outbox.take(timeout=0.05) is None  # played on the 3D robot, not sent
 
 

@@ -120,7 +120,10 @@ class DraftView:
                 if now >= trajectory.duration:
                     break
                 playing.wait(1.0 / self._rate)
-            if then is not None and not playing.is_set():
+            ended = not playing.is_set()
+            if self._playing is playing:
+                self._playing = None
+            if then is not None and ended:
                 then()
 
         threading.Thread(target=run, name="studio-draft", daemon=True).start()
