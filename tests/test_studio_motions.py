@@ -62,3 +62,17 @@ def test_a_key_pose_moves_in_time_between_its_neighbours_only():
     with pytest.raises(MotionError, match="no key pose 4"):
         draft.edit(3, 4.0, bent)
     assert [time for time, _ in draft.poses] == [1.0, 1.5, 3.0]  # refused: nothing changed
+
+
+def test_any_key_pose_can_be_deleted_and_the_later_ones_keep_their_times():
+    draft = MotionDraft(ERS210)
+    sitting = motion.key_angles(motion.resolve("sit", ERS210), ERS210)[-1]
+    standing = motion.key_angles(motion.resolve("stand", ERS210), ERS210)[-1]
+    for angles in (sitting, standing, sitting):
+        draft.add(1.0, angles)
+    draft.delete(1)  # the middle one
+    assert [time for time, _ in draft.poses] == [1.0, 3.0]
+    np.testing.assert_array_equal(draft.poses[1][1], sitting)
+    with pytest.raises(MotionError, match="no key pose 3: the motion has 2"):
+        draft.delete(2)
+    assert len(draft.motion("two", "linear").poses) == 2

@@ -121,4 +121,8 @@ def test_a_two_pose_motion_designed_on_the_page_plays_on_the_robot(page, running
         what="the knee at the last key pose",
     )
     page.get_by_text("my-motion").first.wait_for()
+    # Any key pose can be deleted: the first goes, the second keeps its time.
+    _type(page, "key pose", "1")
+    page.get_by_role("button", name="Delete this key pose").click()
+    page.get_by_text("at 2.50 s: from wherever the joints are").wait_for()
     running.client.set_command(0.0, 0.0, 0.0)

@@ -62,6 +62,13 @@ class MotionDraft:
         if self.poses:
             self.poses.pop()
 
+    def delete(self, index: int) -> None:
+        """Key pose `index` (from 0) taken out; the later ones keep their times (`MotionError`
+        for one the draft does not have)."""
+        if not 0 <= index < len(self.poses):
+            raise MotionError(f"no key pose {index + 1}: the motion has {len(self.poses)}")
+        del self.poses[index]
+
     def edit(self, index: int, time: float, angles: Sequence[float]) -> None:
         """Key pose `index` (from 0) moved to `time` s with `angles`: between its neighbours'
         times (`MotionError` otherwise, naming the key pose)."""
@@ -210,6 +217,7 @@ class MotionsTab:
                 )
                 show = gui.add_button("Show it on the sliders")
                 replace = gui.add_button("Set it to the sliders and this time")
+                remove = gui.add_button("Delete this key pose", icon=viser.Icon.TRASH)
             with gui.add_folder("Preview on the 3D robot", expand_by_default=False):
                 self.preview_time = gui.add_slider(
                     "time s", min=0.0, max=1.0, step=0.01, initial_value=0.0,
@@ -233,6 +241,7 @@ class MotionsTab:
         self.delete_button.on_click(lambda _: self._delete())
         show.on_click(lambda _: self.show_chosen())
         replace.on_click(lambda _: self.replace_chosen())
+        remove.on_click(lambda _: self.delete_chosen())
         self.play_draft.on_click(lambda _: self.play_draft_motion())
         self.on_view.on_update(lambda _: self.show_on_view(self.on_view.value))
         for slider in self.joints:
@@ -369,6 +378,14 @@ class MotionsTab:
             self.draft.edit(index, float(self.chosen_time.value), self.slider_angles())
         except MotionError as error:
             self._notify("The key pose was not changed", str(error), "red", 10.0)
+            return
+        self.poses.content = self.draft.describe()
+
+    def delete_chosen(self) -> None:
+        try:
+            self.draft.delete(int(self.chosen.value) - 1)
+        except MotionError as error:
+            self._notify("No key pose was deleted", str(error), "orange", 10.0)
             return
         self.poses.content = self.draft.describe()
 
