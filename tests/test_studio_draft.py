@@ -164,6 +164,8 @@ def test_a_draft_played_on_the_3d_robot_goes_through_its_trajectory_without_the_
     ends = (STANDING, drawn[-1])
     between = [j for j in drawn if not any(np.allclose(j, end, atol=1e-3) for end in ends)]
     assert between, "no pose between the start and the key pose was drawn"
+    # The time slider went along, to the end.
+    assert tab.preview_time.value == pytest.approx(round(planned.duration, 2))
     assert page.outbox.take(timeout=0.05) is None  # played on the 3D robot, not sent
 
 

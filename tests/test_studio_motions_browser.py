@@ -95,6 +95,16 @@ def test_a_two_pose_motion_designed_on_the_page_plays_on_the_robot(page, running
     time.sleep(3.0)  # the draft's 2.5 s, played on the page's robot
     screenshot(page, "motion-draft-on-the-3d-robot")
     assert running.client.get_state()["motion"] is None
+    # The time slider scrubs it: its start (the robot's pose then), its end (the last key pose).
+    view, last = running.studio.motions.view, running.studio.motions.draft.poses[-1][1]
+    eventually(lambda: np.allclose(view.angles, last, atol=1e-5), what="played to the end")
+    scrubber = row(page, "time s").get_by_role("slider")
+    scrubber.focus()
+    scrubber.press("Home")
+    eventually(lambda: abs(view.angles[KNEE] - last[KNEE]) > math.radians(15), what="at 0 s")
+    scrubber.press("End")
+    eventually(lambda: np.allclose(view.angles, last, atol=1e-5), what="scrubbed to the end")
+    assert running.client.get_state()["motion"] is None
     page.get_by_role("checkbox", name="Show on the 3D robot").uncheck()
     page.get_by_text("the 3D view shows the motion being designed").first.wait_for(state="hidden")
     page.get_by_role("button", name="Play this motion on the robot").click()

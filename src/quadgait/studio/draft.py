@@ -107,16 +107,24 @@ class DraftView:
         self.stop()
         self.show(trajectory.at(at))
 
-    def play(self, trajectory: Trajectory, then: Callable[[], None] | None = None) -> None:
-        """Play the trajectory on the draft robot in real time from its start, then call `then`."""
+    def play(
+        self,
+        trajectory: Trajectory,
+        then: Callable[[], None] | None = None,
+        at: Callable[[float], None] | None = None,
+    ) -> None:
+        """Play the trajectory on the draft robot in real time from its start, calling `at`
+        with the time of each pose drawn, then `then`."""
         self.stop()
         playing = self._playing = threading.Event()
 
         def run() -> None:
             start = time.monotonic()
             while not playing.is_set() and self.on:
-                now = time.monotonic() - start
-                self.show(trajectory.at(min(now, trajectory.duration)))
+                now = min(time.monotonic() - start, trajectory.duration)
+                self.show(trajectory.at(now))
+                if at is not None:
+                    at(now)
                 if now >= trajectory.duration:
                     break
                 playing.wait(1.0 / self._rate)

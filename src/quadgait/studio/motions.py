@@ -246,7 +246,11 @@ class MotionsTab:
         self.on_view.on_update(lambda _: self.show_on_view(self.on_view.value))
         for slider in self.joints:
             slider.on_update(lambda _: self._redraw())
-        self.preview_time.on_update(lambda _: self.scrub(self.preview_time.value))
+        # A person's move of the time slider scrubs; the studio's own (following a draft as it
+        # plays, `_follow`) comes without a client and does not.
+        self.preview_time.on_update(
+            lambda event: event.client is None or self.scrub(self.preview_time.value)
+        )
         self.preview_play.on_click(lambda _: self.play_on_view())
         download.on_click(self._download)
         self.upload.on_upload(lambda _: self._load(self.upload.value))
@@ -370,7 +374,11 @@ class MotionsTab:
             return
         if not self.view.on:
             self.show_on_view(True)
-        self.view.play(trajectory)
+        self.view.play(trajectory, at=self._follow)
+
+    def _follow(self, at: float) -> None:
+        """The time slider where the draft playing is."""
+        self.preview_time.value = min(round(at, 2), self.preview_time.max)
 
     def replace_chosen(self) -> None:
         try:
