@@ -265,21 +265,26 @@ def test_sit_puts_the_rear_down_with_the_robot_upright():
     assert not result.standing
 
 
+def _stand_up_from_lie(robot: robots.Robot, standing: np.ndarray):
+    """`stand` played on a simulated robot put down in `lie`'s last key pose: (MotionResult,
+    Played, the height it stands at in `standing`)."""
+    from quadgait.sim.backend import SimulatedBackend
+
+    backend = SimulatedBackend(robot)
+    backend.start(standing)
+    height = float(backend.body.stand_height[0])
+    backend.reset(motion.key_angles(motion.resolve("lie", robot), robot)[-1])
+    start = backend.read().joints
+    player = MotionPlayer(robot, motion.resolve("stand", robot), start)
+    played = motion.play(backend, player, hold=0.5)
+    return motion.measure_played(robot, player, played, height, start), played, height
+
+
 def test_stand_from_lying_down_ends_standing_in_the_gaits_pose():
     result, played, _ = simulate(ROBOT, motion.resolve("lie", ROBOT), hold=0.3)
     assert result.height < 0.35 * result.standing_height and not result.standing
     # From the sim's lying robot: play `stand` from the joints it lies with.
-    from quadgait.sim.backend import SimulatedBackend
-
-    backend = SimulatedBackend(ROBOT)
-    backend.start(STANDING)
-    height = float(backend.body.stand_height[0])
-    lie = motion.key_angles(motion.resolve("lie", ROBOT), ROBOT)[-1]
-    backend.reset(lie)
-    start = backend.read().joints
-    player = MotionPlayer(ROBOT, motion.resolve("stand", ROBOT), start)
-    played = motion.play(backend, player, hold=0.5)
-    stood = motion.measure_played(ROBOT, player, played, height, start)
+    stood, played, height = _stand_up_from_lie(ROBOT, STANDING)
     assert stood.standing and stood.upright
     assert stood.height == pytest.approx(height, rel=0.05)
     assert np.allclose(played.states[-1].joints, STANDING, atol=0.05)
@@ -296,17 +301,8 @@ def test_the_go1_sits_lies_down_and_stands_up_again():
     assert lay.upright and abs(lay.pitch) < np.radians(5)
     assert lay.height < 0.3 * lay.standing_height  # the trunk, 114 mm tall, 1 cm off the floor
     # From the simulated Go1 lying there: `stand` from the joints it lies with.
-    from quadgait.sim.backend import SimulatedBackend
-
     standing = motion.standing_pose(GO1, gait_module.resolve(GO1.default_gait, GO1))
-    backend = SimulatedBackend(GO1)
-    backend.start(standing)
-    height = float(backend.body.stand_height[0])
-    backend.reset(motion.key_angles(motion.resolve("lie", GO1), GO1)[-1])
-    start = backend.read().joints
-    player = MotionPlayer(GO1, motion.resolve("stand", GO1), start)
-    played = motion.play(backend, player, hold=0.5)
-    stood = motion.measure_played(GO1, player, played, height, start)
+    stood, _, height = _stand_up_from_lie(GO1, standing)
     assert stood.standing and stood.upright
     assert stood.height == pytest.approx(height, rel=0.05)
 

@@ -300,9 +300,13 @@ class MotionsTab:
         if angles is None:
             self._notify("No pose yet", "The robot has not said where its joints are.", "orange")
             return
-        for slider, angle in zip(self.joints, angles, strict=True):
-            value = min(max(math.degrees(angle), slider.min), slider.max)
-            slider.value = round(value, 1)
+        self._set_sliders(self.joints, angles)
+
+    @staticmethod
+    def _set_sliders(sliders: Sequence[viser.GuiInputHandle], angles: Sequence[float]) -> None:
+        """Joint sliders to these angles (rad), clamped to their ranges, to their 0.1°."""
+        for slider, angle in zip(sliders, angles, strict=True):
+            slider.value = round(min(max(math.degrees(angle), slider.min), slider.max), 1)
 
     def slider_angles(self) -> np.ndarray:
         return np.radians([slider.value for slider in self.joints])
@@ -319,8 +323,7 @@ class MotionsTab:
             return
         time, angles = self.draft.poses[index]
         self.chosen_time.value = time
-        for slider, angle in zip(self.joints, angles, strict=True):
-            slider.value = round(min(max(math.degrees(angle), slider.min), slider.max), 1)
+        self._set_sliders(self.joints, angles)
 
     # -- the draft on the 3D robot ----------------------------------------------------------------
 
@@ -335,8 +338,7 @@ class MotionsTab:
 
     def set_leg(self, index: int, angles: Sequence[float]) -> None:
         """A leg's three sliders to these angles (rad), as a paw dragged on the 3D robot sets."""
-        for slider, angle in zip(self.joints[3 * index : 3 * index + 3], angles, strict=True):
-            slider.value = round(min(max(math.degrees(angle), slider.min), slider.max), 1)
+        self._set_sliders(self.joints[3 * index : 3 * index + 3], angles)
 
     def _redraw(self) -> None:
         if self.view is not None and self.view.on and not self.view.playing:
@@ -354,27 +356,27 @@ class MotionsTab:
         self.preview_time.max = max(round(trajectory.duration, 2), 0.01)
         return trajectory
 
+    def _on_view(self) -> motion_module.Trajectory | None:
+        """The draft's trajectory, with the 3D robot switched on to show it; None (said) if
+        there is no view or no playable draft."""
+        if self.view is None:
+            return None
+        trajectory = self._trajectory()
+        if trajectory is not None and not self.view.on:
+            self.show_on_view(True)
+        return trajectory
+
     def scrub(self, at: float) -> None:
         """The draft's pose at `at` s on the 3D robot (switched on if it was not)."""
-        if self.view is None:
-            return
-        trajectory = self._trajectory()
-        if trajectory is None:
-            return
-        if not self.view.on:
-            self.show_on_view(True)
-        self.view.scrub(trajectory, at)
+        trajectory = self._on_view()
+        if trajectory is not None:
+            self.view.scrub(trajectory, at)
 
     def play_on_view(self) -> None:
         """Play the draft on the 3D robot in real time, without the robot."""
-        if self.view is None:
-            return
-        trajectory = self._trajectory()
-        if trajectory is None:
-            return
-        if not self.view.on:
-            self.show_on_view(True)
-        self.view.play(trajectory, at=self._follow)
+        trajectory = self._on_view()
+        if trajectory is not None:
+            self.view.play(trajectory, at=self._follow)
 
     def _follow(self, at: float) -> None:
         """The time slider where the draft playing is."""
