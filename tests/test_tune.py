@@ -663,6 +663,28 @@ def test_a_killed_worker_leaves_only_its_own_trials_failed_and_the_other_finishe
     assert not [t for t in every if t.state in (RUNNING, WAITING) and "worker" in t.user_attrs]
 
 
+def test_a_trial_whose_worker_died_before_its_first_heartbeat_is_failed_after_the_grace(tmp_path):
+    # A worker killed between asking a trial and beating for it leaves a running trial that
+    # Optuna's stale check never sees, and that may name a living worker (a trial queued by
+    # one worker and asked by another): here it names this very process. CI once hung for
+    # 300 s on such a trial, counted as running forever.
+    rdb = optuna.storages.RDBStorage(
+        f"sqlite:///{tmp_path / 'orphans.db'}", heartbeat_interval=1, grace_period=1
+    )
+    study = optuna.create_study(study_name="shared", storage=rdb)
+    distributions = {"x": optuna.distributions.FloatDistribution(0, 1)}
+    named = {"worker": storage.worker_name()}
+    orphan, beating = (study.ask(distributions) for _ in range(2))
+    for trial in (orphan, beating):
+        trial.set_user_attr("worker", named["worker"])
+    time.sleep(1.5)  # past the grace
+    rdb.record_heartbeat(beating._trial_id)  # it beats: its worker lives
+    fresh = study.ask(distributions)  # asked just now: its first heartbeat may yet come
+    assert storage.fail_orphans(study) == 1
+    states = {t.number: t.state for t in study.get_trials(deepcopy=False)}
+    assert states == {orphan.number: FAIL, beating.number: RUNNING, fresh.number: RUNNING}
+
+
 def _trials_now(url: str) -> list[optuna.trial.FrozenTrial]:
     try:
         return optuna.load_study(study_name="shared", storage=url).get_trials(deepcopy=False)

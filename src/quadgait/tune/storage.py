@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import bisect
 import contextlib
+import datetime
 import os
 import random
 import socket
@@ -89,18 +90,57 @@ class Heartbeat:
 def fail_orphans(study: optuna.Study) -> int:
     """Mark failed the running (or queued) trials whose worker is gone: a process of this
     machine that no longer lives, or (any machine) one whose heartbeat stopped (for GRACE
-    heartbeats: a worker beats for its trials while they run, `Heartbeat`). Every worker
-    calls this before each batch. Returns how many."""
+    heartbeats: a worker beats for its trials while they run, `Heartbeat`), or one that died
+    between asking a trial and its first heartbeat. Every worker calls this before each
+    batch. Returns how many."""
     failed = 0
     with contextlib.suppress(Exception):
         failed += len(optuna.storages.fail_stale_trials(study) or [])
     states = (optuna.trial.TrialState.RUNNING, optuna.trial.TrialState.WAITING)
+    unbeaten = _never_beaten(study)
     for trial in study.get_trials(deepcopy=False, states=states):
         host, _, pid = str(trial.user_attrs.get("worker", "")).rpartition(":")
-        if host == HOST and pid.isdigit() and not _alive(int(pid)):
+        if (host == HOST and pid.isdigit() and not _alive(int(pid))) or (
+            trial._trial_id in unbeaten
+        ):
             fail(study, trial)
             failed += 1
     return failed
+
+
+def _never_beaten(study: optuna.Study) -> set[int]:
+    """The running trials that never had a heartbeat though they started more than a grace
+    ago. A worker records a trial's first heartbeat as soon as it has asked for it; one killed
+    in between leaves a trial that Optuna's stale check never sees (it looks only at trials
+    with a heartbeat), and that may even name a living worker (a trial queued by one worker
+    can be asked by another, who renames it). Without this, such a trial would count as
+    running forever, and the workers would wait for it to the end of time."""
+    storage = getattr(study._storage, "_backend", study._storage)  # Optuna caches RDBStorage
+    grace = getattr(storage, "grace_period", None)
+    if not isinstance(storage, optuna.storages.RDBStorage) or not grace:
+        return set()
+    # Optuna's own tables: its heartbeats have no public API
+    from optuna.storages._rdb import models
+    from optuna.storages._rdb.storage import _create_scoped_session
+
+    beaten: set[int] | None = None
+    with contextlib.suppress(Exception), _create_scoped_session(storage.scoped_session) as session:
+        beaten = {
+            trial_id
+            for (trial_id,) in session.query(models.TrialHeartbeatModel.trial_id)
+            .join(models.TrialModel)
+            .filter(models.TrialModel.study_id == study._study_id)
+        }
+    if beaten is None:  # a busy database: the next look will do
+        return set()
+    started_before = datetime.datetime.now() - datetime.timedelta(seconds=grace)
+    return {
+        trial._trial_id
+        for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
+        if trial._trial_id not in beaten
+        and trial.datetime_start is not None
+        and trial.datetime_start < started_before
+    }
 
 
 def _alive(pid: int) -> bool:

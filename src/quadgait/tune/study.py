@@ -244,11 +244,13 @@ def _ask(
     for _ in range(count):
         if settings.sampler != "policy-gradient" and not study.get_trials(False, states=waiting):
             storage_module.enqueue(study, {}, worker)  # no fixed values: the sampler's choice
-        trials.append(study.ask(distributions))
-    for trial in trials:
-        trial.set_user_attr("worker", worker)  # it may be another worker's queued one
+        trial = study.ask(distributions)
+        # At once, so that it names this worker and beats (it may be another worker's queued
+        # one): a trial never beaten is failed as an orphan once its grace has passed.
         with contextlib.suppress(Exception):
             study._storage.record_heartbeat(trial._trial_id)
+        trial.set_user_attr("worker", worker)
+        trials.append(trial)
     return storage_module.within_quota(study, trials, settings.trials)
 
 
