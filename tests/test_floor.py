@@ -204,11 +204,80 @@ def test_an_uneven_floor_contacts_like_the_flat_one(kind):
     assert (geom.priority, geom.condim) == (1, 3)
 
 
+@pytest.mark.parametrize("kind", UNEVEN)
+def test_copies_of_the_patch_meet_at_height_zero_and_repeat_it(kind):
+    floor = Floor(kind, HEIGHT, seed=SEED, size=1.0, tiles=3)
+    field = heights(floor)
+    assert np.all(field[0] == 0) and np.all(field[-1] == 0)  # the borders, where copies meet
+    assert np.all(field[:, 0] == 0) and np.all(field[:, -1] == 0)
+    assert np.abs(field).max() > HEIGHT / 2  # and the floor is uneven inside
+    x, y = np.random.default_rng(2).uniform(-0.5, 0.5, (2, 200))
+    centre = floor_height(floor, x, y)
+    for dx, dy in ((1.0, 0.0), (0.0, -1.0), (-1.0, 1.0)):
+        assert floor_height(floor, x + dx, y + dy) == pytest.approx(centre, abs=1e-7)
+    assert floor.reach == 1.5
+    assert np.isnan(floor_height(floor, 1.6, 0.0)) and np.isnan(floor_height(floor, 0.0, -1.6))
+
+
+def test_a_paw_rests_on_a_copy_where_floor_height_says():
+    floor = Floor("ridges", HEIGHT, seed=SEED, size=1.0, tiles=3)
+    points = [(x + 1.0, y - 1.0) for x, y in np.random.default_rng(3).uniform(-0.4, 0.4, (6, 2))]
+    model = model_with(floor, points)
+    assert model.ngeom == 9 + len(points)  # a geom a copy, one field
+    assert model.nhfield == 1
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, 250)
+    for index in range(len(points)):
+        x, y, z = data.body(f"ball{index}").xpos
+        assert z == pytest.approx(resting_height(floor, x, y), abs=0.0005), index
+
+
+def test_a_floor_covers_the_distance_asked_with_a_margin_in_odd_copies():
+    floor = Floor("ridges", HEIGHT, size=6.0)
+    assert floor.covering(2.0).tiles == 1  # 2.5 m within the patch's 3
+    assert floor.covering(2.6).tiles == 3
+    assert floor.covering(21.6 * 1.25).tiles == 11  # a Go1 at 2.7 m/s for 8 s
+    assert floor.covering(1e6).tiles == 25  # capped
+    assert floor.covering(8.0).reach >= 8.5
+    assert Floor().covering(100.0) == Floor()  # the flat plane needs no copies
+
+
+def test_a_robot_walking_past_one_patch_walks_on_over_its_copies():
+    # The ERS-210 on a 1 m patch of ridges: 0.2 m/s for 5 s takes it past the patch's 0.5 m
+    # (issue 19: a Go1 fell at the edge of one 6 m patch, x = 3.04 m, at 0.95 m/s).
+    from quadgait import gait, robots
+    from quadgait.sim.model import Variation
+    from quadgait.sim.run import walk_batch
+
+    robot = robots.load("ers210")
+    floor = Floor("ridges", 0.002, seed=SEED, size=1.0)
+    walk = robot.default_gait
+    results, _ = walk_batch(
+        robot, [gait.resolve(walk, robot)], [(0.2, 0.0, 0.0)], seconds=5.0,
+        variations=[Variation(floor=floor)], threads=1,
+    )  # fmt: skip
+    assert not results[0].fell
+    assert results[0].distance > 0.6  # past the patch's edge, on a copy
+
+
 def test_robots_on_flat_and_uneven_floors_step_in_one_batch():
     models = [model_with(Floor(kind, HEIGHT, size=1.0), [(0.3, 0.3)]) for kind in ("flat", *UNEVEN)]
     batch = mujoco.batch.Batch(models[0], len(models), nthread=1)
     batch.set_models(models)  # raises unless every model gives MjData one layout
     batch.step(list(range(len(models))), nstep=10)
+
+
+def test_robots_on_floors_of_different_copies_step_in_one_batch():
+    from quadgait import robots
+    from quadgait.sim.body import SimulatedBodies
+    from quadgait.sim.model import Variation
+
+    floors = [None, Floor("ridges", HEIGHT, size=1.0), Floor("bumps", HEIGHT, size=1.0, tiles=5)]
+    bodies = SimulatedBodies(robots.load("ers210"), [Variation(floor=f) for f in floors])
+    assert {model.ngeom for model in bodies.models} == {bodies.models[0].ngeom}
+    assert [int(sum(m.geom_contype[g] > 0 for g in range(m.ngeom) if m.geom(g).name.startswith(
+        "floor"))) for m in bodies.models] == [1, 1, 25]  # fmt: skip
+    bodies.batch.step(list(range(len(floors))), nstep=10)  # one batch: set_models took them
 
 
 @pytest.mark.parametrize(
@@ -227,6 +296,10 @@ def test_robots_on_flat_and_uneven_floors_step_in_one_batch():
         ({"cell": 0.0011, "size": 12.0}, "cell"),  # too many grid points
         ({"cell": 0.006}, "cell"),  # a 10 mm ridge a single point on some rows
         ({"flat_radius": -0.1}, "flat_radius"),
+        ({"tiles": 2}, "tiles"),
+        ({"tiles": 0}, "tiles"),
+        ({"tiles": 27}, "tiles"),
+        ({"tiles": 3.0}, "tiles"),
     ],
 )
 def test_a_bad_setting_is_refused_by_name(settings, field):

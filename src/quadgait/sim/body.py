@@ -22,6 +22,7 @@ import mujoco.batch
 import numpy as np
 
 from quadgait.robots import Robot
+from quadgait.sim.floor import Floor
 from quadgait.sim.model import SERVO_COUNT, Variation, compile_model
 from quadgait.sim.servo import Pipeline
 
@@ -50,7 +51,9 @@ class SimulatedBodies:
         self.frame = float(frame if frame is not None else robot.motion_frame)
         self.count = len(variations)
         self.substeps = np.array([_substeps(self.frame, v.timestep) for v in variations])
-        self.models = [compile_model(robot, variation) for variation in variations]
+        # One MjData layout for the batch: every floor holds as many geoms as the most tiled.
+        geoms = max((v.floor or Floor()).geoms for v in variations)
+        self.models = [compile_model(robot, variation, geoms) for variation in variations]
         self.batch = mujoco.batch.Batch(self.models[0], self.count, nthread=threads)
         self.batch.set_models(self.models)
         bind = self.batch.bind

@@ -29,7 +29,8 @@ from quadgait.sim.floor import Floor
 from quadgait.sim.model import Variation
 
 FLOOR_SIZE = 6.0
-"""The uneven floors' side, m: 8 s at 0.35 m/s from the origin, in any direction, stays on it."""
+"""The uneven floors' patch, m a side: 8 s at 0.35 m/s from the origin, in any direction, stays
+on it; a faster run walks on copies of it (`quadgait.sim.floor.Floor.covering`)."""
 FLOOR_CELL = 0.0025
 """Their grid, m: a 10 mm ridge spans 4 cells and its edges rise over one, steeper (39° at
 2 mm) than the line along which a 14 mm paw meets an edge's corner (31°), so that a paw

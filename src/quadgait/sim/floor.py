@@ -19,18 +19,24 @@ from 187 to 82–170 mm/s. Edges, not smooth bumps, judge whether a gait lifts i
 and steps raise whole grid points, and their sides rise over one cell, as steep as the grid
 allows.
 
-Each uneven floor is one height field over a square patch centred on the origin, `size` a side:
-6.8 m, 8 s at 0.4 m/s from the origin in any direction with the body's length to spare
-(`Floor.reach`). There is nothing beyond the patch's edge: a robot walking past it falls, and
-the measurement counts the fall. The grid's `cell` is 2.5 mm by default, so that a 10 mm ridge
-is 4 points across and an edge meets a paw as a sharp one would: a 14 mm paw pushes against the
-top corner of a 2 mm edge along a normal 31° from the vertical (38° for 3 mm); the edge's face,
-rising over one cell, leans 39° (50° for 3 mm), more, so the paw touches the corner, not the
-face. That is 2721² points, 30 MB of float32 in each model. A coarser grid (down to
-`CELL_LIMITS`) is cheaper but its edges are ramps that a paw pushes up: at 4 mm a 2 mm edge's
-face leans 27°, a 3 mm one's 37°. The floor is one geom named ``floor`` whatever its kind, so
-that robots on flat and uneven floors step together in one `mujoco.batch.Batch` (whose models
-must give MjData one layout).
+Each uneven floor is one height field over a square patch, `size` a side (6.8 m by default),
+laid `tiles` × `tiles` times side by side centred on the origin: copies of one field (one asset,
+one geom a copy), so that a fast robot has floor to the end of its run at no cost in memory.
+The field falls to height 0 over `BLEND` at the patch's border, so that copies meet without a
+seam. `Floor.covering` gives the tiles a run needs (`quadgait.sim.run.walk_batch` asks it from
+each run's command and time): issue 19 measured the Go1 falling at x = 3.04 m, the edge of a
+single 6 m patch, in every uneven condition at 0.95 m/s. Beyond the last copy there is nothing:
+a robot walking past it falls, and the measurement counts the fall.
+
+The grid's `cell` is 2.5 mm by default, so that a 10 mm ridge is 4 points across and an edge
+meets a paw as a sharp one would: a 14 mm paw pushes against the top corner of a 2 mm edge
+along a normal 31° from the vertical (38° for 3 mm); the edge's face, rising over one cell,
+leans 39° (50° for 3 mm), more, so the paw touches the corner, not the face. That is 2721²
+points, 30 MB of float32 in each model. A coarser grid (down to `CELL_LIMITS`) is cheaper but
+its edges are ramps that a paw pushes up: at 4 mm a 2 mm edge's face leans 27°, a 3 mm one's
+37°. Robots on flat and uneven floors step together in one `mujoco.batch.Batch`, whose models
+must give MjData one layout: so each floor holds as many geoms as the batch's most tiled one
+(`add_floor`'s `geoms`, the rest placeholders that collide with nothing).
 
 The field is exactly flat, at height 0, within `flat_radius` of the origin, and rises to its
 full height over the next `BLEND`, so that a robot stands up at the origin on a flat spot.
@@ -42,6 +48,7 @@ collides with: linear on the two triangles of each grid cell, split along the di
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
@@ -60,6 +67,9 @@ BOUNDS: dict[str, tuple[float, float, str]] = {
     "flat_radius": (0.0, 1.0, "m"),
 }
 """Each number's allowed range (inclusive) and unit."""
+
+MAX_TILES = 25
+"""The most copies of the patch along a side (625 geoms: 75 m of floor at the default size)."""
 
 MAX_POINTS = 4097 * 4097
 """The most grid points a height field may have (64 MiB of float32 in the model)."""
@@ -114,6 +124,8 @@ class Floor:
     the same seed). ``size``: the side of the square patch centred on the origin (m).
     ``cell``: the grid's spacing (m; the spacing used is ``size`` divided by a whole number of
     cells, at most ``cell``). ``flat_radius``: the radius of the flat spot at the origin (m).
+    ``tiles``: copies of the patch along each side, an odd number (the centre one at the
+    origin; `covering`).
     """
 
     kind: str = "flat"
@@ -122,6 +134,7 @@ class Floor:
     size: float = 6.8
     cell: float = 0.0025
     flat_radius: float = 0.15
+    tiles: int = 1
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -137,6 +150,17 @@ class Floor:
         seed = self.seed
         if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
             raise FloorError(f"seed must be a whole number ≥ 0, got {self.seed!r}", "seed")
+        tiles = self.tiles
+        if (
+            isinstance(tiles, bool)
+            or not isinstance(tiles, numbers.Integral)
+            or not 1 <= tiles <= MAX_TILES
+            or tiles % 2 == 0
+        ):
+            raise FloorError(
+                f"tiles must be an odd whole number within 1…{MAX_TILES}, got {self.tiles!r}",
+                "tiles",
+            )
         limit, reason = CELL_LIMITS.get(self.kind, (math.inf, ""))
         if self.cell > limit:
             raise FloorError(
@@ -164,7 +188,30 @@ class Floor:
     @property
     def reach(self) -> float:
         """How far from the origin the floor reaches in every direction, m."""
-        return math.inf if self.kind == "flat" else self.size / 2
+        return math.inf if self.kind == "flat" else self.tiles * self.size / 2
+
+    @property
+    def geoms(self) -> int:
+        """The geoms it puts in a model: one, or one a copy of the patch."""
+        return 1 if self.kind == "flat" else self.tiles**2
+
+    def covering(self, distance: float) -> Floor:
+        """This floor with tiles enough that a robot going `distance` m from the origin, in
+        any direction, still has `MARGIN` of floor ahead (the copies' count capped at
+        `MAX_TILES`)."""
+        if self.kind == "flat":
+            return self
+        needed = max(0.0, float(distance) + MARGIN - self.size / 2)
+        tiles = min(MAX_TILES, 1 + 2 * math.ceil(needed / self.size - 1e-9))
+        return dataclasses.replace(self, tiles=max(self.tiles, tiles))
+
+
+PLACEHOLDER_AFFINITY = 1 << 30
+"""The contact bit of the floor's placeholder geoms: no geom of a quadgait model has it."""
+
+MARGIN = 0.5
+"""Floor a robot keeps ahead of it at the end of its run, m (`Floor.covering`): a body's
+length and a stride."""
 
 
 @lru_cache(maxsize=4)
@@ -187,6 +234,7 @@ def heights(floor: Floor) -> np.ndarray:
             raised = _steps(axis, steps).astype(np.float32) + _ridges(axis, ridges)
             field += np.float32(floor.height) * raised  # a ridge on a step: two high
         _flatten_origin(field, axis, floor.flat_radius)
+        _flatten_border(field, axis)
     field.flags.writeable = False
     return field
 
@@ -297,12 +345,27 @@ def _flatten_origin(field: np.ndarray, axis: np.ndarray, flat_radius: float) -> 
     field[c0:c1, c0:c1] *= t * t * (3 - 2 * t)
 
 
+def _flatten_border(field: np.ndarray, axis: np.ndarray) -> None:
+    """Scale the field to 0 at the patch's border (and within a cell of it), 1 from `BLEND`
+    further in, a smoothstep between: copies laid side by side meet at height 0."""
+    spacing = float(axis[1] - axis[0])
+    inside = float(axis[-1]) - np.abs(axis.astype(float))  # distance to the nearer border
+    t = np.clip((inside - spacing) / BLEND, 0.0, 1.0)
+    ramp = (t * t * (3 - 2 * t)).astype(np.float32)
+    field *= ramp[None, :]
+    field *= ramp[:, None]
+
+
 def floor_height(floor: Floor, x, y) -> np.ndarray:
     """The floor's height at (x, y) (m; arrays broadcast), as MuJoCo collides with it: linear
-    on each grid cell's two triangles. NaN beyond the patch's edge (there is no floor)."""
+    on each grid cell's two triangles. NaN beyond the last copy's edge (there is no floor)."""
     x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
     if floor.kind == "flat":
         return np.zeros(x.shape)
+    beyond = (np.abs(x) > floor.reach) | (np.abs(y) > floor.reach)
+    # Into the centre copy: the copies repeat every `size` (their borders are all height 0).
+    x = np.where(np.abs(x) > floor.size / 2, (x + floor.size / 2) % floor.size - floor.size / 2, x)
+    y = np.where(np.abs(y) > floor.size / 2, (y + floor.size / 2) % floor.size - floor.size / 2, y)
     field = heights(floor)
     n, spacing = floor.points, floor.spacing
     u = (x + floor.size / 2) / spacing
@@ -315,7 +378,7 @@ def floor_height(floor: Floor, x, y) -> np.ndarray:
     z01, z11 = field[row + 1, col], field[row + 1, col + 1]
     upper = z00 + u * (z11 - z01) + v * (z01 - z00)  # v ≥ u: (0,0) (0,1) (1,1)
     lower = z00 + u * (z10 - z00) + v * (z11 - z10)  # u > v: (0,0) (1,0) (1,1)
-    return np.where(outside, np.nan, np.where(v >= u, upper, lower))
+    return np.where(outside | beyond, np.nan, np.where(v >= u, upper, lower))
 
 
 def _file_name(floor: Floor) -> str:
@@ -327,12 +390,22 @@ def _file_name(floor: Floor) -> str:
 
 
 def add_floor(
-    spec: mujoco.MjSpec, floor: Floor, friction: float, softness: float | None = None
+    spec: mujoco.MjSpec,
+    floor: Floor,
+    friction: float,
+    softness: float | None = None,
+    geoms: int | None = None,
 ) -> None:
-    """Add the floor to a model: one geom named ``floor`` (a plane, or a height field and its
-    asset, also ``floor``), with priority in contacts so that its `friction` is the paws'
-    (sliding; torsional and rolling small), three contact dimensions, and `softness` as the
-    contact's time constant (s, MuJoCo's solref) where given."""
+    """Add the floor to a model: a geom named ``floor`` (a plane, or a height field and its
+    asset, also ``floor``; its other copies ``floor_ROW_COL``), with priority in contacts so
+    that its `friction` is the paws' (sliding; torsional and rolling small), three contact
+    dimensions, and `softness` as the contact's time constant (s, MuJoCo's solref) where
+    given. `geoms`: the floor geoms the model must hold (at least `Floor.geoms`; the rest
+    touch nothing), so that robots on floors of different tiles step in one batch, whose
+    models must give MjData one layout."""
+    geoms = floor.geoms if geoms is None else geoms
+    if geoms < floor.geoms:
+        raise ValueError(f"geoms must be at least the floor's {floor.geoms}, got {geoms!r}")
     if not friction > 0:
         raise ValueError(f"friction must be positive, got {friction!r}")
     if softness is not None and not softness > 0:
@@ -352,12 +425,39 @@ def add_floor(
         data = ((field - low) / np.float32(rise)).astype(np.float32).tobytes()
         spec.assets = {**spec.assets, file: header + data}
         spec.add_hfield(name="floor", file=file, size=[floor.size / 2, floor.size / 2, rise, BASE])
-        geom = spec.worldbody.add_geom(
-            name="floor",
-            type=mujoco.mjtGeom.mjGEOM_HFIELD,
-            hfieldname="floor",
-            pos=[0, 0, low],  # the field's lowest point: height 0 is z = 0
+        # The field's lowest point: height 0 is z = 0 (the borders, where copies meet, are 0).
+        offsets = (np.arange(floor.tiles) - floor.tiles // 2) * floor.size
+        for row, y in enumerate(offsets):
+            for col, x in enumerate(offsets):
+                centre = x == 0 and y == 0
+                _floor_geom(
+                    spec.worldbody.add_geom(
+                        name="floor" if centre else f"floor_{row}_{col}",
+                        type=mujoco.mjtGeom.mjGEOM_HFIELD,
+                        hfieldname="floor",
+                        pos=[float(x), float(y), low],
+                    ),
+                    friction,
+                    softness,
+                )
+    if floor.kind == "flat":
+        _floor_geom(geom, friction, softness)
+    for index in range(geoms - floor.geoms):  # placeholders: no contacts, never drawn
+        spec.worldbody.add_geom(
+            name=f"floor_unused_{index}",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[0.001, 0, 0],
+            pos=[0, 0, -1],
+            # A bit of affinity that no geom's type has: in the bounding-volume tree like the
+            # copies (its size is part of MjData's layout), yet colliding with nothing.
+            contype=0,
+            conaffinity=PLACEHOLDER_AFFINITY,
+            group=5,
+            rgba=[0, 0, 0, 0],
         )
+
+
+def _floor_geom(geom: mujoco.MjsGeom, friction: float, softness: float | None) -> None:
     geom.friction = [friction, 0.005, 0.0001]
     geom.priority = 1
     geom.condim = 3

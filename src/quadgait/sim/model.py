@@ -121,8 +121,12 @@ def mirror(leg: Leg) -> np.ndarray:
     return np.array([-1.0 if leg.mirror_x else 1.0, float(leg.side), 1.0])
 
 
-def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
-    """The MuJoCo model of a robot as an `MjSpec` (compile it with `.compile()`)."""
+def build(
+    robot: Robot, variation: Variation | None = None, floor_geoms: int | None = None
+) -> mujoco.MjSpec:
+    """The MuJoCo model of a robot as an `MjSpec` (compile it with `.compile()`).
+    `floor_geoms`: the geoms its floor must hold (`quadgait.sim.floor.add_floor`), where
+    models on different floors must step in one batch."""
     variation = variation or Variation()
     _check(robot, variation)
     spec = mujoco.MjSpec()
@@ -134,7 +138,7 @@ def build(robot: Robot, variation: Variation | None = None) -> mujoco.MjSpec:
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
-    _add_floor(spec, variation.floor_friction or robot.paw_friction, variation)
+    _add_floor(spec, variation.floor_friction or robot.paw_friction, variation, floor_geoms)
     torso = _add_torso(spec.worldbody, robot, variation)
     strengths = variation.strengths().reshape(4, 3)
     for index, leg in enumerate(robot.legs.values()):
@@ -168,8 +172,10 @@ def _check(robot: Robot, variation: Variation) -> None:
         )
 
 
-def _add_floor(spec: mujoco.MjSpec, friction: float, variation: Variation) -> None:
-    add_floor(spec, variation.floor or Floor(), friction, variation.floor_softness)
+def _add_floor(
+    spec: mujoco.MjSpec, friction: float, variation: Variation, geoms: int | None
+) -> None:
+    add_floor(spec, variation.floor or Floor(), friction, variation.floor_softness, geoms)
 
 
 def _add_torso(world: mujoco.MjsBody, robot: Robot, variation: Variation) -> mujoco.MjsBody:
@@ -297,9 +303,11 @@ def joint_torque(data: mujoco.MjData) -> np.ndarray:
     return data.qfrc_actuator[6:]
 
 
-def compile_model(robot: Robot, variation: Variation | None = None) -> mujoco.MjModel:
-    """Build and compile the model."""
-    return build(robot, variation).compile()
+def compile_model(
+    robot: Robot, variation: Variation | None = None, floor_geoms: int | None = None
+) -> mujoco.MjModel:
+    """Build and compile the model (`build`)."""
+    return build(robot, variation, floor_geoms).compile()
 
 
 def to_mjcf(robot: Robot, variation: Variation | None = None) -> str:

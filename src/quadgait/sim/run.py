@@ -11,6 +11,7 @@ tilt, falls, slip, sinking, swing contact, joint speeds and torques at every phy
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 
@@ -77,6 +78,9 @@ def walk_batch(
         raise ValueError(f"need {count} variations, got {len(variations)}")
     if not 0 <= settle < seconds:
         raise ValueError(f"settle ({settle}) must lie in [0, seconds = {seconds})")
+    variations = [
+        _covering(v, command, seconds) for v, command in zip(variations, commands, strict=True)
+    ]
     engine = BatchEngine(robot, gaits)
     frame = engine.frame
     bodies = SimulatedBodies(robot, variations, frame, threads)
@@ -306,6 +310,19 @@ def replay(
         bodies.step()
         torso[index] = bodies.torso[0]
     return torso
+
+
+PATH_SPARE = 1.25
+"""A body may outwalk its command: the floor is laid for this much more than command × time."""
+
+
+def _covering(variation: Variation, command: np.ndarray, seconds: float) -> Variation:
+    """`variation` with an uneven floor laid far enough for the run: `PATH_SPARE` × the
+    commanded speed × the run's time from the origin (`Floor.covering`)."""
+    if variation.floor is None:
+        return variation
+    distance = PATH_SPARE * float(np.hypot(command[0], command[1])) * seconds
+    return dataclasses.replace(variation, floor=variation.floor.covering(distance))
 
 
 def walk_robust(
