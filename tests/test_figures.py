@@ -88,6 +88,13 @@ def test_timing_title_names_the_gaits_parameters(trot) -> None:
     assert {"β", "α", "φ", trot.name} <= set(title.replace(":", " ").split())
 
 
+def test_timing_title_rounds_a_tuned_gaits_values_to_three_figures() -> None:
+    tuned = gait_module.preset("ers210-trot")  # period 0.18029 s, β 0.59864
+    title = figures.timing(tuned).layout.title.text
+    assert "period 0.18 s" in title and "β = 0.599" in title
+    assert "0.18029" not in title
+
+
 # --- Fig. 2, stroke ----------------------------------------------------------------------------
 
 

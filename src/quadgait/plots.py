@@ -285,16 +285,17 @@ def body_outline(robot: Robot) -> np.ndarray:
 
 
 def timing_title(gait: Gait) -> str:
-    """The timing figure's title: the gait's name, β, α, φ and period."""
+    """The timing figure's title: the gait's name, β, α, φ and period (to 3 figures: a tuned
+    gait's 0.18029 s reads as 0.18 s)."""
     return (
-        f"{gait.name}: β = {gait.power_ratio:g}, α = {gait.left_right_phase:g}, "
-        f"φ = {gait.diagonal_phase:g}, period {gait.period:g} s"
+        f"{gait.name}: β = {gait.power_ratio:.3g}, α = {gait.left_right_phase:.3g}, "
+        f"φ = {gait.diagonal_phase:.3g}, period {gait.period:.3g} s"
     )
 
 
 def stroke_title(gait: Gait) -> str:
     """The stroke figure's title: the gait's name, stroke shape and β."""
-    return f"{gait.name}: {gait.stroke} stroke, β = {gait.power_ratio:g}"
+    return f"{gait.name}: {gait.stroke} stroke, β = {gait.power_ratio:.3g}"
 
 
 def steps_title(gait: Gait, scale: float | None = None) -> str:
