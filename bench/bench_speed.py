@@ -1,6 +1,7 @@
 """Speed figures of the shipped gaits on the simulated robots, each measured with `--robust`.
 
-Run:  .venv/bin/python bench/bench_speed.py [--seconds 8] [--sensitivity GAIT]
+Run:  .venv/bin/python bench/bench_speed.py [--seconds 8] [--sensitivity ROBOT:GAIT:DIRS]
+          [--servo-corners ROBOT:GAIT:DIRS]
 
 Each figure is what `quadgait walk --robot R --gait G --max DIR --seconds 8 --robust --json`
 measures on the simulated torso: the worst over the robust set of conditions
@@ -13,7 +14,9 @@ Then, for each `--sensitivity` gait, its speed across the bracket of the servo e
 robot file's stall torque and no-load speed at 0.7 / 1 / 1.4 and 0.75 / 1 / 1.33 of their
 values: for the ERS-210 0.7–1.4 N·m and 4.5–8 rad/s, docs/servo.md) and across the contact
 model's softness (MuJoCo's contact time constant 0.01 / 0.02, the default / 0.03 / 0.04 s),
-each still the worst over the robust set. Prints markdown for docs/performance.md.
+each still the worst over the robust set. With `--servo-corners`, its speed with the servo's
+gains ±30% or latency ±1 frame, each alone, against the nominal servo on a flat floor (issue 19:
+a tuned gait holds within 10% of it). Prints markdown for docs/performance.md.
 """
 
 from __future__ import annotations
@@ -32,8 +35,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from quadgait import feasibility, robots
 from quadgait import gait as gait_module
 from quadgait.gait_arrays import GaitArrays
+from quadgait.sim.conditions import ROBUST_CONDITIONS
 from quadgait.sim.model import Variation
-from quadgait.sim.run import walk_robust
+from quadgait.sim.run import walk_batch, walk_robust
 from quadgait.speed_limit import physical_limit
 from quadgait.tune.objective import PAPER_FIGURES, speed_along
 
@@ -120,6 +124,56 @@ def sensitivity(robot, gait_name, directions, seconds, limits):
             )  # fmt: skip
 
 
+SERVO_CORNERS = (
+    ("kp ×0.7", {"gains": (0.7, 1.0)}),
+    ("kp ×1.3", {"gains": (1.3, 1.0)}),
+    ("kd ×0.7", {"gains": (1.0, 0.7)}),
+    ("kd ×1.3", {"gains": (1.0, 1.3)}),
+    ("latency −1 frame", {"latency": -1}),
+    ("latency +1 frame", {"latency": +1}),
+)
+"""The servo changes a tuned gait must hold within 10% across (issue 19: gains ±30%, latency
+±1 frame), each alone."""
+
+
+def servo_corners(robot, gait_name, directions, seconds):
+    """The gait's speed at its largest command with the servo's gains or latency changed, each
+    alone, on the robust set's first condition (flat, 2 ms, μ 0.9): against the nominal servo
+    there, so that the change is the servo's and not the floor's."""
+    gait = gait_module.resolve(gait_name, robot)
+    arrays = GaitArrays.of(robot, [gait])
+    limits = feasibility.step_limits(robot, arrays)
+    base = ROBUST_CONDITIONS[0]
+    print(
+        f"\n#### {gait.name}: speed with the servo's gains or latency changed "
+        f"({base.describe()}, {seconds:g} s)\n"
+    )
+    print("| direction | servo | command | measured | against nominal | fell |")
+    print("| --- | --- | ---: | ---: | ---: | --- |")
+    latency = robot.servo.latency_frames
+    for direction in directions:
+        command = feasibility.largest_command(arrays, limits, direction)[0]
+        cases = [("nominal", {})] + [
+            (label, {"latency": latency + change["latency"]} if "latency" in change else change)
+            for label, change in SERVO_CORNERS
+        ]
+        variations = [
+            Variation(timestep=base.timestep, floor_friction=base.friction, **change)
+            for _, change in cases
+        ]
+        results, _ = walk_batch(
+            robot, [gait] * len(cases), [command] * len(cases), seconds, 1.0, variations
+        )
+        nominal = speed_along(results[0], direction)
+        for (label, _), result in zip(cases, results, strict=True):
+            speed = speed_along(result, direction)
+            print(
+                f"| {direction} | {label} | {np.abs(command).max():.3f} | {speed:.3f} "
+                f"| {speed / nominal - 1:+.1%} | {'yes' if result.fell else 'no'} |",
+                flush=True,
+            )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=8.0)
@@ -134,6 +188,13 @@ def main() -> None:
         nargs="*",
         default=["ers210:ers210-fast:forward", "ers210:ers210-trot:forward,sideways,turn"],
         help="ROBOT:GAIT:DIRECTION,... (none: skip)",
+    )
+    parser.add_argument(
+        "--servo-corners",
+        nargs="*",
+        default=[],
+        help="ROBOT:GAIT:DIRECTION,...: the speed with the servo's gains ±30%% or latency "
+        "±1 frame, each alone, against the nominal servo (none by default)",
     )
     arguments = parser.parse_args()
     started = time.perf_counter()
@@ -158,6 +219,9 @@ def main() -> None:
         if robot_name not in limits:
             limits[robot_name] = {d: physical_limit(robot, d).speed for d in DIRECTIONS}
         sensitivity(robot, gait_name, directions.split(","), arguments.seconds, limits[robot_name])
+    for triple in arguments.servo_corners:
+        robot_name, gait_name, directions = triple.split(":")
+        servo_corners(robots.load(robot_name), gait_name, directions.split(","), arguments.seconds)
     print(f"\n(bench took {time.perf_counter() - started:.0f} s)")
 
 
