@@ -321,3 +321,23 @@ def test_add_floor_refuses_a_friction_or_softness_that_is_not_positive():
         add_floor(mujoco.MjSpec(), Floor(), friction=0.0)
     with pytest.raises(ValueError, match="softness"):
         add_floor(mujoco.MjSpec(), Floor(), friction=0.9, softness=-0.01)
+
+
+@pytest.mark.parametrize("name", ["ers210", "go1"])
+def test_each_robot_stands_up_on_the_flat_spot_of_every_robust_floor(name):
+    # The Go1's paws stand 0.23 m out: on the ERS-210's 0.15 m spot they stood on ridges and
+    # bumps, and at a zero command it crept 13-14 mm in 60 s (issue 19).
+    from quadgait import gait, motion, robots
+    from quadgait.sim.conditions import ROBUST_CONDITIONS, flat_spot
+    from quadgait.sim.model import Variation
+
+    robot = robots.load(name)
+    paws = motion.paw_in_body_frame(robot, motion.standing_pose(robot, gait.resolve(
+        robot.default_gait, robot)))  # fmt: skip
+    around = np.linspace(0, 2 * np.pi, 16)  # each paw's rim
+    x = paws[:, 0, None] + robot.paw_radius * np.cos(around)
+    y = paws[:, 1, None] + robot.paw_radius * np.sin(around)
+    uneven = [c for c in ROBUST_CONDITIONS if c.floor != "flat"]
+    floor = uneven[0].variation(robot, Variation(), seed=0).floor
+    assert floor.flat_radius == flat_spot(robot) >= np.hypot(x, y).max()
+    assert np.all(floor_height(floor, x, y) == 0)

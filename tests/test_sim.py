@@ -364,8 +364,8 @@ def test_swing_contact_is_judged_on_the_legs_the_servos_swing_not_the_engines_fr
 
 @pytest.mark.parametrize(
     ("robot", "name"),
-    [(ERS210, "ers210-trot"), (ERS210, "ers210-fast"), (GO1, "go1-fast")],
-    ids=["ers210-trot", "ers210-fast", "go1-fast"],
+    [(ERS210, "ers210-trot"), (ERS210, "ers210-fast"), (GO1, "go1-fast"), (GO1, "go1-trot")],
+    ids=["ers210-trot", "ers210-fast", "go1-fast", "go1-trot"],
 )
 def test_at_a_zero_command_the_simulated_robot_stands_still(robot, name):
     """The tuned trots stepping in place drifted 0.6-1.2 m a minute; at rest they stand (the

@@ -15,9 +15,10 @@
 # 33.5 N·m, 21 rad/s; trunk 4.8 kg). We follow the current version, which Menagerie also uses.
 # Units: metres, radians, seconds, kilograms, newton-metres.
 name: go1
-# The gait the robot starts with: the shipped go1 gait that walks honestly (forward;
-# docs/tuning/go1-fast.report.md). `go1-trot` falls under the robust conditions.
-default_gait: go1-fast
+# The gait the robot starts with: the shipped Go1 gait that walks every direction honestly at
+# its largest command (issue 19, measured on uneven floors laid to the end of each run;
+# docs/performance.md "The Go1 on floors that reach"). `go1-fast` is faster forward only.
+default_gait: go1-trot
 title: Unitree Go1
 # [urdf] FL_hip_joint about x (abduction), FL_thigh_joint about y, FL_calf_joint about y.
 chain: abductor-hip-knee

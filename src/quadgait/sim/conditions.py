@@ -24,6 +24,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+import numpy as np
+
 from quadgait.robots import Robot
 from quadgait.sim.floor import Floor
 from quadgait.sim.model import Variation
@@ -37,6 +39,25 @@ FLOOR_CELL = 0.0025
 catches the corner as it would a real edge instead of pushing up a ramp (at 4 mm cells the
 edge leans 27°). 5.8 M points, 23 MB a model, compiled in about 0.1 s; walking on it costs
 2.7–3× the plane."""
+
+
+FLAT_SPOT = 0.15
+"""The least radius of the flat spot an uneven floor leaves at the origin, m (`Floor`'s)."""
+FLAT_MARGIN = 0.04
+"""Flat floor beyond the standing paws' edges, m."""
+
+
+def flat_spot(robot: Robot) -> float:
+    """The radius of the flat spot a robot stands up on, m: its standing paws (under the hips,
+    the abductors' offset out) and `FLAT_MARGIN` beyond them, at least `FLAT_SPOT`. The
+    ERS-210 (paws 0.107 m out at most) keeps 0.15 m; the Go1 (0.247 m) gets 0.287 m: on the
+    0.15 m spot its paws stood on the ridges and bumps, and at a zero command it crept 13-14 mm
+    in 60 s (issue 19)."""
+    out = max(
+        float(np.hypot(leg.shoulder[0], abs(leg.shoulder[1]) + leg.l1))
+        for leg in robot.legs.values()
+    )
+    return max(FLAT_SPOT, round(out + robot.paw_radius + FLAT_MARGIN, 3))
 
 
 @dataclass(frozen=True)
@@ -56,7 +77,14 @@ class Condition:
         floor drawn from `seed`."""
         floor = None
         if self.floor != "flat":
-            floor = Floor(self.floor, self.floor_height, seed, size=FLOOR_SIZE, cell=FLOOR_CELL)
+            floor = Floor(
+                self.floor,
+                self.floor_height,
+                seed,
+                size=FLOOR_SIZE,
+                cell=FLOOR_CELL,
+                flat_radius=flat_spot(robot),
+            )
         return dataclasses.replace(
             base,
             timestep=self.timestep,
