@@ -22,6 +22,7 @@ a tuned gait holds within 10% of it). Prints markdown for docs/performance.md.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import platform
 import sys
@@ -125,15 +126,15 @@ def sensitivity(robot, gait_name, directions, seconds, limits):
 
 
 SERVO_CORNERS = (
-    ("kp ×0.7", {"gains": (0.7, 1.0)}),
-    ("kp ×1.3", {"gains": (1.3, 1.0)}),
-    ("kd ×0.7", {"gains": (1.0, 0.7)}),
-    ("kd ×1.3", {"gains": (1.0, 1.3)}),
-    ("latency −1 frame", {"latency": -1}),
-    ("latency +1 frame", {"latency": +1}),
+    ("kp ×0.7", (0.7, 1.0), 0),
+    ("kp ×1.3", (1.3, 1.0), 0),
+    ("kd ×0.7", (1.0, 0.7), 0),
+    ("kd ×1.3", (1.0, 1.3), 0),
+    ("latency −1 frame", (1.0, 1.0), -1),
+    ("latency +1 frame", (1.0, 1.0), +1),
 )
 """The servo changes a tuned gait must hold within 10% across (issue 19: gains ±30%, latency
-±1 frame), each alone."""
+±1 frame), each alone: (label, (kp, kd) scales, latency change in frames)."""
 
 
 def servo_corners(robot, gait_name, directions, seconds):
@@ -150,22 +151,18 @@ def servo_corners(robot, gait_name, directions, seconds):
     )
     print("| direction | servo | command | measured | against nominal | fell |")
     print("| --- | --- | ---: | ---: | ---: | --- |")
-    latency = robot.servo.latency_frames
+    cases = [("nominal", (1.0, 1.0), 0), *SERVO_CORNERS]
+    variations = [
+        dataclasses.replace(base, gains=gains, latency=latency).variation(robot, Variation(), 0)
+        for _, gains, latency in cases
+    ]
     for direction in directions:
         command = feasibility.largest_command(arrays, limits, direction)[0]
-        cases = [("nominal", {})] + [
-            (label, {"latency": latency + change["latency"]} if "latency" in change else change)
-            for label, change in SERVO_CORNERS
-        ]
-        variations = [
-            Variation(timestep=base.timestep, floor_friction=base.friction, **change)
-            for _, change in cases
-        ]
         results, _ = walk_batch(
             robot, [gait] * len(cases), [command] * len(cases), seconds, 1.0, variations
         )
         nominal = speed_along(results[0], direction)
-        for (label, _), result in zip(cases, results, strict=True):
+        for (label, _, _), result in zip(cases, results, strict=True):
             speed = speed_along(result, direction)
             print(
                 f"| {direction} | {label} | {np.abs(command).max():.3f} | {speed:.3f} "

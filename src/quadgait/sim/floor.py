@@ -341,8 +341,7 @@ def _flatten_origin(field: np.ndarray, axis: np.ndarray, flat_radius: float) -> 
     c0, c1 = np.searchsorted(axis, [-start - BLEND, start + BLEND])
     part = axis[c0:c1]
     radius = np.hypot(part[None, :], part[:, None])
-    t = np.clip((radius - start) / BLEND, 0.0, 1.0)
-    field[c0:c1, c0:c1] *= t * t * (3 - 2 * t)
+    field[c0:c1, c0:c1] *= _smoothstep((radius - start) / BLEND)
 
 
 def _flatten_border(field: np.ndarray, axis: np.ndarray) -> None:
@@ -350,10 +349,20 @@ def _flatten_border(field: np.ndarray, axis: np.ndarray) -> None:
     further in, a smoothstep between: copies laid side by side meet at height 0."""
     spacing = float(axis[1] - axis[0])
     inside = float(axis[-1]) - np.abs(axis.astype(float))  # distance to the nearer border
-    t = np.clip((inside - spacing) / BLEND, 0.0, 1.0)
-    ramp = (t * t * (3 - 2 * t)).astype(np.float32)
+    ramp = _smoothstep((inside - spacing) / BLEND).astype(np.float32)
     field *= ramp[None, :]
     field *= ramp[:, None]
+
+
+def _smoothstep(t: np.ndarray) -> np.ndarray:
+    """0 below t = 0, 1 above t = 1, 3t² − 2t³ between."""
+    t = np.clip(t, 0.0, 1.0)
+    return t * t * (3 - 2 * t)
+
+
+def _into_centre(v: np.ndarray, size: float) -> np.ndarray:
+    """A coordinate beyond the centre copy taken into it (the copies repeat every `size`)."""
+    return np.where(np.abs(v) > size / 2, (v + size / 2) % size - size / 2, v)
 
 
 def floor_height(floor: Floor, x, y) -> np.ndarray:
@@ -363,9 +372,7 @@ def floor_height(floor: Floor, x, y) -> np.ndarray:
     if floor.kind == "flat":
         return np.zeros(x.shape)
     beyond = (np.abs(x) > floor.reach) | (np.abs(y) > floor.reach)
-    # Into the centre copy: the copies repeat every `size` (their borders are all height 0).
-    x = np.where(np.abs(x) > floor.size / 2, (x + floor.size / 2) % floor.size - floor.size / 2, x)
-    y = np.where(np.abs(y) > floor.size / 2, (y + floor.size / 2) % floor.size - floor.size / 2, y)
+    x, y = _into_centre(x, floor.size), _into_centre(y, floor.size)
     field = heights(floor)
     n, spacing = floor.points, floor.spacing
     u = (x + floor.size / 2) / spacing
