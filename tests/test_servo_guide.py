@@ -65,6 +65,13 @@ class MiscalibratedServos(Servos):
         )
         return path
 
+    def calibration_state(self) -> object:
+        return self.zero.copy(), self.direction.copy()
+
+    def restore_calibration(self, state: object) -> None:
+        zero, direction = state
+        self.zero, self.direction = zero.copy(), direction.copy()
+
 
 class Person:
     """Looks at the leg (the physical angles), tests each joint first, nudges it onto the
@@ -107,7 +114,7 @@ def test_a_person_following_the_guide_leaves_every_joint_where_it_is_commanded(t
     person = Person(servos, reference)
     said: list[str] = []
     path = tmp_path / "servos.json"
-    assert guide_in_text(Guide(ROBOT, body), path, ask=person.ask, say=said.append) == 0
+    assert guide_in_text(Guide(ROBOT, body, path), ask=person.ask, say=said.append) == 0
 
     written = json.loads(path.read_text())
     np.testing.assert_array_equal(written["direction"], true_direction)
@@ -127,7 +134,7 @@ def test_quitting_writes_nothing_and_leaves_the_servos_limp(tmp_path):
     answers = iter(["+2", "+nan", "+40", "q"])
     said: list[str] = []
     status = guide_in_text(
-        Guide(ROBOT, body), tmp_path / "s.json", lambda _: next(answers), said.append
+        Guide(ROBOT, body, tmp_path / "s.json"), lambda _: next(answers), said.append
     )
     assert status == 130 and not (tmp_path / "s.json").exists()
     assert servos.limp_count == 1

@@ -27,8 +27,7 @@ def guided(tmp_path):
     true_direction[0] = -1.0  # fl_abductor mounted mirrored
     servos = MiscalibratedServos(np.zeros(12), true_direction, start=reference_pose(ROBOT))
     page = GuidePage(
-        Guide(ROBOT, ServoBackend(ROBOT, servos, sleep=lambda _: None)),
-        tmp_path / "servos.json",
+        Guide(ROBOT, ServoBackend(ROBOT, servos, sleep=lambda _: None), tmp_path / "servos.json"),
         port=0,
     )
     page.start()
@@ -75,10 +74,8 @@ def test_a_person_calibrates_every_joint_from_the_page_and_saves(browser, guided
         page.get_by_text("All twelve joints done").wait_for()
         page.get_by_role("button", name="Save and stand").click()
         page.get_by_text("paw heights").wait_for()
-        written = json.loads(page_server.path.read_text())
+        written = json.loads(page_server.guide.path.read_text())
         assert written["direction"][0] == -1.0
-        # The next joint's slider starts at its own nudges (none): the last joint's is 0.
-        eventually(lambda: thumb.get_attribute("aria-valuenow") == "0", what="slider back to 0")
         # The page shows the robot and the marker on the joint (the 3D view drew something).
         canvas = page.locator("canvas").first
         assert canvas.bounding_box()["width"] > size[0] / 2

@@ -13,15 +13,15 @@ can be compared. Ctrl-C stops: the legs lie down and the servos go limp; nothing
 from __future__ import annotations
 
 import argparse
-import shutil
 from collections.abc import Callable
-from pathlib import Path
 
 from quadgait import gait as gait_module
 from quadgait import motion, robots, stopping
 from quadgait.hardware import ServoBackend, open_servos
-from quadgait.hardware.servo_guide import NUDGES, Guide
+from quadgait.hardware.servo_guide import Guide
 
+STEP = 1.0
+"""Degrees a bare + or - nudges."""
 HELP = """\
   +  -        nudge the joint 1° positive / negative (+0.2, -5, ... any number of degrees)
   t           test move: the joint turns a little positive and back
@@ -62,7 +62,7 @@ def add_parser(commands, robot_option: Callable[[argparse.ArgumentParser], None]
 def open_guide(arguments: argparse.Namespace) -> Guide:
     robot = robots.load(arguments.robot)
     servos = open_servos(arguments.backend, arguments.servos, robot, pigpio=arguments.pigpio)
-    return Guide(robot, ServoBackend(robot, servos))
+    return Guide(robot, ServoBackend(robot, servos), path=arguments.servos)
 
 
 def run(arguments: argparse.Namespace) -> int:
@@ -70,11 +70,11 @@ def run(arguments: argparse.Namespace) -> int:
     if arguments.page:
         from quadgait.calibrate_servos.page import serve_page
 
-        return serve_page(guide, Path(arguments.servos), arguments.host, arguments.port)
-    return guide_in_text(guide, Path(arguments.servos))
+        return serve_page(guide, arguments.host, arguments.port)
+    return guide_in_text(guide)
 
 
-def guide_in_text(guide: Guide, path: Path, ask=input, say=print) -> int:
+def guide_in_text(guide: Guide, ask=input, say=print) -> int:
     """The command-line guide: reads a line per step (`ask`), says what to do (`say`)."""
     robot = guide.robot
     say(f"Calibrating {robot.title}'s twelve servos. Lift the robot so its paws hang free.")
@@ -129,7 +129,7 @@ def guide_in_text(guide: Guide, path: Path, ask=input, say=print) -> int:
                     f"  {guide.joint} moved {degrees:+g}° ({guide.step.nudged * 57.29578:+.1f}° "
                     "in all)"
                 )
-        written = _write(guide, path)
+        written = guide.save()
         saved = True
         say(f"\nWrote {written} (the old file is {written}.bak).")
         gait = gait_module.resolve(robot.default_gait, robot)
@@ -144,13 +144,7 @@ def guide_in_text(guide: Guide, path: Path, ask=input, say=print) -> int:
 
 def _degrees(answer: str) -> float:
     if answer in ("+", "-"):
-        return NUDGES[1] if answer == "+" else -NUDGES[1]
+        return STEP if answer == "+" else -STEP
     if answer[:1] not in "+-":
         raise ValueError("not a nudge")
     return float(answer)
-
-
-def _write(guide: Guide, path: Path) -> Path:
-    if path.exists():
-        shutil.copy2(path, path.with_name(path.name + ".bak"))
-    return guide.save(path)

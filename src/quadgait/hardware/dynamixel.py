@@ -507,6 +507,14 @@ class DynamixelServos(Servos):
     def save_calibration(self, path: str | os.PathLike[str]) -> Path:
         return save_calibration(self.calibration, path)
 
+    def calibration_state(self) -> object:
+        return self.calibration  # (immutable: each change makes a new one)
+
+    def restore_calibration(self, state: object) -> None:
+        if not isinstance(state, Calibration):
+            raise TypeError(f"not a calibration_state(): {type(state).__name__}")
+        self.calibration = state
+
     def _replace(self, index: int, **changes: int) -> None:
         name = self.names[index]
         joint = self.calibration.joints[name]

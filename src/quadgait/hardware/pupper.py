@@ -545,6 +545,14 @@ class PupperServos(Servos):
         save_calibration(self.calibration, path)
         return Path(path)
 
+    def calibration_state(self) -> object:
+        return self.calibration  # (immutable: each change makes a new one)
+
+    def restore_calibration(self, state: object) -> None:
+        if not isinstance(state, ServoCalibration):
+            raise TypeError(f"not a calibration_state(): {type(state).__name__}")
+        self.calibration = state
+
     # -- inside -----------------------------------------------------------------------------
 
     def _clipped(self, joints: np.ndarray, pulses: np.ndarray) -> None:

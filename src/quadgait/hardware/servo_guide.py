@@ -23,6 +23,7 @@ watchdogs stay armed; between a person's inputs the backend holds the pose.
 
 from __future__ import annotations
 
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,10 +34,11 @@ from quadgait.hardware.servos import HardwareError, ServoBackend
 from quadgait.robots import Robot
 from quadgait.robots.description import Chain
 
-NUDGES = (0.2, 1.0, 5.0)
-"""Degrees a nudge moves a joint (small, normal, large): keys , . / and < > ? in the CLI."""
 TEST_MOVE = 8.0
 """Degrees the test move turns a joint, positive, and back."""
+LIMIT = 20.0
+"""° a nudge, or a joint's nudges in all (`Guide.set_offset`), may reach either way: a servo
+horn a spline or two off."""
 LEVEL = 0.003
 """m: paws whose heights differ by more than this after calibration are reported."""
 
@@ -116,21 +118,49 @@ class Step:
     confirmed: bool = False
 
 
-class Guide:
-    """Calibrate a real robot's servos joint by joint (this module's docstring)."""
+ACTIONS = (
+    "status",
+    "start",
+    "nudge",
+    "offset",
+    "test",
+    "confirm",
+    "next",
+    "back",
+    "save",
+    "cancel",
+)
+"""What a person can ask of the guide (`Guide.act`), in the order a calibration uses them."""
 
-    def __init__(self, robot: Robot, body: ServoBackend) -> None:
+
+class Guide:
+    """Calibrate a real robot's servos joint by joint (this module's docstring).
+
+    The same guide serves the command line (`quadgait calibrate-servos`), its page (`--page`)
+    and a running robot (`quadgait robot --backend ...`: the studio's Servos tab, over the
+    protocol's `calibrate_servos`); `act` and `report` are the one interface of the last two.
+    """
+
+    def __init__(self, robot: Robot, body: ServoBackend, path: str | Path | None = None) -> None:
         self.robot = robot
         self.body = body
         self.servos = body.servos
+        self.path = None if path is None else Path(path)  # the calibration file `save` writes
         self.reference = reference_pose(robot)
         self.step = Step(0)
         self.done: list[Step] = []
         self.started = False
+        self.saved: Path | None = None
+        self.checked = ""  # what the check after saving found
+        self._before: object | None = None  # the calibration at `start`, for `cancel`
 
     def start(self) -> None:
-        """Connect and move to the reference pose within the speed limits."""
-        self.body.begin(strict=False)
+        """Connect (unless a running robot has already) and move to the reference pose within
+        the speed limits; a calibration starts afresh from the servos' calibration now."""
+        if not self.body.begun:
+            self.body.begin(strict=False)
+        self._before = self.servos.calibration_state()
+        self.step, self.done, self.saved, self.checked = Step(0), [], None, ""
         self.body.move_to(self.reference, seconds=2.0)
         self.started = True
 
@@ -148,15 +178,27 @@ class Guide:
     def nudge(self, degrees: float) -> None:
         """Move the joint being calibrated by `degrees` (its zero moves; the commanded angle
         stays the reference)."""
-        if not np.isfinite(degrees) or abs(degrees) > 20:
-            raise HardwareError(f"a nudge is at most ±20°, got {degrees}", field="degrees")
+        if not np.isfinite(degrees) or abs(degrees) > LIMIT:
+            raise HardwareError(f"a nudge is at most ±{LIMIT:g}°, got {degrees}", field="degrees")
+        self._joint_open()
         self.servos.shift_zero(self.step.index, np.radians(degrees))
         self.step.nudged += np.radians(degrees)
         self.body.resend()
         self.body.hold()
 
+    def set_offset(self, degrees: float) -> None:
+        """Nudge the joint being calibrated so that its nudges in all are `degrees`."""
+        if not np.isfinite(degrees) or abs(degrees) > LIMIT:
+            raise HardwareError(
+                f"a joint's offset is at most ±{LIMIT:g}°, got {degrees}", field="degrees"
+            )
+        change = degrees - np.degrees(self.step.nudged)
+        if abs(change) >= 0.01:
+            self.nudge(change)
+
     def test_move(self) -> None:
         """Turn the joint `TEST_MOVE` degrees positive, and back, within its speed limit."""
+        self._joint_open()
         turned = self.reference.copy()
         turned[self.step.index] += np.radians(TEST_MOVE)
         lower, upper = (
@@ -171,6 +213,7 @@ class Guide:
     def confirm(self, moved_as_expected: bool) -> None:
         """The test move went the way `expectation` said (or not: the direction flips, the leg
         stays where it is)."""
+        self._joint_open()
         if not moved_as_expected:
             self.servos.flip_direction(self.step.index, float(self.reference[self.step.index]))
             self.step.flipped = not self.step.flipped
@@ -180,6 +223,8 @@ class Guide:
 
     def next(self) -> None:
         """This joint is done; on to the next."""
+        if self.finished:
+            return
         self.done.append(self.step)
         if not self.finished:
             self.step = Step(self.step.index + 1)
@@ -189,9 +234,19 @@ class Guide:
         if self.done:
             self.step = self.done.pop()
 
-    def save(self, path: str | Path) -> Path:
-        """Write the calibration file atomically."""
-        return self.servos.save_calibration(Path(path))
+    def save(self, path: str | Path | None = None) -> Path:
+        """Write the calibration file atomically (to `path`, by default the guide's), the old
+        one kept beside it as FILE.bak."""
+        if not self.finished:
+            left = 12 - len(self.done)
+            raise HardwareError(f"{left} joint(s) left to calibrate before saving", field="action")
+        target = Path(path) if path is not None else self.path
+        if target is None:
+            raise HardwareError("no calibration file to write", field="path")
+        if target.exists():
+            shutil.copy2(target, target.with_name(target.name + ".bak"))
+        self.saved = self.servos.save_calibration(target)
+        return self.saved
 
     def check(self, standing: np.ndarray) -> str:
         """Stand the robot (`standing`, the gait's standing pose) and compare its paws'
@@ -218,5 +273,76 @@ class Guide:
         listed = ", ".join(f"{n} {h * 1000:.1f}" for n, h in zip(names, heights, strict=True))
         return f"paw heights (mm, body frame): {listed}; spread {spread * 1000:.1f} mm: {verdict}"
 
+    def cancel(self, standing: np.ndarray) -> None:
+        """Give the calibration up: the servos' calibration goes back to what it was at
+        `start`, and the robot stands (`standing`)."""
+        if self._before is not None:
+            self.servos.restore_calibration(self._before)
+            self.body.resend()
+            self.body.hold()
+        self.started = False
+        self.body.move_to(standing, seconds=2.0)
+
+    def act(self, action: str, standing: np.ndarray, **fields: object) -> dict:
+        """Do what a person asked (`ACTIONS`; `nudge` and `offset` take `degrees`, `confirm`
+        takes `as_expected`); blocks while the servos move. `save` writes the file, stands the
+        robot (`standing`) and compares its paws; `save` and `cancel` end the calibration.
+        Returns `report()`; raises `HardwareError` (naming the field) for what cannot be
+        done."""
+        if action not in ACTIONS:
+            raise HardwareError(f"action must be one of {', '.join(ACTIONS)}", field="action")
+        if action not in ("status", "start") and not self.started:
+            raise HardwareError(
+                "the servo calibration has not started (action start)", field="action"
+            )
+        if action == "start":
+            self.start()
+        elif action in ("nudge", "offset"):
+            degrees = float(fields.get("degrees", 0.0))  # type: ignore[arg-type]
+            self.nudge(degrees) if action == "nudge" else self.set_offset(degrees)
+        elif action == "test":
+            self.test_move()
+        elif action == "confirm":
+            self.confirm(bool(fields.get("as_expected", True)))
+        elif action == "next":
+            self.next()
+        elif action == "back":
+            self.back()
+        elif action == "save":
+            self.save()
+            self.checked = self.check(standing)
+            self.started = False
+        elif action == "cancel":
+            self.cancel(standing)
+        return self.report()
+
+    def report(self) -> dict:
+        """Where the calibration is, for a page to show (JSON's types only)."""
+        index = min(self.step.index, 11)
+        where, turn = expectation(self.robot, index, self.reference)
+        return {
+            "started": self.started,
+            "finished": self.finished,
+            "index": index,
+            "joint": self.robot.joint_names[index],
+            "done": len(self.done),
+            "where": where,
+            "turn": turn,
+            "nudged": round(float(np.degrees(self.step.nudged)), 3),
+            "flipped": self.step.flipped,
+            "confirmed": self.step.confirmed,
+            "reference": [round(float(angle), 6) for angle in self.reference],
+            "file": None if self.path is None else str(self.path.resolve()),
+            "saved": None if self.saved is None else str(self.saved.resolve()),
+            "check": self.checked or None,
+            "feedback": bool(self.servos.feedback),
+        }
+
     def close(self) -> None:
         self.body.close()
+
+    def _joint_open(self) -> None:
+        if self.finished:
+            raise HardwareError(
+                "all twelve joints are done: save, or go back to a joint", field="action"
+            )

@@ -112,6 +112,15 @@ class Servos(abc.ABC):
         """Write the calibration as it is now, atomically; the path written."""
         raise NotImplementedError(f"{type(self).__name__} cannot be calibrated by the guide")
 
+    def calibration_state(self) -> object:
+        """The calibration as it is now, to give back to `restore_calibration` (a calibration
+        given up puts the servos back as they were)."""
+        raise NotImplementedError(f"{type(self).__name__} cannot be calibrated by the guide")
+
+    def restore_calibration(self, state: object) -> None:
+        """Use the calibration `calibration_state` returned (seen at the next `send`)."""
+        raise NotImplementedError(f"{type(self).__name__} cannot be calibrated by the guide")
+
 
 def rest_pose(robot: Robot) -> np.ndarray:
     """The pose a robot without position feedback must be placed in before it starts (12,),
@@ -265,6 +274,12 @@ class ServoBackend(Backend):
         with self._lock:
             if self._fault is None and self._sent is not None:
                 self._send(self._sent)
+
+    @property
+    def begun(self) -> bool:
+        """Whether `begin` has connected the servos and sent (or held) a pose, and `close` has
+        not yet released them."""
+        return self._sent is not None and not self._closed.is_set()
 
     @property
     def targets(self) -> np.ndarray | None:
