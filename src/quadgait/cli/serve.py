@@ -120,6 +120,12 @@ def _robot(arguments: argparse.Namespace) -> int:
     gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
     # Without hardware, the simulated body; a real one is stood up safely by the controller.
     body = SimulatedBackend(robot) if arguments.backend == "sim" else _real_body(arguments, robot)
+    # A real robot's servos can be calibrated while it runs (the studio's Servos tab).
+    guide = None
+    if arguments.backend != "sim":
+        from quadgait.hardware.servo_guide import Guide
+
+        guide = Guide(robot, body, path=arguments.servos)
     controller = Controller(
         robot,
         gait,
@@ -127,6 +133,7 @@ def _robot(arguments: argparse.Namespace) -> int:
         gait_store=Path(arguments.gaits_dir),
         recordings=Path(arguments.recordings_dir),
         priority=_realtime(arguments),
+        servo_guide=guide,
     )
     if arguments.record:
         try:

@@ -26,6 +26,10 @@ from typing import Any
 
 from quadgait.link.protocol import DEFAULT_PORT
 
+SERVO_STEP_TIMEOUT = 30.0
+"""s a servo calibration step may take to reply: the moves at the joints' speed limits, a few
+seconds, with room for a slow link."""
+
 
 class RobotError(RuntimeError):
     """The robot refused a request."""
@@ -78,8 +82,9 @@ class RobotClient:
 
     # -- the messages ----------------------------------------------------------------------------
 
-    def request(self, kind: str, **fields: Any) -> dict[str, Any]:
-        """Send one request and return its result; raises `RobotError` if refused."""
+    def request(self, kind: str, timeout: float | None = None, **fields: Any) -> dict[str, Any]:
+        """Send one request and return its result (waiting `timeout` s, by default the
+        client's); raises `RobotError` if refused."""
         if self._disconnected.is_set():
             raise ConnectionError("the robot closed the connection")
         request_id = next(self._ids)
@@ -95,9 +100,9 @@ class RobotClient:
                 self._waiting.pop(request_id, None)
             raise ConnectionError("the robot closed the connection") from None
         try:
-            reply = answer.get(timeout=self.timeout)
+            reply = answer.get(timeout=timeout or self.timeout)
         except queue.Empty:
-            raise TimeoutError(f"no reply to {kind} within {self.timeout:g} s") from None
+            raise TimeoutError(f"no reply to {kind} within {timeout or self.timeout:g} s") from None
         finally:
             with self._lock:
                 self._waiting.pop(request_id, None)
@@ -176,6 +181,19 @@ class RobotClient:
         """The motions shipped for the robot: `motions`, each `{"name", "seconds", "poses",
         "description"}`."""
         return self.request("list_motions")
+
+    def calibrate_servos(self, action: str, **fields: Any) -> dict[str, Any]:
+        """One step of a real robot's servo calibration (docs/protocol.md): `start` (the
+        robot stops walking and moves to the reference pose: lift it first), `nudge` or
+        `offset` (`degrees`), `test`, `confirm` (`as_expected`), `next`, `back`, `save`
+        (write the file, stand, compare the paws), `cancel`, `status`. The reply comes when
+        the servos have moved (seconds); its `calibration` is where the guide is."""
+        return self.request(
+            "calibrate_servos",
+            timeout=max(self.timeout, SERVO_STEP_TIMEOUT),
+            action=action,
+            **fields,
+        )
 
     @property
     def connected(self) -> bool:

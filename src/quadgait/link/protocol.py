@@ -72,6 +72,7 @@ TYPES = (
     "play_motion",
     "stop_motion",
     "list_motions",
+    "calibrate_servos",
 )
 
 
@@ -284,6 +285,55 @@ def _play_motion(fields: dict[str, Any]) -> dict[str, Any]:
     return {"motion": value}
 
 
+SERVO_ACTIONS = (
+    "status",
+    "start",
+    "nudge",
+    "offset",
+    "test",
+    "confirm",
+    "next",
+    "back",
+    "save",
+    "cancel",
+)
+"""The steps of `calibrate_servos` (`quadgait.hardware.servo_guide.Guide.act`)."""
+SERVO_DEGREES = 20.0
+"""° a nudge, or a joint's offset, may reach either way (`servo_guide.LIMIT`)."""
+
+
+def _calibrate_servos(fields: dict[str, Any]) -> dict[str, Any]:
+    """`action`, with `degrees` for `nudge` and `offset` and `as_expected` for `confirm`."""
+    _only(fields, ("action", "degrees", "as_expected"), "calibrate_servos")
+    action = fields.get("action")
+    if action not in SERVO_ACTIONS:
+        raise ProtocolError(
+            "bad_field",
+            f"action must be one of {', '.join(SERVO_ACTIONS)}; got {action!r}",
+            "action",
+        )
+    checked: dict[str, Any] = {"action": action}
+    if action in ("nudge", "offset"):
+        if "degrees" not in fields:
+            raise ProtocolError("bad_field", f"{action} takes degrees (a number)", "degrees")
+        checked["degrees"] = _number(fields, "degrees", -SERVO_DEGREES, SERVO_DEGREES, 0.0)
+    elif "degrees" in fields:
+        raise ProtocolError("bad_field", "only nudge and offset take degrees", "degrees")
+    if action == "confirm":
+        answer = fields.get("as_expected")
+        if not isinstance(answer, bool):
+            raise ProtocolError(
+                "bad_field",
+                "confirm takes as_expected: true if the test move went the way the guide "
+                "said, false to reverse the joint's direction",
+                "as_expected",
+            )
+        checked["as_expected"] = answer
+    elif "as_expected" in fields:
+        raise ProtocolError("bad_field", "only confirm takes as_expected", "as_expected")
+    return checked
+
+
 _VALIDATORS = {
     "hello": _hello,
     "set_gait": _set_gait,
@@ -303,6 +353,7 @@ _VALIDATORS = {
     "play_motion": _play_motion,
     "stop_motion": _nothing("stop_motion"),
     "list_motions": _nothing("list_motions"),
+    "calibrate_servos": _calibrate_servos,
 }
 
 

@@ -44,6 +44,7 @@ import numpy as np
 
 from quadgait import calibration as calibration_module
 from quadgait import measure
+from quadgait import motion as motion_module
 from quadgait.backend import Backend, BodyState
 from quadgait.command import DIRECTIONS, Command
 from quadgait.conductor import Conductor, MotionBusyError, Phase
@@ -55,6 +56,7 @@ from quadgait.link import protocol, scheduling
 from quadgait.link.gaits import GaitShelf
 from quadgait.link.motions import MotionShelf, PreparedMotion
 from quadgait.link.recording import RecordingShelf, RobotRecording
+from quadgait.link.servo_calibration import ServoCalibration, ServoGuide, StepDone
 from quadgait.odometry import Odometry
 from quadgait.record import RecordingError
 from quadgait.robots import LEG_NAMES, Robot
@@ -175,6 +177,7 @@ class Controller:
         realtime: bool = True,
         recordings: Path | None = None,
         priority: bool = False,
+        servo_guide: ServoGuide | None = None,
     ) -> None:
         self.robot = robot
         self.engine = Engine(robot, gait)
@@ -223,6 +226,11 @@ class Controller:
         self._client_names: dict[int, str] = {}
         self._client = 0  # the client whose request is being handled
         self._late = False  # whether the frame being run started late
+        # A real robot's servo calibration (`calibrate_servos`): while active, its guide drives
+        # the servos and the loop only reads them.
+        self.servo_calibration = ServoCalibration(
+            servo_guide, post=lambda done: self._requests.put((done, None, 0))
+        )
         self.backend.start(self.engine.targets)
         self.state = self.backend.read()
 
@@ -245,6 +253,7 @@ class Controller:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
+        self.servo_calibration.join(timeout=10.0)  # a calibration step's move ends first
         # The body first, the moment the loop has stopped: a real robot's safe stop must begin
         # before its watchdog finds no frame coming (`quadgait.hardware.servos`).
         self.backend.close()
@@ -353,7 +362,9 @@ class Controller:
             except queue.Empty:
                 break
             self._take(*item)
-        if not self.fallen:
+        if self.servo_calibration.active:  # the guide drives the servos: only look
+            self.state = self.backend.read()
+        elif not self.fallen:
             falls = self.conductor.falls
             targets = self.conductor.step(self.state)
             if self.conductor.falls != falls:
@@ -415,6 +426,8 @@ class Controller:
             self._client_names.pop(client, None)
         elif isinstance(request, _LimitsReply):
             self._limits_described(request)
+        elif isinstance(request, StepDone):
+            self._servo_step_done(request)
         elif request.type == "get_step_limits" and self._limits_reply is None:
             self._limits_waiting.append((request, reply, client))
         else:
@@ -433,6 +446,10 @@ class Controller:
         try:
             if request.type == "subscribe":
                 result = self._on_subscribe(request, reply, client)
+            elif request.type == "calibrate_servos":
+                result = self._on_calibrate_servos(request, reply)
+                if result is None:
+                    return  # the step runs off the loop; its reply follows (`StepDone`)
             else:
                 result = getattr(self, f"_on_{request.type}")(request)
         except protocol.ProtocolError as error:
@@ -464,6 +481,7 @@ class Controller:
             "limits": self.robot.gait_limits.model_dump(mode="json"),
             "frame_s": self.engine.frame,
             "step_limits_id": self.step_limits_id,
+            "servo_calibration": self.servo_calibration.available,
         }
 
     def _on_set_gait(self, request) -> dict[str, Any]:
@@ -477,6 +495,8 @@ class Controller:
 
     def _on_set_command(self, request) -> dict[str, Any]:
         fields = request.fields
+        if self.servo_calibration.active and any(fields.values()):
+            raise self._calibrating("walk")
         try:
             self.conductor.set_command(Command(fields["vx"], fields["vy"], fields["wz"]))
         except MotionBusyError as error:
@@ -561,6 +581,8 @@ class Controller:
         if "_motion" not in request.fields:
             request = self.prepare(request)
         prepared: PreparedMotion = request.fields["_motion"]
+        if self.servo_calibration.active:
+            raise self._calibrating("play a motion")
         try:
             self.conductor.play(prepared.motion, prepared.angles)
         except MotionBusyError as error:
@@ -582,7 +604,52 @@ class Controller:
     def _on_list_motions(self, request) -> dict[str, Any]:
         return self.motions.listing()
 
+    # -- servo calibration (`link.servo_calibration`) ---------------------------------------------
+
+    def _on_calibrate_servos(self, request, reply: Reply) -> dict[str, Any] | None:
+        """`status` at once; a step off the loop (None: its reply follows)."""
+        calibration = self.servo_calibration
+        action = request.fields["action"]
+        if action == "status":
+            return calibration.status()
+        if action == "start" and not calibration.active and calibration.available:
+            if self.backend.fault is not None:
+                raise protocol.ProtocolError("servos_limp", self.backend.fault, "action")
+            if self.fallen or self.conductor.fallen:
+                raise protocol.ProtocolError(
+                    "calibrating", "the robot has fallen: stand it up before calibrating", "action"
+                )
+            self._stop_motion()
+            self.command = Command()
+        standing = motion_module.standing_pose(self.robot, self.engine.gait)
+        calibration.begin(request, reply, standing)
+        return None
+
+    def _servo_step_done(self, done: StepDone) -> None:
+        """In the loop: a calibration step ended; reply (the loop drives again after one
+        that ended the calibration)."""
+        result = self.servo_calibration.finished(done)
+        if done.error is not None:
+            done.error.request_id = done.request.id
+            message = protocol.failure(done.error)
+        else:
+            message = protocol.reply(done.request, frame=self.engine.frame_index + 1, **result)
+        try:
+            done.reply(message)
+        except Exception:  # a failing reply callback must not stop the robot
+            log.exception("could not answer calibrate_servos")
+
+    @staticmethod
+    def _calibrating(what: str) -> protocol.ProtocolError:
+        return protocol.ProtocolError(
+            "calibrating",
+            f"the servos are being calibrated, so the robot does not {what}: save or cancel "
+            "the calibration first (the studio's Servos tab)",
+        )
+
     def _on_reset(self, request) -> dict[str, Any]:
+        if self.servo_calibration.active:
+            raise self._calibrating("be reset")
         pose = self.conductor.reset()
         try:
             self.backend.reset(pose)
@@ -671,6 +738,7 @@ class Controller:
             "recording": self.recording.status() if self.recording is not None else None,
             "timing": self.timing.as_dict(),
             "fault": self.backend.fault,
+            "calibrating": self.servo_calibration.active,
         }
         return data
 
