@@ -553,13 +553,16 @@ def test_the_robot_sends_the_step_limits_it_walks_with_and_counts_each_change(ro
 
     # The gait's own limits wait until the test has seen the provisional ones (on a loaded
     # machine any fixed delay could pass before the test asks).
-    computed, seen = robot_module.step_limits, threading.Event()
+    # (They are computed in the robot's background process: the wait is on the way there.)
+    background, seen = robot.controller.background, threading.Event()
+    run = background.run
 
-    def after_the_provisional_are_seen(*arguments, **options):
-        seen.wait(PATIENCE)
-        return computed(*arguments, **options)
+    def after_the_provisional_are_seen(function, *arguments):
+        if function is robot_module.step_limits:
+            seen.wait(PATIENCE)
+        return run(function, *arguments)
 
-    monkeypatch.setattr(robot_module, "step_limits", after_the_provisional_are_seen)
+    monkeypatch.setattr(background, "run", after_the_provisional_are_seen)
     trot = gait.preset("trot")
     with connect(robot.port) as client, contextlib.ExitStack() as cleanup:
         cleanup.callback(seen.set)

@@ -9,8 +9,8 @@ import time
 
 import pytest
 
-from quadgait import gait, robots
-from quadgait.link import protocol, scheduling
+from quadgait import gait, robots, scheduling
+from quadgait.link import protocol
 from quadgait.link.robot import Controller
 from quadgait.sim.backend import SimulatedBackend
 

@@ -16,9 +16,7 @@ from quadgait.sim.model import Variation, compile_model
 
 INERTIA = 2e-3
 """kg·m² about the hinge: all of it the rotor's armature (the link has next to no mass)."""
-JOINT = Joint(
-    name="test", lower=-3.0, upper=3.0, max_speed=2.8, max_torque=0.5, no_load_speed=4.0
-)
+JOINT = Joint(name="test", lower=-3.0, upper=3.0, max_speed=2.8, max_torque=0.5, no_load_speed=4.0)
 
 
 def one_joint(figures: Servo, torque: float, timestep: float = 1e-4) -> mujoco.MjModel:

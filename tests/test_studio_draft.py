@@ -98,7 +98,7 @@ def test_a_paw_dragged_out_of_reach_is_refused_said_and_put_back(page):
     view._dragged(2, SimpleNamespace(phase="update", target=SimpleNamespace(position=far)))
     assert not page.notes
     view._dragged(2, SimpleNamespace(phase="end", target=SimpleNamespace(position=far)))
-    (title, body, colour), = page.notes
+    ((title, body, colour),) = page.notes
     assert "rl paw cannot go there" in title and "out of the leg's reach" in body
     assert colour == "orange"
     np.testing.assert_array_equal(tab.slider_angles(), before)
@@ -172,5 +172,5 @@ def test_a_draft_played_on_the_3d_robot_goes_through_its_trajectory_without_the_
 def test_without_key_poses_scrubbing_says_what_to_do_and_shows_nothing(page):
     page.tab.scrub(0.5)
     assert not page.tab.view.on
-    (title, body, _colour, _seconds), = page.notes
+    ((title, body, _colour, _seconds),) = page.notes
     assert "cannot be played" in title and "no key pose" in body

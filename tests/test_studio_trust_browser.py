@@ -228,6 +228,7 @@ def test_values_figures_and_plot_labels_are_shown_whole_at_both_window_sizes(pag
         page.get_by_role("tab", name="Live").click()
         page.get_by_text("body roll and pitch, degrees").wait_for()
         page.wait_for_timeout(1000)
+
         # uPlot centres a y label on its tick: one at the top of the scale needs half its
         # height (6 px) above the plot area.
         def plot_tops() -> list[int]:

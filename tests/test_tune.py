@@ -319,9 +319,7 @@ STOP_MOMENTS = {
 
 
 @pytest.mark.parametrize("moment", STOP_MOMENTS)
-def test_ctrl_c_at_any_moment_stops_with_status_130_and_leaves_a_readable_study(
-    tmp_path, moment
-):
+def test_ctrl_c_at_any_moment_stops_with_status_130_and_leaves_a_readable_study(tmp_path, moment):
     output = tmp_path / "best.yaml"
     marker, options = STOP_MOMENTS[moment]
     verify = [] if moment == "during the verification" else ["--no-verify"]
@@ -452,7 +450,6 @@ def test_a_trial_asked_when_other_workers_already_filled_the_study_is_dropped(tm
     assert shared.trials[first.number].state == RUNNING
 
 
-
 def test_a_worker_waits_for_the_last_trials_of_another_and_runs_them_again_if_it_dies(tmp_path):
     # The study is full only while another worker's trial runs: this worker must not end there
     # (a kill a moment later would leave the study one short, as a CI run saw); it waits, and
@@ -476,6 +473,7 @@ def test_a_worker_waits_for_the_last_trials_of_another_and_runs_them_again_if_it
     every = trials(url)
     assert [t.state for t in every].count(COMPLETE) == 3
     assert every[held.number].state == FAIL
+
 
 # --- PostgreSQL: several workers, one study -------------------------------------------------
 
@@ -590,8 +588,16 @@ def _workers(tmp_path, storage_url: str, *options: str) -> list[subprocess.Popen
     return [
         subprocess.Popen(
             tune_command(
-                *SLOW_BATCHES, "--batch", batch, *options, "--storage", storage_url,
-                "--study", "shared", "-o", str(tmp_path / f"{name}.yaml"),
+                *SLOW_BATCHES,
+                "--batch",
+                batch,
+                *options,
+                "--storage",
+                storage_url,
+                "--study",
+                "shared",
+                "-o",
+                str(tmp_path / f"{name}.yaml"),
             ),
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,

@@ -29,12 +29,18 @@ starts 1 s before the 32-bit microsecond clock wraps, so scripts meet the wrap.
 from __future__ import annotations
 
 import contextlib
+import json
+import os
+import signal
 import socket
 import struct
+import subprocess
+import sys
 import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 COMMANDS = {
     5: "PWM",  # set_PWM_dutycycle(gpio, dutycycle)
@@ -187,9 +193,15 @@ def parse_script(text: str) -> list[tuple[str, tuple]] | int:
 
 class StandInPigpiod:
     """pigpiod on 127.0.0.1:`port` (0: a free one; `port` says which). Use as a context manager,
-    or `start` and `stop`."""
+    or `start` and `stop`.
 
-    def __init__(self, port: int = 0) -> None:
+    `realtime`: answer at real-time priority where the system allows it (SCHED_FIFO), as a
+    loaded machine would otherwise delay the replies far beyond what pigpiod, a C daemon, ever
+    takes (a browser beside it starved the stand-in for over 100 ms, and the robot's watchdog
+    rightly fired)."""
+
+    def __init__(self, port: int = 0, realtime: bool = False) -> None:
+        self.realtime = realtime
         self._listener = socket.create_server(("127.0.0.1", port))
         self.port = self._listener.getsockname()[1]
         self.commands: list[Command] = []
@@ -264,6 +276,9 @@ class StandInPigpiod:
             number += 1
 
     def _serve(self, connection: socket.socket, number: int) -> None:
+        if self.realtime and hasattr(os, "sched_setscheduler"):
+            with contextlib.suppress(OSError):  # (this thread only, on Linux)
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(20))
         try:
             while True:
                 header = _receive(connection, 16)
@@ -479,3 +494,72 @@ def _hang_up(connection: socket.socket) -> None:
     with contextlib.suppress(OSError):  # not connected (any more)
         connection.shutdown(socket.SHUT_RDWR)
     connection.close()
+
+
+# -- in a process of its own ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Logged:
+    """One command as `StandInPigpiodProcess` logged it."""
+
+    name: str
+    p1: int
+    p2: int
+
+
+class StandInPigpiodProcess:
+    """The stand-in in a process of its own, at real-time priority where allowed: its replies
+    then never wait for this process's interpreter lock (a test that drives a browser holds it
+    for tens of ms at a time, decoding pictures and messages, and a real pigpiod, a C daemon,
+    answers in microseconds). Its commands are read when it stops (`named`, after the `with`)."""
+
+    def __init__(self, log: Path) -> None:
+        self.log = Path(log)
+        self.port = 0
+        self._process: subprocess.Popen | None = None
+        self._commands: list[Logged] | None = None
+
+    def __enter__(self) -> StandInPigpiodProcess:
+        self._process = subprocess.Popen(
+            [sys.executable, __file__, str(self.log)], stdout=subprocess.PIPE, text=True
+        )
+        line = self._process.stdout.readline()
+        if not line.startswith("port "):
+            raise RuntimeError(f"the stand-in pigpiod did not start: {line!r}")
+        self.port = int(line.split()[1])
+        return self
+
+    def __exit__(self, *_) -> None:
+        self.stop()
+
+    def stop(self) -> None:
+        if self._process is not None and self._process.poll() is None:
+            self._process.send_signal(signal.SIGTERM)
+            self._process.wait(timeout=30)
+
+    def named(self, *names: str) -> list[Logged]:
+        """The commands of these names, in order (once stopped)."""
+        if self._commands is None:
+            self.stop()
+            self._commands = [Logged(*entry) for entry in json.loads(self.log.read_text())]
+        return [command for command in self._commands if command.name in names]
+
+
+def _serve_alone(log: str) -> None:
+    daemon = StandInPigpiod(realtime=True)
+    stopped = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stopped.set())
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # (the test's Ctrl-C is for the robot)
+    daemon.start()
+    print(f"port {daemon.port}", flush=True)
+    while not stopped.wait(0.2):
+        pass
+    daemon.stop()
+    with daemon.changed:
+        logged = [[command.name, command.p1, command.p2] for command in daemon.commands]
+    Path(log).write_text(json.dumps(logged))
+
+
+if __name__ == "__main__":
+    _serve_alone(sys.argv[1])

@@ -21,11 +21,7 @@ from quadgait import gait as gait_module
 from quadgait import motion, stopping
 from quadgait.hardware.servo_guide import Guide
 from quadgait.studio.scene import Floor, RobotView
-from quadgait.studio.servo_calibration import CalibrationControls
-
-LIFT = 0.05
-"""m the torso is drawn above the height at which its lowest paw would touch the floor."""
-MARKER = (230, 160, 0)
+from quadgait.studio.servo_calibration import LIFT, MARKER, CalibrationControls
 
 
 class GuidePage:
@@ -46,7 +42,6 @@ class GuidePage:
             "/joint", radius=0.07 * size, color=MARKER, position=(0.0, 0.0, 0.0)
         )
         self._size = size
-        self._torso = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
         gui = self.server.gui
         self.title = gui.add_markdown(f"## Servo calibration: {robot.title}")
         self.controls = CalibrationControls(
@@ -68,13 +63,9 @@ class GuidePage:
         """The reference pose, lifted, with the marker on the joint being calibrated, and the
         camera on it."""
         pose = np.asarray(report["reference"], dtype=float)
-        paws = self.view.paws(self._torso, pose)
-        torso = self._torso.copy()
-        torso[2] = LIFT - paws[:, 2].min() + self.guide.robot.paw_radius
+        torso = self.view.resting_torso(pose, lift=LIFT)
         self.view.show(torso, pose)
-        model, data = self.view.model, self.view.data
-        joint = model.joint(report["joint"])
-        anchor = np.asarray(data.xanchor[joint.id], dtype=float)
+        anchor = self.view.anchor(torso, pose, report["joint"])
         self.marker.position = tuple(anchor)
         # Seen from in front and to the leg's side, a little above: the leg and its joint
         # in view, the body behind them.

@@ -83,7 +83,6 @@ def _replay(arguments: argparse.Namespace) -> int | None:
     )
 
 
-
 def studio_replay(
     run: record.RecordedRun,
     port: int = 8080,

@@ -135,6 +135,7 @@ def _robot(arguments: argparse.Namespace) -> int:
         priority=_realtime(arguments),
         servo_guide=guide,
     )
+    controller.background.start()  # (its imports now, not when the first studio connects)
     if arguments.record:
         try:
             controller.start_recording(Path(arguments.record))

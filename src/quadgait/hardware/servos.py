@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from quadgait import motion as motion_module
+from quadgait import scheduling
 from quadgait.backend import Backend, BodyState
 from quadgait.robots import Robot
 
@@ -374,7 +375,10 @@ class ServoBackend(Backend):
             self._sleep(max(0.0, deadline - self._clock()))
 
     def _watch(self) -> None:
-        """The in-process watchdog: limp when the loop stops sending frames."""
+        """The in-process watchdog: limp when the loop stops sending frames. At real-time
+        priority where allowed, as the loop: an ordinary thread preempted while it holds the
+        interpreter's lock would hold up the loop too."""
+        scheduling.raise_priority("the servo watchdog")
         period = min(self.frame, self.watchdog / 4)
         while not self._closed.wait(period):
             with self._lock:

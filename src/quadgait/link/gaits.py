@@ -3,14 +3,15 @@
 Two kinds: the gaits shipped with quadgait, and those saved on the robot (a folder, one YAML
 file each; a saved gait hides a shipped one of the same name). `listing` marks each with
 whether this robot can walk it and, if not, why not — computed (`feasibility.walkable`, tens
-of ms a gait), kept per file until the file changes, and meant to be called off the control
-loop.
+of ms a gait; by `judge`, which the robot runs in its background process, `link.background`),
+kept per file until the file changes, and meant to be called off the control loop.
 """
 
 from __future__ import annotations
 
 import logging
 import threading
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -27,11 +28,16 @@ log = logging.getLogger("quadgait.robot")
 
 
 class GaitShelf:
-    """The robot's shipped and saved gaits (`folder`: where gaits are saved; None: nowhere)."""
+    """The robot's shipped and saved gaits (`folder`: where gaits are saved; None: nowhere).
 
-    def __init__(self, robot: Robot, folder: Path | None) -> None:
+    `run(function, *arguments)` runs the judgement of each gait (by default here)."""
+
+    def __init__(
+        self, robot: Robot, folder: Path | None, run: Callable[..., Any] | None = None
+    ) -> None:
         self.robot = robot
         self.folder = folder
+        self._run = run or (lambda function, *arguments: function(*arguments))
         self._verdicts: dict[tuple[str, float], dict[str, Any]] = {}
         self._lock = threading.Lock()
 
@@ -105,12 +111,17 @@ class GaitShelf:
         with self._lock:
             known = self._verdicts.get(key)
         if known is None:
-            try:
-                verdict = walkable(self.robot, gait_module.load(path))
-                ok, why_not = verdict.ok, verdict.why_not
-            except (DataFileError, gait_module.GaitError) as error:  # a broken file on the robot
-                ok, why_not = False, f"the file does not load: {error}"
-            known = {"walkable": ok, "why_not": why_not}
+            known = self._run(judge, self.robot, path)
             with self._lock:
                 self._verdicts[key] = known
         return {"name": path.stem, "source": source, **known}
+
+
+def judge(robot: Robot, path: Path) -> dict[str, Any]:
+    """Whether `robot` can walk the gait in the file at `path`, and why not."""
+    try:
+        verdict = walkable(robot, gait_module.load(path))
+        ok, why_not = verdict.ok, verdict.why_not
+    except (DataFileError, gait_module.GaitError) as error:  # a broken file on the robot
+        ok, why_not = False, f"the file does not load: {error}"
+    return {"walkable": ok, "why_not": why_not}

@@ -18,8 +18,8 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from quadgait import scheduling
 from quadgait.gait import Gait
-from quadgait.link import scheduling
 from quadgait.record import Recorder, RecordingError, channels
 
 if TYPE_CHECKING:

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from quadgait import calibration as calibration_module
-from quadgait import measure
+from quadgait import measure, scheduling
 from quadgait import motion as motion_module
 from quadgait.backend import Backend, BodyState
 from quadgait.command import DIRECTIONS, Command
@@ -52,7 +52,8 @@ from quadgait.engine import Engine, PreparedGaits
 from quadgait.feasibility import StepLimits, largest_command, step_limits
 from quadgait.gait import Gait, GaitError
 from quadgait.gait_arrays import GaitArrays
-from quadgait.link import protocol, scheduling
+from quadgait.link import protocol
+from quadgait.link.background import Background
 from quadgait.link.gaits import GaitShelf
 from quadgait.link.motions import MotionShelf, PreparedMotion
 from quadgait.link.recording import RecordingShelf, RobotRecording
@@ -182,10 +183,12 @@ class Controller:
         self.robot = robot
         self.engine = Engine(robot, gait)
         self.backend = backend
-        self.gaits = GaitShelf(robot, gait_store)
+        # The costly work off the loop, in a process of its own (`link.background`).
+        self.background = Background()
+        self.gaits = GaitShelf(robot, gait_store, run=self.background.run)
         self.motions = MotionShelf(robot)
         self.realtime = realtime
-        self.priority = priority  # ask for real-time scheduling of the loop (`link.scheduling`)
+        self.priority = priority  # ask for real-time scheduling of the loop (`quadgait.scheduling`)
         # The walk and the fixed motions: which drives the joints each frame, and the command.
         self.conductor = Conductor(robot, self.engine)
         # Dead reckoning of the applied walk command through the gait's calibration (paper §8):
@@ -202,7 +205,7 @@ class Controller:
         self._subscribers: dict[int, Subscriber] = {}
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        # Off the loop: each new gait's own step limits (45 ms, at a lower priority), and the
+        # Off the loop: each new gait's own step limits (45 ms, in `background`), and the
         # `get_step_limits` fields of the provisional ones it runs with until then (0.5 ms).
         self._refiner = ThreadPoolExecutor(1, "step-limits", initializer=scheduling.background)
         self._describer = ThreadPoolExecutor(
@@ -261,6 +264,7 @@ class Controller:
             self.stop_recording()
         self._refiner.shutdown(wait=False, cancel_futures=True)
         self._describer.shutdown(wait=False, cancel_futures=True)
+        self.background.close()
 
     def submit(self, request: protocol.Request, reply: Reply, client: int = 0) -> None:
         """Queue a request for the loop, which handles it between frames, as soon as it can;
@@ -528,7 +532,12 @@ class Controller:
                 time.sleep(wait)
                 if self._switches != switch:
                     return  # another gait runs already: its own refinement is queued
-            limits = step_limits(self.robot, arrays)
+            try:  # (45 ms in the background process: the loop's threads only wait)
+                limits = self.background.run(step_limits, self.robot, arrays)
+            except RuntimeError:  # stopping, or the background process broke
+                if not self._stop.is_set():
+                    log.exception("the step limits of %s could not be computed", arrays)
+                return
             reply = step_limits_reply(arrays, limits, final=True)
             self._requests.put((_LimitsReply(switch, reply, limits), None, 0))
 

@@ -25,8 +25,8 @@ from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-from quadgait import stopping
-from quadgait.link import protocol, scheduling
+from quadgait import scheduling, stopping
+from quadgait.link import protocol
 from quadgait.link.robot import PREPARED, Controller
 
 log = logging.getLogger("quadgait.server")

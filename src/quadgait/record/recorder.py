@@ -77,7 +77,7 @@ class Recorder:
     given in (`world`, or `body`). `start_ns`: the log time of time 0 (ns since the Unix
     epoch; now by default). `buffer_frames`: frames the buffer holds before dropping.
     `writer_setup`: called first in the writer thread (a real-time caller makes it an ordinary
-    thread there: `quadgait.link.scheduling.background`).
+    thread there: `quadgait.scheduling.background`).
     """
 
     def __init__(

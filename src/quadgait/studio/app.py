@@ -40,6 +40,7 @@ from quadgait.studio.panel import ControlPanel
 from quadgait.studio.recording import RecordButton
 from quadgait.studio.replay import ReplaySession
 from quadgait.studio.scene import Scene
+from quadgait.studio.servo_calibration import LIFT, ServosTab
 from quadgait.studio.session import TELEMETRY_RATE, Refusal, Session
 from quadgait.studio.timeline import Timeline
 
@@ -194,6 +195,16 @@ class Studio:
                 where=lambda: session.state.get("torso"),
                 on_switch=self._show_status,
             )
+        with self.panel.tabs.add_tab("Servos", viser.Icon.ADJUSTMENTS):
+            live = self.replay is None
+            self.servos = ServosTab(
+                gui,
+                self.server.scene,
+                self.scene.view,
+                client=lambda: session.client if live else None,
+                available=live and bool(session.info.get("servo_calibration")),
+                on_change=self._show_status,
+            )
         # Both panels docked, one at each edge: the 3D view is the space between them, so no
         # panel covers the robot at any window size (the camera aims at its middle).
         gui.main_panel.dock_right()
@@ -267,10 +278,16 @@ class Studio:
     def _on_telemetry(self, message: dict[str, Any]) -> None:
         now = time.monotonic()
         self.live.add(message)
-        if not self._drafting() and not self.preview.on and message.get("torso") is not None:
-            if message.get("odometry") is not None:
-                self.scene.paths.add(message["torso"], message["odometry"])
-            self.scene.show(np.asarray(message["torso"]), np.asarray(message["joints"]))
+        torso = message.get("torso")
+        joints = message.get("joints")
+        if not self._drafting() and not self.preview.on and joints is not None:
+            if torso is not None and message.get("odometry") is not None:
+                self.scene.paths.add(torso, message["odometry"])
+            if torso is None:  # a real robot: level, where its odometry says, paws down
+                lift = LIFT if message.get("calibrating") else 0.0
+                odometry = message.get("odometry")
+                torso = self.scene.view.resting_torso(np.asarray(joints), odometry, lift)
+            self.scene.show(np.asarray(torso), np.asarray(joints))
         if self._due("live", now):
             self.live_plots.draw()
         if self._due("timing", now):
@@ -332,6 +349,8 @@ class Studio:
             condition = "⛔ **disconnected** — reconnecting…"
         elif state.get("fault"):
             condition = f"⛔ **servos limp**: {state['fault']}"
+        elif state.get("calibrating"):
+            condition = "🔧 **calibrating its servos** (Servos tab): it does not walk"
         elif session.fallen:
             condition = "⚠️ **fallen** — press Reset"
         elif self._drafting():
@@ -357,7 +376,7 @@ class Studio:
         odometry = odometry_text(state, self.scene.paths.error())
         if odometry:
             lines.append(odometry)
-        if not session.driven and session.connected:
+        if not session.driven and session.connected and not state.get("calibrating"):
             lines.append(
                 "**To walk**: click the 3D view and hold **W** (S back, A/D sideways, Q/E "
                 "turn; let go to stop), or open the **Drive** tab."

@@ -46,6 +46,8 @@ class RobotView:
         self.model = compile_model(robot)
         self.data = mujoco.MjData(self.model)
         self._reckoning = mujoco.MjData(self.model)  # for `paws`, on another thread than `show`
+        self._anchoring = mujoco.MjData(self.model)  # for `anchor`, on yet another
+        self._anchor_lock = threading.Lock()
         self._paws = [self.model.site(f"{name}_paw").id for name in LEG_NAMES]
         self._frames: list[tuple[int, viser.FrameHandle]] = []
         scene = server.scene
@@ -81,6 +83,27 @@ class RobotView:
         data.qpos[7:] = joints
         mujoco.mj_kinematics(self.model, data)
         return data.site_xpos[self._paws].copy()
+
+    def anchor(self, torso: np.ndarray, joints: np.ndarray, joint: str) -> np.ndarray:
+        """Where joint `joint` (its name) is in the world (3,) at this pose, drawing nothing."""
+        with self._anchor_lock:
+            data = self._anchoring
+            data.qpos[:7] = torso
+            data.qpos[7:] = joints
+            mujoco.mj_kinematics(self.model, data)
+            return np.asarray(data.xanchor[self.model.joint(joint).id], dtype=float).copy()
+
+    def resting_torso(
+        self, joints: np.ndarray, odometry: np.ndarray | None = None, lift: float = 0.0
+    ) -> np.ndarray:
+        """A torso pose (7,) for a body that does not measure its own (a real robot): level,
+        where its `odometry` (x, y, yaw) says, at the height at which its lowest paw touches
+        the floor, or `lift` m above it (a robot lifted for its servos' calibration)."""
+        x, y, yaw = (0.0, 0.0, 0.0) if odometry is None else (float(v) for v in odometry[:3])
+        torso = np.array([0.0, 0.0, 0.0, np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+        lowest = self.paws(torso, joints)[:, 2].min()
+        torso[:3] = x, y, lift - lowest + self.robot.paw_radius
+        return torso
 
 
 class PawTraces:

@@ -14,11 +14,16 @@ guide itself. Every button waits while the servos move; a press during a move is
 
 from __future__ import annotations
 
+import contextlib
 import threading
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 import viser
+
+from quadgait.link.client import RobotClient, RobotError
+from quadgait.studio.scene import RobotView
 
 NUDGES = (0.2, 1.0, 5.0)
 """Degrees the nudge buttons move a joint: small, normal, large."""
@@ -29,6 +34,19 @@ INTRO = (
     "Calibrate this robot's twelve servos, joint by joint. **Lift the robot so its paws hang "
     "free** first: the legs move to the reference pose, and the robot does not walk until you "
     "Save or Cancel."
+)
+LIFT = 0.05
+"""m a robot being calibrated is drawn above the floor (it hangs lifted; a real robot does
+not measure its torso's pose)."""
+MARKER = (230, 160, 0)
+"""The colour of the marker on the joint being calibrated."""
+NO_SERVOS = (
+    "**Servo calibration is for a real robot**, and this one's servos are simulated (or "
+    "recorded): there is nothing to calibrate. To calibrate a Stanford Pupper or a robot on "
+    "Dynamixel servos, start it and open the studio on it:\n\n"
+    "`quadgait robot --robot pupper --backend pupper --servos my-servos.yaml`  \n"
+    "`quadgait studio --robot 127.0.0.1:7710`\n\n"
+    "docs/hardware.md walks through it."
 )
 
 Act = Callable[..., dict[str, Any]]
@@ -193,3 +211,62 @@ class CalibrationControls:
         self.start.visible = self._startable and not started
         for control in self._guiding:
             control.visible = started
+
+
+class ServosTab:
+    """The studio's Servos tab: the calibration of a real robot's servos, each step the
+    robot's `calibrate_servos` (docs/protocol.md), with a marker on the joint in the 3D view.
+    A robot without servos to calibrate (simulated, or a recording) gets a note saying how to
+    calibrate a real one."""
+
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        scene: viser.SceneApi,
+        view: RobotView,
+        client: Callable[[], RobotClient | None],
+        available: bool,
+        on_change: Callable[[], None] = lambda: None,
+    ) -> None:
+        self.view, self._client, self._on_change = view, client, on_change
+        self.controls: CalibrationControls | None = None
+        self.calibrating = False
+        if not available:
+            gui.add_markdown(NO_SERVOS)
+            return
+        size = float(view.robot.body.size[0])
+        self.marker = scene.add_icosphere(
+            "/calibration/joint", radius=0.07 * size, color=MARKER, visible=False
+        )
+        # The joint's name beside it, drawn over everything (a hip's axis is inside the body).
+        self.label = scene.add_label(
+            "/calibration/name", "", visible=False, depth_test=False, anchor="bottom-left"
+        )
+        self.controls = CalibrationControls(gui, self._act, on_report=self._mark)
+        with contextlib.suppress(ValueError):  # a calibration under way (a studio restarted)
+            self.controls.show(self._act("status"))
+
+    def _act(self, action: str, **fields: Any) -> dict[str, Any]:
+        client = self._client()
+        if client is None:
+            raise ValueError("not connected to the robot")
+        try:
+            result = client.calibrate_servos(action, **fields)
+        except RobotError as error:
+            raise ValueError(error.message) from None
+        except (ConnectionError, TimeoutError, OSError) as error:
+            raise ValueError(f"the robot did not answer: {error}") from None
+        self.calibrating = bool(result["calibrating"])
+        self._on_change()
+        return result["calibration"]
+
+    def _mark(self, report: dict[str, Any]) -> None:
+        """The marker on the joint being calibrated, where the robot holds the reference pose."""
+        shown = bool(report["started"]) and not report["finished"]
+        if shown:
+            pose = np.asarray(report["reference"], dtype=float)
+            torso = self.view.resting_torso(pose, lift=LIFT)
+            anchor = tuple(self.view.anchor(torso, pose, report["joint"]))
+            self.marker.position = self.label.position = anchor
+            self.label.text = f"◀ {report['joint']}"
+        self.marker.visible = self.label.visible = shown

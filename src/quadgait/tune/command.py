@@ -172,9 +172,7 @@ def run(arguments: argparse.Namespace) -> int:
         started = time.monotonic()
         bar = _bar(settings, done, arguments.quiet)
         try:
-            study.work(
-                settings, the_study, bar.update if bar else None, lambda: stop.requested
-            )
+            study.work(settings, the_study, bar.update if bar else None, lambda: stop.requested)
         finally:
             if bar:
                 bar.close()

@@ -4,10 +4,12 @@ On a busy machine an ordinary thread waits for the scheduler, and a frame starts
 browser rendering the studio's 3D view in software (no GPU) keeps both cores of a small machine
 busy, and the robot then missed 0.6% of its frames. Linux's SCHED_FIFO runs a thread ahead of
 every ordinary one. `quadgait robot` asks for it for its control loop and for the link's
-thread, where the system allows it (root, CAP_SYS_NICE, or an `rtprio` limit in
-/etc/security/limits.conf); elsewhere it runs as before and says so once in its log. Threads
-started for background work (the step limits, a recording's writer) go back to ordinary
-scheduling, niced, so that they never compete with the loop.
+thread (and a real robot's servo watchdog), where the system allows it (root, CAP_SYS_NICE, or
+an `rtprio` limit in /etc/security/limits.conf); elsewhere it runs as before and says so once
+in its log. Threads started for background work (a recording's writer, the step limits'
+replies) go back to ordinary scheduling, niced, so that they never compete with the loop; the
+costly work itself runs in a process of its own (`quadgait.link.background`), since a thread
+preempted while it holds the interpreter's lock holds up the loop as well.
 """
 
 from __future__ import annotations
