@@ -70,20 +70,28 @@ def read_line(process: subprocess.Popen, seconds: float = 90.0) -> str:
     return process.stdout.readline()
 
 
+def start(command: list[str], cwd, said: str) -> tuple[subprocess.Popen, str]:
+    """Run `command` (output to a pipe) until it says `said`: the process and that line."""
+    process = subprocess.Popen(
+        command, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    try:
+        line = read_line(process)
+        while said not in line:
+            assert process.poll() is None, line
+            line = read_line(process)
+    except BaseException:
+        process.kill()
+        raise
+    return process, line
+
+
 def test_the_robot_command_starts_safely_walks_on_request_and_lies_down_on_ctrl_c(tmp_path):
     with StandInPigpiod() as daemon:
-        process = subprocess.Popen(
-            robot_command(daemon, "--servos", str(EXAMPLE)),
-            cwd=tmp_path,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
+        process, line = start(
+            robot_command(daemon, "--servos", str(EXAMPLE)), tmp_path, "listening on"
         )
         try:
-            line = read_line(process)
-            while "listening on" not in line:
-                assert process.poll() is None, line
-                line = read_line(process)
             port = int(line.rsplit(":", 1)[1])
             # Listening only after the safe start: from the rest pose to the standing pose.
             started = angles_sent(daemon)

@@ -29,7 +29,7 @@ from studio_browser import (  # noqa: F401 - pytestmark: the skip mark
     robot_pixels,
     screenshot,
 )
-from test_hardware_robot import CALIBRATION, EXAMPLE, ROBOT, angles_sent, read_line, robot_command
+from test_hardware_robot import CALIBRATION, EXAMPLE, ROBOT, angles_sent, robot_command, start
 
 
 @pytest.fixture
@@ -47,18 +47,8 @@ def pupper_robot(tmp_path):
             for arg in robot_command(daemon, "--servos", str(servos))
             if arg != "--no-realtime-priority"
         ]
-        process = subprocess.Popen(
-            command,
-            cwd=tmp_path,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-        )
+        process, line = start(command, tmp_path, "listening on")
         try:
-            line = read_line(process)
-            while "listening on" not in line:
-                assert process.poll() is None, line
-                line = read_line(process)
             yield daemon, int(line.rsplit(":", 1)[1]), servos, process
         finally:
             if process.poll() is None:
@@ -71,26 +61,8 @@ def pupper_robot(tmp_path):
 
 def start_studio(robot_port: int, cwd) -> tuple[subprocess.Popen, str]:
     """`quadgait studio --robot 127.0.0.1:PORT` and the URL it says to open."""
-    studio = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "quadgait",
-            "studio",
-            "--robot",
-            f"127.0.0.1:{robot_port}",
-            "--port",
-            str(free_port()),
-        ],
-        cwd=cwd,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    line = read_line(studio)
-    while "open http" not in line:
-        assert studio.poll() is None, line
-        line = read_line(studio)
+    command = [sys.executable, "-m", "quadgait", "studio", "--robot", f"127.0.0.1:{robot_port}"]
+    studio, line = start([*command, "--port", str(free_port())], cwd, "open http")
     return studio, line.split("open ", 1)[1].split()[0]
 
 

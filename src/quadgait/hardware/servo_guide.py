@@ -118,21 +118,6 @@ class Step:
     confirmed: bool = False
 
 
-ACTIONS = (
-    "status",
-    "start",
-    "nudge",
-    "offset",
-    "test",
-    "confirm",
-    "next",
-    "back",
-    "save",
-    "cancel",
-)
-"""What a person can ask of the guide (`Guide.act`), in the order a calibration uses them."""
-
-
 class Guide:
     """Calibrate a real robot's servos joint by joint (this module's docstring).
 
@@ -284,36 +269,30 @@ class Guide:
         self.body.move_to(standing, seconds=2.0)
 
     def act(self, action: str, standing: np.ndarray, **fields: object) -> dict:
-        """Do what a person asked (`ACTIONS`; `nudge` and `offset` take `degrees`, `confirm`
-        takes `as_expected`); blocks while the servos move. `save` writes the file, stands the
-        robot (`standing`) and compares its paws; `save` and `cancel` end the calibration.
-        Returns `report()`; raises `HardwareError` (naming the field) for what cannot be
-        done."""
-        if action not in ACTIONS:
-            raise HardwareError(f"action must be one of {', '.join(ACTIONS)}", field="action")
+        """Do what a person asked (`status`, `start`, `nudge` and `offset` with `degrees`,
+        `test`, `confirm` with `as_expected`, `next`, `back`, `save`, `cancel`); blocks while
+        the servos move. `save` writes the file, stands the robot (`standing`) and compares its
+        paws; `save` and `cancel` end the calibration. Returns `report()`; raises
+        `HardwareError` (naming the field) for what cannot be done."""
+        steps = {
+            "status": lambda: None,
+            "start": self.start,
+            "nudge": lambda: self.nudge(float(fields.get("degrees", 0.0))),  # type: ignore[arg-type]
+            "offset": lambda: self.set_offset(float(fields.get("degrees", 0.0))),  # type: ignore[arg-type]
+            "test": self.test_move,
+            "confirm": lambda: self.confirm(bool(fields.get("as_expected", True))),
+            "next": self.next,
+            "back": self.back,
+            "save": lambda: self._save_and_check(standing),
+            "cancel": lambda: self.cancel(standing),
+        }
+        if action not in steps:
+            raise HardwareError(f"action must be one of {', '.join(steps)}", field="action")
         if action not in ("status", "start") and not self.started:
             raise HardwareError(
                 "the servo calibration has not started (action start)", field="action"
             )
-        if action == "start":
-            self.start()
-        elif action in ("nudge", "offset"):
-            degrees = float(fields.get("degrees", 0.0))  # type: ignore[arg-type]
-            self.nudge(degrees) if action == "nudge" else self.set_offset(degrees)
-        elif action == "test":
-            self.test_move()
-        elif action == "confirm":
-            self.confirm(bool(fields.get("as_expected", True)))
-        elif action == "next":
-            self.next()
-        elif action == "back":
-            self.back()
-        elif action == "save":
-            self.save()
-            self.checked = self.check(standing)
-            self.started = False
-        elif action == "cancel":
-            self.cancel(standing)
+        steps[action]()
         return self.report()
 
     def report(self) -> dict:
@@ -340,6 +319,11 @@ class Guide:
 
     def close(self) -> None:
         self.body.close()
+
+    def _save_and_check(self, standing: np.ndarray) -> None:
+        self.save()
+        self.checked = self.check(standing)
+        self.started = False
 
     def _joint_open(self) -> None:
         if self.finished:
