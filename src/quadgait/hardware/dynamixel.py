@@ -289,6 +289,7 @@ class DynamixelServos(Servos):
     docstring). `device` and `baud` override the calibration file's."""
 
     feedback = True
+    realtime = False  # the SDK waits for each reply by polling the port without sleeping
 
     def __init__(
         self, calibration: Calibration, device: str | None = None, baud: int | None = None

@@ -67,6 +67,10 @@ class Servos(abc.ABC):
 
     feedback: bool = False
     """Whether `positions` measures the joints (bus servos do; hobby PWM servos don't)."""
+    realtime: bool = True
+    """Whether they may be driven from a thread at real-time priority. Not a library that
+    busy-waits on its port for replies: at SCHED_FIFO it starves the kernel's threads that
+    bring it the bytes it waits for (the Dynamixel SDK; docs/performance.md)."""
 
     @abc.abstractmethod
     def open(self) -> None:
@@ -376,9 +380,11 @@ class ServoBackend(Backend):
 
     def _watch(self) -> None:
         """The in-process watchdog: limp when the loop stops sending frames. At real-time
-        priority where allowed, as the loop: an ordinary thread preempted while it holds the
-        interpreter's lock would hold up the loop too."""
-        scheduling.raise_priority("the servo watchdog")
+        priority where allowed, as the loop (an ordinary thread preempted while it holds the
+        interpreter's lock would hold up the loop too), unless the servos must not be driven
+        so (`Servos.realtime`)."""
+        if self.servos.realtime:
+            scheduling.raise_priority("the servo watchdog")
         period = min(self.frame, self.watchdog / 4)
         while not self._closed.wait(period):
             with self._lock:
