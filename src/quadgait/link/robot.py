@@ -536,7 +536,7 @@ class Controller:
                 limits = self.background.run(step_limits, self.robot, arrays)
             except RuntimeError:  # stopping, or the background process broke
                 if not self._stop.is_set():
-                    log.exception("the step limits of %s could not be computed", arrays)
+                    log.exception("the new gait's own step limits could not be computed")
                 return
             reply = step_limits_reply(arrays, limits, final=True)
             self._requests.put((_LimitsReply(switch, reply, limits), None, 0))
