@@ -230,7 +230,6 @@ class ServosTab:
     ) -> None:
         self.view, self._client, self._on_change = view, client, on_change
         self.controls: CalibrationControls | None = None
-        self.calibrating = False
         if not available:
             gui.add_markdown(NO_SERVOS)
             return
@@ -256,7 +255,6 @@ class ServosTab:
             raise ValueError(error.message) from None
         except (ConnectionError, TimeoutError, OSError) as error:
             raise ValueError(f"the robot did not answer: {error}") from None
-        self.calibrating = bool(result["calibrating"])
         self._on_change()
         return result["calibration"]
 
