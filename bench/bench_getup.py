@@ -13,11 +13,12 @@ acts: `quadgait.conductor` sees the fall (`measure.has_fallen` while walking, or
 lets the body come to rest, plays the get-up that fits how it lies and stands.
 
 Measured per fall, from the frame the fall was seen: how it lay when the get-up started (side,
-side mirrored for the left, back, or upright enough for `stand`), the get-ups tried, and whether
-and when it was *up*: back to walking after the get-up and the move to the gait's standing
-pose, upright (roll and pitch within 20°), not fallen by the walk's measure, all four paws
-bearing load. The summary: the share up within 3 s (the issue's aim: 95%) and within the run's
-limit, the times' median and 90th percentile, and the share per lying pose. Figures are
+back, or nose down on its head (front); mirrored where it lay turned to its left; or upright
+enough for `stand`), the get-ups tried, and whether and when it was *up*: back to walking
+after the get-up and the move to the gait's standing pose, upright (roll and pitch within 20°),
+not fallen by the walk's measure, all four paws bearing load. The summary: the share up within
+3 s (the issue's aim: 95%) and within the run's limit, the times' median and 90th percentile,
+and the share per lying pose. Figures are
 printed, never asserted by the tests.
 """
 
@@ -55,6 +56,7 @@ PUSH_SECONDS = 0.1
 PUSH_FORCE = (6.0, 10.0)
 """N: the first push's range (the ERS-210 weighs about 1.4 kg: 0.4-0.7 of its weight)."""
 UPRIGHT = np.radians(20.0)
+ROBOT_FOR_NAMES = robots.load("ers210")
 
 
 @dataclass
@@ -106,9 +108,10 @@ class Run:
 
 def how_it_lies(torso: np.ndarray) -> str:
     how = motion.lying(torso)
-    if how == "side":
-        return "side" if yaw_roll_pitch(torso[3:7])[1] >= 0 else "side (left: mirrored)"
-    return how or "upright enough (stand)"
+    if how is None:
+        return "upright enough (stand)"
+    name = motion.get_up(ROBOT_FOR_NAMES, torso).name
+    return f"{how} (left: mirrored)" if name.endswith("(mirrored)") else how
 
 
 def up(state_torso: np.ndarray, contacts: np.ndarray, fallen: bool) -> bool:

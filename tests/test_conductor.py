@@ -126,9 +126,10 @@ def test_stopping_during_the_hand_over_keeps_walking():
     assert conductor.phase is Phase.WALKING and conductor.command == FORWARD
 
 
-@pytest.mark.parametrize("how", ["side", "back"])
+@pytest.mark.parametrize("how", ["side", "back", "front"])
 def test_a_fallen_simulated_robot_gets_up_through_the_physics(how):
-    """No reset: the body is dropped on its side or back and must stand by its own servos."""
+    """No reset: the body is dropped on its side, its back or its head and must stand by its
+    own servos."""
     from quadgait.sim.backend import SimulatedBackend
 
     engine = Engine(ROBOT, GAIT)
@@ -149,6 +150,20 @@ def test_a_fallen_simulated_robot_gets_up_through_the_physics(how):
             break
     assert conductor.phase is Phase.WALKING and conductor.falls == 1
     assert f"get-up-from-{how}" in names
-    _, roll, pitch = yaw_roll_pitch(state.torso[3:7])
-    assert not state.fallen and abs(roll) < np.radians(20) and abs(pitch) < np.radians(20)
-    assert state.contacts.all()
+
+    def standing(state) -> bool:
+        _, roll, pitch = yaw_roll_pitch(state.torso[3:7])
+        upright = abs(roll) < np.radians(20) and abs(pitch) < np.radians(20)
+        return bool(not state.fallen and upright and state.contacts.all())
+
+    # The get-up ends in the gait's standing pose and the walk takes over at once, while the
+    # body may still be rising onto its paws: within 0.5 s it stands, and then keeps standing.
+    frames = []
+    for _ in range(round(1.5 / engine.frame)):
+        backend.write(conductor.step(state))
+        backend.advance()
+        state = backend.read()
+        frames.append(standing(state))
+    first = frames.index(True)
+    assert first * engine.frame < 0.5
+    assert all(frames[first:]) and conductor.falls == 1

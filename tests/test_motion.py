@@ -33,7 +33,8 @@ def a_motion(*poses, interpolation="minimum_jerk") -> dict:
 def test_every_shipped_motion_loads_for_its_robot():
     names = motion.shipped("ers210")
     assert set(names) == {
-        "stand", "sit", "lie", "get-up-from-side", "get-up-from-back", "kick-forward", "wave",
+        "stand", "sit", "lie", "get-up-from-side", "get-up-from-back", "get-up-from-front",
+        "kick-forward", "wave",
     }  # fmt: skip
     for name in names:
         loaded = motion.resolve(name, ROBOT)
@@ -255,6 +256,17 @@ def test_how_a_body_lies_picks_its_get_up():
     assert motion.get_up(ROBOT, torso(-np.pi / 2)).name == "get-up-from-side (mirrored)"
     assert motion.get_up(ROBOT, torso(np.pi)).name == "get-up-from-back"
     assert motion.get_up(ROBOT, torso(0.0)) is None
+    # Nearer the side than the back (a fall often leaves it rolled 110-130°): the side get-up.
+    assert motion.get_up(ROBOT, torso(np.radians(125))).name == "get-up-from-side"
+    # On its back turned towards its left: the back get-up mirrored, to roll over the left side.
+    assert motion.get_up(ROBOT, torso(-np.radians(150))).name == "get-up-from-back (mirrored)"
+    assert motion.get_up(ROBOT, torso(np.radians(150))).name == "get-up-from-back"
+    # On its head, nose down (pitch > 0 in REP-103), or tail down: the front get-up, whatever
+    # small roll the decomposition gives.
+    assert motion.lying(torso(0.05, np.radians(72))) == "front"
+    assert motion.lying(torso(-0.05, np.radians(72))) == "front"
+    assert motion.lying(torso(0.0, -np.radians(72))) == "rear"
+    assert motion.get_up(ROBOT, torso(-0.05, np.radians(72))).name == "get-up-from-front"
 
 
 # -- on the simulated body (a few seconds of physics each) ---------------------------------------

@@ -56,8 +56,8 @@ STANDING_PACE = 0.6
 """rad/s: the move to the gait's standing pose after a motion takes its largest joint change at
 this mean pace (at least `STANDING_LEAST`): from `sit` (1.54 rad) 2.6 s; in 1.25 s the body
 tips over backwards. Slower where a joint would need it (`motion.plan`)."""
-STANDING_LEAST = 0.3
-"""s: the shortest move to the standing pose."""
+STANDING_LEAST = 0.05
+"""s: the shortest move to the standing pose (a get-up ends in it: then the move is only this)."""
 
 
 class Phase(enum.StrEnum):

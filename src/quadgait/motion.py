@@ -662,9 +662,16 @@ def walking_engine(robot: Robot, gait: Gait, joints: np.ndarray) -> Engine:
     return engine
 
 
-GET_UPS: dict[str, str] = {"side": "get-up-from-side", "back": "get-up-from-back"}
+GET_UPS: dict[str, str] = {
+    "side": "get-up-from-side",
+    "back": "get-up-from-back",
+    "front": "get-up-from-front",
+    "rear": "get-up-from-front",
+}
 """How a robot lies -> the shipped motion that gets it up. The side get-up is made for a robot
-on its right side (rolled about +90°, REP-103); on its left side `get_up` mirrors it."""
+on its right side (rolled about +90°, REP-103); on its left side `get_up` mirrors it. Nose down
+and tail down, the body rests on its head or its rear end with the other end up; the front
+get-up folds the legs so that it tips back onto its belly, then stands."""
 
 _MIRRORED_LEG = {"fl": "fr", "fr": "fl", "rl": "rr", "rr": "rl"}
 
@@ -702,20 +709,34 @@ def get_up(robot: Robot, torso: np.ndarray) -> Motion | None:
     if how is None:
         return None
     motion = resolve(GET_UPS[how], robot)
-    _, roll, _ = yaw_roll_pitch(np.asarray(torso, dtype=float)[3:7])
-    return mirror(motion, robot) if how == "side" and roll < 0 else motion
+    # The body's left (y) axis points up when it lies on its right side, or on its back turned
+    # towards the right: there the side get-up, and the back get-up that rolls it onto its right
+    # side, fit as made; turned the other way, mirrored.
+    w, x, y, z = np.asarray(torso, dtype=float)[3:7]
+    left_up = 2.0 * (y * z + w * x)
+    return mirror(motion, robot) if how in ("side", "back") and left_up < 0 else motion
+
+
+BACK_TILT = 135.0
 
 
 def lying(torso: np.ndarray) -> str | None:
-    """How a torso pose (7: x y z, w x y z) lies: "back" (rolled or pitched past 120°),
-    "side" (past 45°), or None (upright enough to stand up with `stand`)."""
-    _, x, y, _ = np.asarray(torso, dtype=float)[3:7]
-    # The body's z axis in the world: its world-z component is cos of the tilt from upright.
+    """How a torso pose (7: x y z, w x y z) lies: "back" (tilted past 120° from upright); past
+    45°, "front" or "rear" where the body's length axis is nearer the vertical than its width
+    axis (nose down, or tail down), else "side"; None (upright enough to stand up with
+    `stand`). A fall forward while walking leaves the ERS-210 on its head, pitched about 70°
+    nose down, as often as on a side (`bench/bench_getup.py`)."""
+    w, x, y, z = np.asarray(torso, dtype=float)[3:7]
+    # World-z components of the body's axes: z (cos of the tilt), x (forward), y (left).
     up = 1.0 - 2.0 * (x * x + y * y)
+    forward_up = 2.0 * (x * z - w * y)
+    left_up = 2.0 * (y * z + w * x)
     tilt = float(np.degrees(np.arccos(np.clip(up, -1.0, 1.0))))
-    if tilt > 120.0:
+    if tilt > BACK_TILT:
         return "back"
     if tilt > 45.0:
+        if abs(forward_up) > abs(left_up):
+            return "front" if forward_up < 0 else "rear"
         return "side"
     return None
 

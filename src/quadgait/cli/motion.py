@@ -28,9 +28,10 @@ from quadgait import robots
 from quadgait.cli.options import robot_option
 from quadgait.robots import Robot
 
-LYING = {"side": np.pi / 2, "back": np.pi}
-"""How `--lying` lays the simulated robot down: its roll, rad (REP-103: +π/2 is on its right
-side)."""
+LYING = {"side": (0.0, np.pi / 2), "back": (0.0, np.pi), "front": (np.radians(75.0), 0.0)}
+"""How `--lying` lays the simulated robot down: its pitch and roll, rad (REP-103: roll +π/2 is
+on its right side; pitch +75° nose down, where a fall forward leaves it, on its head)."""
+_LYING_WORDS = {"side": "its right side", "back": "its back", "front": "its head, nose down"}
 DROP_HEIGHT = 0.16
 """The torso's height, m, from which a lying robot is dropped onto the floor."""
 SETTLE = 1.0
@@ -54,7 +55,8 @@ def add_motion(commands: argparse._SubParsersAction) -> None:
     play.add_argument(
         "--lying",
         choices=tuple(LYING),
-        help="start fallen: on the right side or on the back, dropped and come to rest",
+        help="start fallen: on the right side, on the back or nose down on its head, dropped and "
+        "come to rest",
     )
     play.add_argument(
         "--hold", type=float, default=1.0, help="seconds the last pose is held before measuring"
@@ -130,13 +132,14 @@ def simulate(
 
 def lay_down(backend, how: str, pose: np.ndarray) -> None:
     """Drop a simulated robot (a `SimulatedBackend`) in `pose` rolled onto its right side or its
-    back from `DROP_HEIGHT`, its servos holding the pose, and let it come to rest."""
+    back, or pitched nose down (`LYING`), from `DROP_HEIGHT`, its servos holding the pose, and
+    let it come to rest."""
     from quadgait.posture import quaternion
 
     backend.reset(pose)
     body = backend.body
     body.torso[0, :3] = (0.0, 0.0, DROP_HEIGHT)  # a view of the body's state: moves the body
-    body.torso[0, 3:] = quaternion(0.0, 0.0, LYING[how])
+    body.torso[0, 3:] = quaternion(0.0, *LYING[how])
     body.batch.forward([0])
     for _ in range(round(SETTLE / body.frame)):
         backend.write(pose)
@@ -162,8 +165,8 @@ def _play(arguments: argparse.Namespace) -> None:
         return
     for stretch in result.stretches:
         print(f"slower than the file: {_describe(stretch)}", file=sys.stderr)
-    start = f" from lying on its {'right side' if arguments.lying == 'side' else 'back'}"
-    print(f"{robot.title}, motion {motion.name!r}{start if arguments.lying else ''}")
+    start = f" from lying on {_LYING_WORDS[arguments.lying]}" if arguments.lying else ""
+    print(f"{robot.title}, motion {motion.name!r}{start}")
     print(f"played {result.seconds:.2f} s, held {result.held:.2f} s")
     roll, pitch = np.degrees(result.roll), np.degrees(result.pitch)
     print(
