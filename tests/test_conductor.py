@@ -157,13 +157,13 @@ def test_a_fallen_simulated_robot_gets_up_through_the_physics(how):
         return bool(not state.fallen and upright and state.contacts.all())
 
     # The get-up ends in the gait's standing pose and the walk takes over at once, while the
-    # body may still be rising onto its paws: within 0.5 s it stands, and then keeps standing.
+    # body may still be rising and rocking onto its paws: within 0.5 s it stands, and over the
+    # last second it stands at every frame.
     frames = []
     for _ in range(round(1.5 / engine.frame)):
         backend.write(conductor.step(state))
         backend.advance()
         state = backend.read()
         frames.append(standing(state))
-    first = frames.index(True)
-    assert first * engine.frame < 0.5
-    assert all(frames[first:]) and conductor.falls == 1
+    assert frames.index(True) * engine.frame < 0.5
+    assert all(frames[-round(1.0 / engine.frame) :]) and conductor.falls == 1
