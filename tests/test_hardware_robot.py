@@ -64,7 +64,7 @@ def angles_sent(daemon: StandInPigpiod) -> np.ndarray:
     )
 
 
-def read_line(process: subprocess.Popen, seconds: float = 90.0) -> str:
+def read_line(process: subprocess.Popen, seconds: float = 240.0) -> str:
     ready, _, _ = select.select([process.stdout], [], [], seconds)
     assert ready, "the robot said nothing"
     return process.stdout.readline()

@@ -226,6 +226,9 @@ def test_the_step_figure_holds_its_axes_while_driving(page, running) -> None:
 
 def test_the_floor_stays_under_a_robot_that_walks_away(page, running) -> None:
     studio = running.studio
+    # A pointer an earlier test left over the view would light the robot walking under it and
+    # put viser's hover layer (a div) on top of it (a fresh-clone run saw that): move it off.
+    page.mouse.move(5, page.viewport_size["height"] - 5)
     running.client.set_command(vx=0.2)
     try:
         eventually(lambda: running.client.get_state()["odometry"][0] > 0.4, 60, "walked 40 cm")
