@@ -56,7 +56,6 @@ PUSH_SECONDS = 0.1
 PUSH_FORCE = (6.0, 10.0)
 """N: the first push's range (the ERS-210 weighs about 1.4 kg: 0.4-0.7 of its weight)."""
 UPRIGHT = np.radians(20.0)
-ROBOT_FOR_NAMES = robots.load("ers210")
 
 
 @dataclass
@@ -106,11 +105,11 @@ class Run:
         self.push_at = now + 1.0
 
 
-def how_it_lies(torso: np.ndarray) -> str:
+def how_it_lies(robot, torso: np.ndarray) -> str:
     how = motion.lying(torso)
     if how is None:
         return "upright enough (stand)"
-    name = motion.get_up(ROBOT_FOR_NAMES, torso).name
+    name = motion.get_up(robot, torso).name
     return f"{how} (left: mirrored)" if name.endswith("(mirrored)") else how
 
 
@@ -162,7 +161,7 @@ def run_chunk(robot, gait, numbers: list[int], seed: int, threads: int) -> list[
                 not run.get_ups or len(run.get_ups) < conductor.attempts
             ):
                 if not run.get_ups:
-                    run.lying = how_it_lies(torsos[row])
+                    run.lying = how_it_lies(robot, torsos[row])
                 run.get_ups.append(conductor.name or "?")
             if (
                 run.fell_at is not None

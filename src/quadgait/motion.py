@@ -712,25 +712,29 @@ def get_up(robot: Robot, torso: np.ndarray) -> Motion | None:
     # The body's left (y) axis points up when it lies on its right side, or on its back turned
     # towards the right: there the side get-up, and the back get-up that rolls it onto its right
     # side, fit as made; turned the other way, mirrored.
-    w, x, y, z = np.asarray(torso, dtype=float)[3:7]
-    left_up = 2.0 * (y * z + w * x)
+    _, _, left_up = _axes_up(torso)
     return mirror(motion, robot) if how in ("side", "back") and left_up < 0 else motion
 
 
 BACK_TILT = 135.0
+"""Degrees from upright past which a body lies on its back (rolled 110-130° it is nearer a side,
+and the side get-up stands it: docs/performance.md)."""
+
+
+def _axes_up(torso: np.ndarray) -> tuple[float, float, float]:
+    """The world-z components of a torso pose's (7: x y z, w x y z) own z (up: the cosine of its
+    tilt), x (forward) and y (left) axes."""
+    w, x, y, z = (float(value) for value in np.asarray(torso, dtype=float)[3:7])
+    return 1.0 - 2.0 * (x * x + y * y), 2.0 * (x * z - w * y), 2.0 * (y * z + w * x)
 
 
 def lying(torso: np.ndarray) -> str | None:
-    """How a torso pose (7: x y z, w x y z) lies: "back" (tilted past 120° from upright); past
-    45°, "front" or "rear" where the body's length axis is nearer the vertical than its width
-    axis (nose down, or tail down), else "side"; None (upright enough to stand up with
+    """How a torso pose (7: x y z, w x y z) lies: "back" (tilted past `BACK_TILT` from upright);
+    past 45°, "front" or "rear" where the body's length axis is nearer the vertical than its
+    width axis (nose down, or tail down), else "side"; None (upright enough to stand up with
     `stand`). A fall forward while walking leaves the ERS-210 on its head, pitched about 70°
     nose down, as often as on a side (`bench/bench_getup.py`)."""
-    w, x, y, z = np.asarray(torso, dtype=float)[3:7]
-    # World-z components of the body's axes: z (cos of the tilt), x (forward), y (left).
-    up = 1.0 - 2.0 * (x * x + y * y)
-    forward_up = 2.0 * (x * z - w * y)
-    left_up = 2.0 * (y * z + w * x)
+    up, forward_up, left_up = _axes_up(torso)
     tilt = float(np.degrees(np.arccos(np.clip(up, -1.0, 1.0))))
     if tilt > BACK_TILT:
         return "back"
