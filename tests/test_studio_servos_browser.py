@@ -14,6 +14,7 @@ import sys
 
 import numpy as np
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from quadgait.hardware import pupper
 from quadgait.hardware.servo_guide import reference_pose
@@ -83,7 +84,15 @@ def test_a_builder_calibrates_a_pupper_from_the_studio_and_saves(browser, pupper
         page.get_by_role("tab", name="Servos").click()
         page.get_by_text("Lift the robot so its paws hang free").wait_for()
         page.get_by_role("button", name="Start calibration").click()
-        page.get_by_text("Joint 1 of 12").wait_for()
+        try:
+            page.get_by_text("Joint 1 of 12").wait_for()
+        except PlaywrightTimeout:  # say why: a fresh-clone run under load timed out here, unsaid
+            screenshot(page, "servos-not-started")
+            fault = client.get_state()["fault"]
+            body = page.inner_text("body")[-800:]
+            raise AssertionError(
+                f"the guide did not start; fault {fault!r}; the page: {body!r}"
+            ) from None
         page.get_by_text("fl_abductor (abductor) at +0°").wait_for()
         page.get_by_text("calibrating its servos").wait_for()
         with pytest.raises(RobotError) as refused:

@@ -382,7 +382,8 @@ def test_ctrl_c_stops_every_worker_of_tune_jobs(tmp_path):
     output = tmp_path / "best.yaml"
     tune = Tune(output, *FAST, "--jobs", "2", "--trials", "60")
     wait_for(tune.process, lambda: polled(output, (COMPLETE,)) >= 3, timeout=120)
-    workers = {t.user_attrs["worker"] for t in trials(sqlite(output))}
+    # (A trial just asked may not carry its worker's name yet: a fresh-clone run read one.)
+    workers = {t.user_attrs["worker"] for t in trials(sqlite(output)) if "worker" in t.user_attrs}
     tune.signal()
     status, _ = tune.finish()
     assert status == 130, tune.err
