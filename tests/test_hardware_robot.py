@@ -89,10 +89,15 @@ def start(command: list[str], cwd, said: str) -> tuple[subprocess.Popen, str]:
 def test_the_robot_command_starts_safely_walks_on_request_and_lies_down_on_ctrl_c(tmp_path):
     with StandInPigpiod() as daemon:
         process, line = start(
-            robot_command(daemon, "--servos", str(EXAMPLE)), tmp_path, "listening on"
+            robot_command(daemon, "--servos", str(EXAMPLE), "--watchdog", "250"),
+            tmp_path,
+            "listening on",
         )
         try:
             port = int(line.rsplit(":", 1)[1])
+            # --watchdog reached the daemon's script: pins off after 250 ms without a heartbeat.
+            (script,) = daemon.scripts.values()
+            assert ("CMP", (("n", 250_000),)) in script.steps
             # Listening only after the safe start: from the rest pose to the standing pose.
             started = angles_sent(daemon)
             standing = motion.standing_pose(ROBOT, gait_module.resolve(ROBOT.default_gait, ROBOT))
@@ -144,6 +149,25 @@ def test_a_broken_servo_file_is_refused_before_anything_reaches_the_daemon(tmp_p
     assert done.returncode == 2, done.stderr
     assert "fl_knee" in done.stderr and "pin" in done.stderr and "Traceback" not in done.stderr
     assert missing.returncode != 0 and "--servos" in missing.stderr
+
+
+@pytest.mark.parametrize(
+    "extra, words",
+    [
+        (("--backend", "pupper", "--watchdog", "5"), "20..500 ms"),
+        (("--backend", "pupper", "--watchdog", "nan"), "20..500 ms"),
+        (("--backend", "pupper", "--watchdog", "fast"), "milliseconds"),
+        (("--backend", "sim", "--watchdog", "200"), "simulated robot has none"),
+    ],
+)
+def test_a_watchdog_the_robot_cannot_keep_is_refused_naming_the_allowed_range(
+    extra, words, tmp_path
+):
+    command = [sys.executable, "-m", "quadgait", "robot", "--port", "0", *extra]
+    done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2, done.stderr
+    assert words in done.stderr and "--watchdog" in done.stderr
+    assert "Traceback" not in done.stderr
 
 
 @pytest.mark.skipif(not hasattr(os, "killpg"), reason="POSIX")

@@ -17,6 +17,7 @@ from quadgait import gait as gait_module
 from quadgait import robots
 from quadgait.cli import options
 from quadgait.cli.options import gait_option, page_options, robot_option
+from quadgait.hardware.servos import WATCHDOG
 from quadgait.link.protocol import DEFAULT_PORT
 from quadgait.record import RecordingError
 
@@ -68,12 +69,39 @@ def add_robot(commands: argparse._SubParsersAction) -> None:
         help="where pigpiod listens, for --backend pupper (localhost:8888)",
     )
     robot_parser.add_argument(
+        "--watchdog",
+        metavar="MS",
+        type=_watchdog_ms,
+        help=f"with --backend pupper or dynamixel: make the servos limp after this long without "
+        f"a frame ({WATCHDOG_MS[0]}..{WATCHDOG_MS[1]} ms; {round(WATCHDOG * 1000)} ms by default; "
+        "longer only where a loaded computer stalls the loop, docs/hardware.md)",
+    )
+    robot_parser.add_argument(
         "--no-realtime-priority",
         action="store_true",
         help="don't ask for real-time scheduling of the control loop (SCHED_FIFO where "
         "allowed; never with --backend dynamixel, whose library busy-waits on the port)",
     )
     robot_parser.set_defaults(run=_robot)
+
+
+WATCHDOG_MS = (20, 500)
+"""ms the servo watchdog may be set to: more than two frames of 8 ms, and at most half a
+second of a robot walking on with nothing driving it."""
+
+
+def _watchdog_ms(text: str) -> float:
+    """--watchdog MS, in s, within `WATCHDOG_MS`."""
+    low, high = WATCHDOG_MS
+    try:
+        ms = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"takes milliseconds, {low}..{high}; got {text!r}"
+        ) from None
+    if not low <= ms <= high:  # (False for NaN too)
+        raise argparse.ArgumentTypeError(f"takes {low}..{high} ms, got {text}")
+    return ms / 1000
 
 
 def add_studio(commands: argparse._SubParsersAction) -> None:
@@ -119,6 +147,11 @@ def _robot(arguments: argparse.Namespace) -> int:
     robot = robots.load(arguments.robot)
     gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
     # Without hardware, the simulated body; a real one is stood up safely by the controller.
+    if arguments.backend == "sim" and arguments.watchdog is not None:
+        raise ValueError(
+            "--watchdog is the real servos' (--backend pupper or dynamixel); the simulated "
+            "robot has none"
+        )
     body = SimulatedBackend(robot) if arguments.backend == "sim" else _real_body(arguments, robot)
     # A real robot's servos can be calibrated while it runs (the studio's Servos tab).
     guide = None
@@ -172,7 +205,9 @@ def _real_body(arguments: argparse.Namespace, robot):
             "servos' calibration file (docs/hardware.md says how to make one)"
         )
     servos = open_servos(arguments.backend, arguments.servos, robot, pigpio=arguments.pigpio)
-    return ServoBackend(robot, servos)
+    if arguments.watchdog is None:
+        return ServoBackend(robot, servos)
+    return ServoBackend(robot, servos, watchdog=arguments.watchdog)
 
 
 def _studio(arguments: argparse.Namespace) -> int:
