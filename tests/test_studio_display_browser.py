@@ -12,6 +12,7 @@ import io
 
 import numpy as np
 import pytest
+import scipy.ndimage
 from matplotlib import image
 
 from quadgait.studio.live import PLOTS
@@ -98,6 +99,14 @@ VIEW = """() => {
 """The 3D view's box on the page (its canvas) and the notifications' boxes over it."""
 
 
+ON_TOP = """([x, y]) => {
+    const element = document.elementFromPoint(x, y);
+    const name = element.tagName.toLowerCase();
+    return name === "canvas" ? name : `${name}: ${element.outerHTML.slice(0, 300)}`;
+}"""
+"""What the page has on top at a point: "canvas", or the element's tag and its start."""
+
+
 def robot_in_view(page) -> tuple[int, str]:
     """The torso's pixels inside the 3D view (notes over it left out), and what the page has on
     top at their middle: "canvas" when nothing covers the robot."""
@@ -115,12 +124,14 @@ def robot_in_view(page) -> tuple[int, str]:
     torso = mask & (red - blue > 50) & (red - green > 30) & (red > 120)
     if not torso.any():
         return 0, "no robot"
-    rows, columns = np.nonzero(torso)
-    on_top = page.evaluate(
-        "([x, y]) => document.elementFromPoint(x, y).tagName.toLowerCase()",
-        [float(np.median(columns)), float(np.median(rows))],
-    )
-    return int(torso.sum()), on_top
+    # The torso and head: the largest patch of their colour. The view's box takes in the panels
+    # floating over it, whose red bars and orange sliders have that colour too: a suite's run
+    # found the middle of all such pixels on a panel, with the robot in plain view.
+    patches, count = scipy.ndimage.label(torso)
+    sizes = np.bincount(patches.ravel(), minlength=count + 1)[1:]
+    rows, columns = np.nonzero(patches == 1 + int(np.argmax(sizes)))
+    on_top = page.evaluate(ON_TOP, [float(np.median(columns)), float(np.median(rows))])
+    return len(rows), on_top
 
 
 FIGURE_FIT = """() => [...document.querySelectorAll(".js-plotly-plot")]
@@ -242,11 +253,16 @@ def test_the_floor_stays_under_a_robot_that_walks_away(page, running) -> None:
             )
 
         eventually(floor_under_the_robot, 30, "the floor moved with the robot, under it")
+        # In view, nothing over it (a suite's run once saw a div on top of it for a moment,
+        # the pointer away from the view: a passing overlay, not a panel, may go first).
         found = []
         eventually(
-            lambda: found.append(robot_in_view(page)) or found[-1][0] > 400,
+            lambda: (
+                found.append(robot_in_view(page))
+                or (found[-1][0] > 400 and found[-1][1] == "canvas")
+            ),
             30,
-            "the walking robot in the 3D view",
+            "the walking robot in the 3D view, nothing over it",
             show=lambda: found[-1],
         )
         assert found[-1][1] == "canvas"
