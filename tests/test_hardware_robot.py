@@ -5,10 +5,10 @@ the simulated robot; Ctrl-C lies it down and leaves every pin off."""
 from __future__ import annotations
 
 import os
-import select
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -65,9 +65,17 @@ def angles_sent(daemon: StandInPigpiod) -> np.ndarray:
 
 
 def read_line(process: subprocess.Popen, seconds: float = 240.0) -> str:
-    ready, _, _ = select.select([process.stdout], [], [], seconds)
-    assert ready, "the robot said nothing"
-    return process.stdout.readline()
+    """The process's next line of output, waiting at most `seconds` for it. (Not by select()
+    on the pipe, as before: lines that came in one read wait in the text buffer, where select()
+    does not see them, so a process that wrote three lines at once and went quiet "said
+    nothing" after the first. Under load, when the test wakes late and lines come together,
+    the robot's start waited so: 234 and 247 s in two suite runs, the second failing.)"""
+    line: list[str] = []
+    reader = threading.Thread(target=lambda: line.append(process.stdout.readline()), daemon=True)
+    reader.start()
+    reader.join(seconds)
+    assert line, f"the robot said nothing in {seconds:g} s"
+    return line[0]
 
 
 def start(command: list[str], cwd, said: str) -> tuple[subprocess.Popen, str]:
