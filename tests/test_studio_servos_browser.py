@@ -41,11 +41,10 @@ def pupper_robot(tmp_path):
     # As a user runs it: the control loop at real-time priority where the system allows it,
     # and the stand-in daemon in a process of its own, at real-time priority too (pigpiod, a C
     # program, answers in microseconds; a browser rendering in software beside them, or this
-    # process driving it, would otherwise hold either up past the watchdog, as they did). Where
-    # the system allows no real-time priority, as on CI, the loop still stalled past 100 ms
-    # beside the suite's browsers (a fresh-clone run: "no frame for 98 ms", limp before the
-    # guide started), so the watchdog here is the longest `--watchdog` allows: this test is
-    # the guide's, the watchdogs have theirs (test_hardware_pupper.py, at 100 ms).
+    # process driving it, would otherwise hold either up past the watchdog, as they did). Even
+    # so a CI run's loop went 98 ms without a frame beside the suite's browsers ("no frame for
+    # 98 ms", limp before the guide started), so the watchdog here is the longest `--watchdog`
+    # allows: this test is the guide's, the watchdogs have theirs (test_hardware_pupper.py).
     with StandInPigpiodProcess(tmp_path / "pigpiod.json") as daemon:
         command = [
             arg
