@@ -146,12 +146,12 @@ def _robot(arguments: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     robot = robots.load(arguments.robot)
     gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
-    # Without hardware, the simulated body; a real one is stood up safely by the controller.
     if arguments.backend == "sim" and arguments.watchdog is not None:
         raise ValueError(
             "--watchdog is the real servos' (--backend pupper or dynamixel); the simulated "
             "robot has none"
         )
+    # Without hardware, the simulated body; a real one is stood up safely by the controller.
     body = SimulatedBackend(robot) if arguments.backend == "sim" else _real_body(arguments, robot)
     # A real robot's servos can be calibrated while it runs (the studio's Servos tab).
     guide = None
@@ -205,9 +205,8 @@ def _real_body(arguments: argparse.Namespace, robot):
             "servos' calibration file (docs/hardware.md says how to make one)"
         )
     servos = open_servos(arguments.backend, arguments.servos, robot, pigpio=arguments.pigpio)
-    if arguments.watchdog is None:
-        return ServoBackend(robot, servos)
-    return ServoBackend(robot, servos, watchdog=arguments.watchdog)
+    watchdog = WATCHDOG if arguments.watchdog is None else arguments.watchdog
+    return ServoBackend(robot, servos, watchdog=watchdog)
 
 
 def _studio(arguments: argparse.Namespace) -> int:
