@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import select
 import signal
 import subprocess
@@ -392,9 +393,13 @@ def test_a_stalled_loop_turns_torque_off_within_the_watchdog(tmp_path):
         writes = _goal_writes(bus.packets)
         off = next(p for p in bus.sent(SYNC_WRITE, TORQUE_ENABLE) if p.sync_values()[1] == 0)
         assert bus.packets.index(writes[-1]) < bus.packets.index(off)  # no goal after it
-        # (The stand-in stamps a packet when it gets round to reading it, up to a few ms late
-        # on a loaded machine: the interval it sees may be that much short of 100 ms.)
-        assert WATCHDOG - 0.01 <= off.time - writes[-1].time <= WATCHDOG + MARGIN
+        # By the backend's own clock the loop was quiet for longer than the watchdog's limit ...
+        quiet = re.search(r"no frame reached the servos for (\d+) ms", backend.fault)
+        assert quiet and int(quiet[1]) >= WATCHDOG * 1000, backend.fault
+        # ... and so the servos saw it. (The stand-in stamps a packet when it gets round to
+        # reading it: on a loaded machine, up to tens of ms late, and later for one packet than
+        # for the next; a suite on four workers on two cores saw 88 ms here.)
+        assert WATCHDOG - 0.05 <= off.time - writes[-1].time <= WATCHDOG + MARGIN
         assert limp(bus)
 
 
