@@ -29,7 +29,10 @@ import yaml
 
 from quadgait import gait, robots
 from quadgait.cli import main
+from quadgait.sim.conditions import ROBUST_CONDITIONS
+from quadgait.sim.model import Variation
 from quadgait.tune import space, storage
+from quadgait.tune.objective import Conditions
 from quadgait.tune.policy_gradient import PolicyGradient
 
 FAST = ["--batch", "2", "--robots", "1", "--seconds", "1.5", "--no-verify", "--finalists", "1"]
@@ -152,6 +155,23 @@ def test_the_cli_reports_a_broken_space_as_one_clear_error(tmp_path, capsys):
     assert status == 2
     assert "back_height" in capsys.readouterr().err
     assert not (tmp_path / "best.study.db").exists()
+
+
+def test_each_robot_of_a_search_walks_uneven_floors_of_its_own(ers210):
+    # One floor set for every robot let a search fit it: the gait tuned so walked 225 mm/s
+    # forward on its floors and 191-223 mm/s on four other sets (issue 19).
+    conditions = Conditions.robust(ers210, robots=3, seed=4)
+    count = len(ROBUST_CONDITIONS)
+    for number, condition in enumerate(ROBUST_CONDITIONS):
+        floors = [conditions.variations[robot * count + number].floor for robot in range(3)]
+        if condition.floor == "flat":
+            assert floors == [None] * 3
+            continue
+        # The nominal robot's are those of `quadgait walk --robust --seed 4`...
+        assert floors[0] == condition.variation(ers210, Variation(), 4 * count + number).floor
+        # ... and each varied robot's floor of this kind is another.
+        assert floors[0] != floors[1] != floors[2] != floors[0]
+        assert {floor.kind for floor in floors} == {condition.floor}
 
 
 def test_a_gait_and_its_point_in_the_unit_cube_round_trip(ers210):

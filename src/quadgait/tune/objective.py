@@ -68,6 +68,20 @@ INFEASIBLE = -1.0
 """The score of a gait the robot refuses (out of range, cannot step in place)."""
 
 
+FLOOR_SEED_STRIDE = 100_000
+"""How far apart the floor seeds of a search's robots lie (`floor_seed`)."""
+
+
+def floor_seed(seed: int, robot: int, conditions: int, condition: int) -> int:
+    """The seed of the uneven floor that robot number `robot` of a search seeded `seed` walks
+    in condition number `condition` (of `conditions`). The nominal robot (0) walks the floors
+    of `quadgait walk --robust --seed SEED`; each varied robot walks floors of its own, so that
+    a search with `--robots 3` judges its trials on three floors of each kind. (With one floor
+    set for all, a gait tuned on it walked 225 mm/s forward there and 191-223 on four other
+    sets: docs/performance.md, issue 19.)"""
+    return (seed + robot * FLOOR_SEED_STRIDE) * conditions + condition
+
+
 @dataclass(frozen=True)
 class Conditions:
     """The simulated robots every trial walks on: one `Variation` each."""
@@ -89,7 +103,7 @@ class Conditions:
     ) -> Conditions:
         """Each condition in `physics` for the nominal robot and for `robots − 1` varied ones
         drawn from `seed` (`Variation.sample`); the uneven floors drawn from `seed` too, one
-        per condition, the same for every robot and every trial of a search."""
+        per condition and robot (`floor_seed`), the same for every trial of a search."""
         base = base or Variation()
         rng = np.random.default_rng(seed)
         drawn = [Variation()] + [Variation.sample(rng, robot.total_mass) for _ in range(robots - 1)]
@@ -102,9 +116,9 @@ class Conditions:
                     com_offset=one.com_offset,
                     extra_mass=base.extra_mass + one.extra_mass,
                 ),
-                seed * len(physics) + number,
+                floor_seed(seed, robot_number, len(physics), number),
             )
-            for one in drawn
+            for robot_number, one in enumerate(drawn)
             for number, condition in enumerate(physics)
         )
         return cls(variations, seconds, settle)
