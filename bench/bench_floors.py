@@ -94,8 +94,9 @@ def main() -> None:
                                for speed in speeds)  # fmt: skip
             least = min(speeds)
             figure = f"{least * scale:.0f}" if scale > 1 else f"{least:.2f}"
+            asked = f"{wanted * scale:.0f}" if scale > 1 else f"{wanted:.2f}"
             print(
-                f"| {label} | {direction} | {wanted * scale:.0f} {unit} | {cells} | **{figure}** "
+                f"| {label} | {direction} | {asked} {unit} | {cells} | **{figure}** "
                 f"| {least / wanted:.0%} |",
                 flush=True,
             )
