@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from quadgait import gait, robots
+from quadgait import calibration, gait, robots
 from quadgait.link import RobotClient, RobotError
 from quadgait.link.robot import Controller
 from quadgait.link.server import RobotServer
@@ -428,6 +428,18 @@ def test_a_bad_calibration_is_refused_naming_the_field_and_the_old_one_stays(
         assert refused.value.code == "invalid_calibration"
         assert refused.value.field == field
         assert client.get_calibration()["calibration"]["coefficients"][0][0] == 0.5
+
+
+def test_a_shipped_calibration_longer_than_a_line_comes_back_whole(robot):
+    # The shipped ERS-210 calibrations hold 1920 kernel centres: a reply of some 180 KB, longer
+    # than the 64 KiB a request may be (docs/protocol.md).
+    shipped = calibration.load(calibration.beside(gait.PRESETS_DIR / "ers210-trot.yaml"))
+    with connect(robot.port) as client:
+        client.load_gait("ers210-trot")
+        reply = client.get_calibration()
+        assert client.get_state()["calibrated"] is True
+    assert len(json.dumps(reply)) > 64 * 1024
+    assert calibration.Calibration.model_validate(reply["calibration"]) == shipped
 
 
 def test_a_calibration_is_saved_and_loaded_with_its_gait(robot, tmp_path):
