@@ -15,6 +15,7 @@ the least share of the command, as a markdown table for docs/performance.md.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import platform
 import sys
@@ -26,7 +27,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from quadgait import feasibility, robots
 from quadgait import gait as gait_module
 from quadgait.gait_arrays import GaitArrays
-from quadgait.sim.run import walk_robust
+from quadgait.sim.conditions import ROBUST_CONDITIONS
+from quadgait.sim.model import Variation
+from quadgait.sim.run import walk_batch
 from quadgait.tune.objective import speed_along
 
 DIRECTIONS = ("forward", "backward", "sideways", "turn")
@@ -45,6 +48,21 @@ def seeds(text: str) -> list[int]:
     return found
 
 
+def walk_robust(robot, gait, command, seconds: float, seed: int, flat_spot: float | None):
+    """`quadgait walk --robust --seed SEED`'s runs; with `flat_spot`, each uneven floor's flat
+    spot at the origin made that wide (m; 0: none, the robot stands on the bumps and steps)."""
+    count = len(ROBUST_CONDITIONS)
+    variations = []
+    for number, condition in enumerate(ROBUST_CONDITIONS):
+        variation = condition.variation(robot, Variation(), seed * count + number)
+        if flat_spot is not None and variation.floor is not None:
+            floor = dataclasses.replace(variation.floor, flat_radius=flat_spot)
+            variation = dataclasses.replace(variation, floor=floor)
+        variations.append(variation)
+    every, _ = walk_batch(robot, [gait] * count, [command] * count, seconds, 1.0, variations)
+    return every
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="ers210", help="robot (ers210)")
@@ -56,7 +74,16 @@ def main() -> None:
     parser.add_argument(
         "--direction", action="append", choices=DIRECTIONS, help="directions (default: all four)"
     )
+    parser.add_argument(
+        "--flat-spot",
+        type=float,
+        metavar="M",
+        help="radius of the flat spot each uneven floor leaves at the origin, m (default: the "
+        "robot's, 0.15 m for the ERS-210: a turn in place never leaves it; 0: no flat spot)",
+    )
     arguments = parser.parse_args()
+    if arguments.flat_spot is not None and not 0.0 <= arguments.flat_spot <= 1.0:
+        parser.error(f"--flat-spot {arguments.flat_spot:g} m is outside 0 to 1 m")
     robot = robots.load(arguments.robot)
     names = arguments.gait or [
         path.stem for path in gait_module.gait_files() if path.stem.startswith(f"{robot.name}-")
@@ -66,7 +93,9 @@ def main() -> None:
     print(
         f"bench_floors: {datetime.date.today()}, {platform.node()}, "
         f"{platform.processor() or '?'}; `python bench/bench_floors.py --robot {robot.name} "
-        f"--seeds {shown} --seconds {arguments.seconds:g}`\n"
+        f"--seeds {shown} --seconds {arguments.seconds:g}"
+        + ("" if arguments.flat_spot is None else f" --flat-spot {arguments.flat_spot:g}")
+        + "`\n"
     )
     heads = " | ".join(f"seed {seed}" for seed in arguments.seeds)
     print(f"| gait | direction | command | {heads} | worst | share |")
@@ -83,7 +112,9 @@ def main() -> None:
                 continue
             speeds = []
             for seed in arguments.seeds:
-                _, every = walk_robust(robot, gait, command, arguments.seconds, 1.0, seed=seed)
+                every = walk_robust(
+                    robot, gait, command, arguments.seconds, seed, arguments.flat_spot
+                )
                 # a fall makes no progress: the worst run's speed, a fallen run's counted as 0
                 speeds.append(
                     min(min(speed_along(r, direction), 0.0) if r.fell else speed_along(r, direction)
