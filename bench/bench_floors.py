@@ -6,7 +6,7 @@ Run:  .venv/bin/python bench/bench_floors.py [--robot ers210] [--gait ers210-tro
 `quadgait walk --max DIR --robust --seed S` walks the robust set of conditions
 (`quadgait.sim.conditions`) on uneven floors drawn from S; the figures in `gait list` and
 docs/performance.md are seed 0's. A search sees one set of floors (or one per robot,
-`quadgait.tune.objective.floor_seed`), so a gait may fit the bumps and ridges it was tuned on.
+`quadgait.sim.conditions.floor_seed`), so a gait may fit the bumps and ridges it was tuned on.
 This walks each gait's largest command in each direction on the floors of every seed given, the
 nominal robot, and prints each seed's worst speed of the set and the worst over all seeds, with
 the least share of the command, as a markdown table for docs/performance.md.
@@ -15,7 +15,6 @@ the least share of the command, as a markdown table for docs/performance.md.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import datetime
 import platform
 import sys
@@ -27,9 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from quadgait import feasibility, robots
 from quadgait import gait as gait_module
 from quadgait.gait_arrays import GaitArrays
-from quadgait.sim.conditions import ROBUST_CONDITIONS
-from quadgait.sim.model import Variation
-from quadgait.sim.run import walk_batch
+from quadgait.sim.run import walk_robust
 from quadgait.tune.objective import speed_along
 
 DIRECTIONS = ("forward", "backward", "sideways", "turn")
@@ -46,21 +43,6 @@ def seeds(text: str) -> list[int]:
     if not found:
         raise argparse.ArgumentTypeError("--seeds wants at least one seed")
     return found
-
-
-def walk_robust(robot, gait, command, seconds: float, seed: int, flat_spot: float | None):
-    """`quadgait walk --robust --seed SEED`'s runs; with `flat_spot`, each uneven floor's flat
-    spot at the origin made that wide (m; 0: none, the robot stands on the bumps and steps)."""
-    count = len(ROBUST_CONDITIONS)
-    variations = []
-    for number, condition in enumerate(ROBUST_CONDITIONS):
-        variation = condition.variation(robot, Variation(), seed * count + number)
-        if flat_spot is not None and variation.floor is not None:
-            floor = dataclasses.replace(variation.floor, flat_radius=flat_spot)
-            variation = dataclasses.replace(variation, floor=floor)
-        variations.append(variation)
-    every, _ = walk_batch(robot, [gait] * count, [command] * count, seconds, 1.0, variations)
-    return every
 
 
 def main() -> None:
@@ -112,9 +94,10 @@ def main() -> None:
                 continue
             speeds = []
             for seed in arguments.seeds:
-                every = walk_robust(
-                    robot, gait, command, arguments.seconds, seed, arguments.flat_spot
-                )
+                _, every = walk_robust(
+                    robot, gait, command, arguments.seconds, seed=seed,
+                    flat_radius=arguments.flat_spot,
+                )  # fmt: skip
                 # a fall makes no progress: the worst run's speed, a fallen run's counted as 0
                 speeds.append(
                     min(min(speed_along(r, direction), 0.0) if r.fell else speed_along(r, direction)

@@ -72,9 +72,12 @@ class Condition:
     gains: tuple[float, float] = (1.0, 1.0)
     latency: int = 0
 
-    def variation(self, robot: Robot, base: Variation, seed: int) -> Variation:
+    def variation(
+        self, robot: Robot, base: Variation, seed: int, flat_radius: float | None = None
+    ) -> Variation:
         """`base` (a robot's own variation: strengths, mass, ...) under this condition, on the
-        floor drawn from `seed`."""
+        floor drawn from `seed`, its flat spot at the origin `flat_radius` across (m; default
+        the robot's `flat_spot`, 0: none)."""
         floor = None
         if self.floor != "flat":
             floor = Floor(
@@ -83,7 +86,7 @@ class Condition:
                 seed,
                 size=FLOOR_SIZE,
                 cell=FLOOR_CELL,
-                flat_radius=flat_spot(robot),
+                flat_radius=flat_spot(robot) if flat_radius is None else flat_radius,
             )
         return dataclasses.replace(
             base,
@@ -100,6 +103,20 @@ class Condition:
         if self.gains != (1.0, 1.0) or self.latency:
             servo = f", kp×{self.gains[0]:g} kd×{self.gains[1]:g}, latency {self.latency:+d}"
         return f"{self.timestep * 1e3:g} ms, μ {self.friction:g}, {floor}{servo}"
+
+
+FLOOR_SEED_STRIDE = 100_000
+"""How far apart the floor seeds of a search's robots lie (`floor_seed`)."""
+
+
+def floor_seed(seed: int, robot: int, conditions: int, condition: int) -> int:
+    """The seed of the uneven floor that robot number `robot` of a set seeded `seed` walks in
+    condition number `condition` (of `conditions`). Robot 0 walks the floors of `quadgait walk
+    --robust --seed SEED`; each other robot of a search walks floors of its own, so that a
+    search with `--robots 3` judges its trials on three floors of each kind. (With one floor
+    set for all, a gait tuned on it walked 225 mm/s forward there and 191-223 on four other
+    sets: docs/performance.md, issue 19.)"""
+    return (seed + robot * FLOOR_SEED_STRIDE) * conditions + condition
 
 
 ROBUST_CONDITIONS: tuple[Condition, ...] = (

@@ -23,7 +23,7 @@ from quadgait.gait import Gait
 from quadgait.measure import WalkResult
 from quadgait.robots import Robot
 from quadgait.sim.body import SimulatedBodies
-from quadgait.sim.conditions import ROBUST_CONDITIONS
+from quadgait.sim.conditions import ROBUST_CONDITIONS, floor_seed
 from quadgait.sim.model import Variation
 from quadgait.sim.recording import Recording
 
@@ -334,13 +334,15 @@ def walk_robust(
     variation: Variation | None = None,
     seed: int = 0,
     threads: int = 0,
+    flat_radius: float | None = None,
 ) -> tuple[WalkResult, list[WalkResult]]:
     """The same walk under every `ROBUST_CONDITIONS` condition (its uneven floors drawn from
-    `seed`), in one batch; (worst, all)."""
+    `seed`, their flat spot `flat_radius` across: `Condition.variation`), in one batch;
+    (worst, all)."""
     base = variation or Variation()
     count = len(ROBUST_CONDITIONS)
     variations = [
-        condition.variation(robot, base, seed * count + number)
+        condition.variation(robot, base, floor_seed(seed, 0, count, number), flat_radius)
         for number, condition in enumerate(ROBUST_CONDITIONS)
     ]
     results, _ = walk_batch(

@@ -38,7 +38,7 @@ from quadgait.gait import Gait, GaitError, check
 from quadgait.gait_arrays import GaitArrays
 from quadgait.measure import WalkResult
 from quadgait.robots import Robot
-from quadgait.sim.conditions import ROBUST_CONDITIONS, Condition
+from quadgait.sim.conditions import ROBUST_CONDITIONS, Condition, floor_seed
 from quadgait.sim.model import Variation
 from quadgait.sim.run import walk_batch
 
@@ -66,20 +66,6 @@ PENALTY = 5.0
 """Score lost per unit share of swing contact above the limit, or of steps past a motor limit."""
 INFEASIBLE = -1.0
 """The score of a gait the robot refuses (out of range, cannot step in place)."""
-
-
-FLOOR_SEED_STRIDE = 100_000
-"""How far apart the floor seeds of a search's robots lie (`floor_seed`)."""
-
-
-def floor_seed(seed: int, robot: int, conditions: int, condition: int) -> int:
-    """The seed of the uneven floor that robot number `robot` of a search seeded `seed` walks
-    in condition number `condition` (of `conditions`). The nominal robot (0) walks the floors
-    of `quadgait walk --robust --seed SEED`; each varied robot walks floors of its own, so that
-    a search with `--robots 3` judges its trials on three floors of each kind. (With one floor
-    set for all, a gait tuned on it walked 225 mm/s forward there and 191-223 on four other
-    sets: docs/performance.md, issue 19.)"""
-    return (seed + robot * FLOOR_SEED_STRIDE) * conditions + condition
 
 
 @dataclass(frozen=True)
