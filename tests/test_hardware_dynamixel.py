@@ -112,6 +112,22 @@ def limp(bus: DynamixelBus) -> bool:
     return all(servo.torque == 0 for servo in bus.servos.values())
 
 
+@pytest.fixture(autouse=True, scope="module")
+def patient_sdk():
+    """The SDK waits for a status packet its USB adapter's latency timer twice over, plus
+    2 ms: 34 ms (port_handler.LATENCY_TIMER, 16 ms, the FTDI default). The stand-in answers
+    from a Python thread of this process, so on a loaded machine an answer can take longer
+    than that to be scheduled (a CI run saw a Sync Read go unanswered under `pytest -n 2`,
+    and the servos go limp for it), which is no property of a servo. Here the SDK waits
+    100 ms twice over; every test of an unanswered packet still sees it go unanswered."""
+    from dynamixel_sdk import port_handler
+
+    usual = port_handler.LATENCY_TIMER
+    port_handler.LATENCY_TIMER = 100
+    yield
+    port_handler.LATENCY_TIMER = usual
+
+
 def wait_until(condition, timeout: float) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:

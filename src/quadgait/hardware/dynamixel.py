@@ -538,10 +538,9 @@ class DynamixelServos(Servos):
         every goal sent (a Sync Write has no answer to say so), so they go limp and the fault
         is raised."""
         now = time.monotonic()
-        if (
-            now - self._heard <= self._watchdog - WATCHDOG_UNIT
-            and now - self._looked < WATCHDOG_LOOK
-        ):
+        quiet = now - self._heard
+        hung = quiet > self._watchdog - WATCHDOG_UNIT
+        if not hung and now - self._looked < WATCHDOG_LOOK:
             return
         self._looked = now
         group = _sdk().GroupSyncRead(self._port, self._packets, BUS_WATCHDOG, 1)
@@ -551,8 +550,13 @@ class DynamixelServos(Servos):
         self._heard = time.monotonic()
         if result != 0:
             self.limp()
+            asked = (
+                f"after {quiet * 1000:.0f} ms of silence on the bus"
+                if hung
+                else f"at the look every {WATCHDOG_LOOK * 1000:.0f} ms"
+            )
             raise HardwareError(
-                "after a silence past the bus watchdog the servos did not answer "
+                f"asked whether their bus watchdog fired ({asked}), the servos did not answer "
                 f"({self._packets.getTxRxResult(result)}); all went limp",
                 "bus",
             )
