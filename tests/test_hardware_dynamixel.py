@@ -421,7 +421,9 @@ def test_a_stalled_loop_turns_torque_off_within_the_watchdog(tmp_path):
 
 CONTROL_LOOP = """
 import sys, time
+from dynamixel_sdk import port_handler
 from quadgait import gait, motion, robots
+port_handler.LATENCY_TIMER = 100  # as `patient_sdk` above: the stand-in answers from a thread
 from quadgait.hardware import ServoBackend, open_servos
 robot = robots.load("go1")
 backend = ServoBackend(robot, open_servos("dynamixel", sys.argv[1], robot))
