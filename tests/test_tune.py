@@ -471,6 +471,71 @@ def test_a_trial_asked_when_other_workers_already_filled_the_study_is_dropped(tm
     assert shared.trials[first.number].state == RUNNING
 
 
+POPPER = """
+import json, sys, optuna
+from quadgait.tune import storage
+optuna.logging.set_verbosity(optuna.logging.ERROR)
+url, count = sys.argv[1], int(sys.argv[2])
+shared = optuna.load_study(study_name="race", storage=storage.connect(url))
+x = {"x": optuna.distributions.FloatDistribution(0.0, 1.0)}
+print("ready", flush=True)
+sys.stdin.readline()  # both start together
+numbers = []
+for _ in range(count):
+    with storage.asking(url):
+        storage.enqueue(shared, {}, storage.worker_name())
+        numbers.append(shared.ask(x).number)
+print(json.dumps(numbers), flush=True)
+"""
+
+
+def test_two_workers_asking_at_once_on_sqlite_never_take_the_same_trial(tmp_path, ers210):
+    # On SQLite, Optuna's pop of a queued trial is no transaction: two workers each queueing
+    # and asking 60 trials took 3 alike, and both ran them (a search's log said "trial 88 was
+    # failed by another worker": the other had finished it). `storage.asking` serialises it ...
+    url = sqlite(tmp_path / "race.yaml")
+    optuna.create_study(storage=url, study_name="race")
+    poppers = [
+        subprocess.Popen([sys.executable, "-c", POPPER, url, "150"], stdin=subprocess.PIPE,
+                         stdout=subprocess.PIPE, text=True)
+        for _ in range(2)
+    ]  # fmt: skip
+    try:
+        for popper in poppers:
+            assert popper.stdout.readline().strip() == "ready"
+        for popper in poppers:
+            popper.stdin.write("go\n")
+            popper.stdin.flush()
+        asked = [set(json.loads(popper.stdout.readline())) for popper in poppers]
+    finally:
+        for popper in poppers:
+            popper.kill()
+            popper.wait()
+    assert [len(numbers) for numbers in asked] == [150, 150]
+    assert not asked[0] & asked[1]
+    # ... and a worker asks its trials within it: while another holds it, it waits.
+    from quadgait.tune import study as study_module
+
+    output = tmp_path / "best.yaml"
+    settings = study_module.Settings(
+        ers210, space.shipped(ers210), gait.resolve("ers210-trot", ers210), batch=2,
+        output=output,
+    )  # fmt: skip
+    shared = study_module.open_study(settings)
+    taken: list = []
+    with storage.asking(settings.storage_url):
+        asker = threading.Thread(
+            target=lambda: taken.extend(
+                study_module._ask(settings, shared, None, storage.worker_name())
+            )
+        )
+        asker.start()
+        asker.join(1.0)
+        assert asker.is_alive() and not taken
+    asker.join(30.0)
+    assert len(taken) == 2
+
+
 def test_a_worker_waits_for_the_last_trials_of_another_and_runs_them_again_if_it_dies(tmp_path):
     # The study is full only while another worker's trial runs: this worker must not end there
     # (a kill a moment later would leave the study one short, as a CI run saw); it waits, and

@@ -11,14 +11,17 @@ from __future__ import annotations
 import bisect
 import contextlib
 import datetime
+import fcntl
 import os
 import random
 import socket
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import optuna
+import sqlalchemy.engine
 import sqlalchemy.exc
 
 HOST = socket.gethostname()
@@ -157,6 +160,26 @@ def _alive(pid: int) -> bool:
         stat = Path(f"/proc/{pid}/stat").read_text()
         return stat[stat.rindex(")") + 2] != "Z"
     return True
+
+
+@contextlib.contextmanager
+def asking(url: str) -> Iterator[None]:
+    """Within `with asking(url):` no other worker of this SQLite study asks trials: on SQLite
+    Optuna's pop of a queued trial is no transaction (its SELECT ... FOR UPDATE locks nothing
+    there), so two workers asking at once could both take the same queued trial and both run
+    it (two processes each queueing and asking 60 trials took 3 alike; the second to finish
+    found it finished). A lock file beside the database serialises the asks of the workers of
+    one machine, which are all that SQLite serves; PostgreSQL's row lock needs none."""
+    database = sqlalchemy.engine.make_url(url)
+    if database.get_backend_name() != "sqlite" or database.database in (None, "", ":memory:"):
+        yield
+        return
+    with open(f"{database.database}.asking.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
 
 
 def enqueue(

@@ -242,14 +242,17 @@ def _ask(
     distributions = _distributions(settings.space)
     trials = []
     for _ in range(count):
-        if settings.sampler != "policy-gradient" and not study.get_trials(False, states=waiting):
-            storage_module.enqueue(study, {}, worker)  # no fixed values: the sampler's choice
-        trial = study.ask(distributions)
-        # At once, so that it names this worker and beats (it may be another worker's queued
-        # one): a trial never beaten is failed as an orphan once its grace has passed.
-        with contextlib.suppress(Exception):
-            study._storage.record_heartbeat(trial._trial_id)
-        trial.set_user_attr("worker", worker)
+        with storage_module.asking(settings.storage_url):  # one worker takes a queued trial
+            if settings.sampler != "policy-gradient" and not study.get_trials(
+                False, states=waiting
+            ):
+                storage_module.enqueue(study, {}, worker)  # no fixed values: the sampler's
+            trial = study.ask(distributions)
+            # At once, so that it names this worker and beats (it may be another worker's
+            # queued one): a trial never beaten is failed as an orphan once its grace passed.
+            with contextlib.suppress(Exception):
+                study._storage.record_heartbeat(trial._trial_id)
+            trial.set_user_attr("worker", worker)
         trials.append(trial)
     return storage_module.within_quota(study, trials, settings.trials)
 
