@@ -60,8 +60,10 @@ def main() -> None:
         "--flat-spot",
         type=float,
         metavar="M",
-        help="radius of the flat spot each uneven floor leaves at the origin, m (default: the "
-        "robot's, 0.15 m for the ERS-210: a turn in place never leaves it; 0: no flat spot)",
+        help="radius of the flat spot each uneven floor leaves at the origin for a run that "
+        "walks away from it, m (default: the robot's, 0.15 m for the ERS-210; 0: none). A "
+        "run whose path stays within it, as a turn in place does, never has one "
+        "(quadgait.sim.run.walk_batch)",
     )
     arguments = parser.parse_args()
     if arguments.flat_spot is not None and not 0.0 <= arguments.flat_spot <= 1.0:

@@ -1,6 +1,7 @@
 """Does each shipped gait walk, as the physics says? The record behind `quadgait gait list`.
 
 Run:  .venv/bin/python bench/bench_gaits.py [--robot ers210] [--seconds 8] [--gait NAME ...]
+                                             [--direction turn ...] [--stand 60]
 
 For every shipped gait a robot can take (`feasibility.walkable`) and each direction it has a
 step in, walks the largest command under the robust set of conditions
@@ -41,12 +42,19 @@ def main() -> None:
     parser.add_argument(
         "--stand", type=float, default=60.0, help="seconds at a zero command (60; 0: skip)"
     )
+    parser.add_argument(
+        "--direction",
+        action="append",
+        choices=DIRECTIONS,
+        help="directions to walk again (default: all), for the gaits the record has; it "
+        "keeps their other figures",
+    )
     arguments = parser.parse_args()
     record = gait_record.load()
     started = time.perf_counter()
     print(
         f"bench_gaits: {datetime.date.today()}, {platform.node()}, {platform.processor() or '?'};"
-        f" `python bench/bench_gaits.py --seconds {arguments.seconds:g}`\n"
+        f" `python bench/bench_gaits.py {' '.join(sys.argv[1:])}`\n"
     )
     print("| robot | gait | direction | command | worst speed | share | upright "
           "| swing contact | swing load |\n| --- | --- | --- | ---: | ---: | ---: | --- | ---: "
@@ -66,13 +74,15 @@ def main() -> None:
         for path in gait_module.gait_files():
             if arguments.gait and path.stem not in arguments.gait:
                 continue
+            if arguments.direction and path.stem not in gaits:
+                continue  # a part of a record would read as the whole
             gait = gait_module.load(path)
             if not feasibility.walkable(robot, gait).ok:
                 continue
             arrays = GaitArrays.of(robot, [gait])
             limits = feasibility.step_limits(robot, arrays)
             measured = {}
-            for direction in DIRECTIONS:
+            for direction in arguments.direction or DIRECTIONS:
                 command = feasibility.largest_command(arrays, limits, direction)[0]
                 axis = 2 if direction == "turn" else (1 if direction == "sideways" else 0)
                 wanted = abs(float(command[axis]))
@@ -111,7 +121,7 @@ def main() -> None:
                     f"| moved {moved * 1e3:.2f} mm | | {'yes' if upright else 'no'} | | |",
                     flush=True,
                 )
-            gaits[path.stem] = measured
+            gaits[path.stem] = {**gaits.get(path.stem, {}), **measured}
             gait_record.save(record)  # after each gait: a stopped run keeps what it measured
     print(f"\n{time.perf_counter() - started:.0f} s; wrote {gait_record.PATH}")
 

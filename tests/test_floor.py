@@ -341,3 +341,27 @@ def test_each_robot_stands_up_on_the_flat_spot_of_every_robust_floor(name):
     floor = uneven[0].variation(robot, Variation(), seed=0).floor
     assert floor.flat_radius == flat_spot(robot) >= np.hypot(x, y).max()
     assert np.all(floor_height(floor, x, y) == 0)
+
+
+def test_a_turn_in_place_stands_on_the_uneven_floor_and_a_walk_away_keeps_the_flat_spot():
+    # Turning in place never left the flat spot: the ERS-210's turning was judged on flat
+    # ground (2.34 rad/s; 1.84-2.07 on the floors themselves, issue 19).
+    from quadgait import gait, motion, robots
+    from quadgait.sim.conditions import flat_spot
+    from quadgait.sim.model import Variation
+    from quadgait.sim.run import _laid
+
+    robot = robots.load("ers210")
+    standing = Variation(floor=Floor("mixed", 0.004, seed=SEED, flat_radius=flat_spot(robot)))
+    paws = motion.paw_in_body_frame(robot, motion.standing_pose(robot, gait.resolve(
+        robot.default_gait, robot)))  # fmt: skip
+
+    def laid(command) -> Floor:
+        return _laid(standing, np.array(command, dtype=float), 8.0).floor
+
+    turning = laid((0.0, 0.0, 2.2))
+    assert turning.flat_radius == 0.0
+    assert np.any(floor_height(turning, paws[:, 0], paws[:, 1]) != 0)  # its paws meet the floor
+    assert laid((0.01, 0.0, 2.0)).flat_radius == 0.0  # a creep's 0.1 m stays within the spot
+    assert laid((0.2, 0.0, 0.0)).flat_radius == flat_spot(robot)  # it walks away from it
+    assert laid((0.0, 0.0, 0.0)).flat_radius == flat_spot(robot)  # it stands where it stood up

@@ -79,7 +79,7 @@ def walk_batch(
     if not 0 <= settle < seconds:
         raise ValueError(f"settle ({settle}) must lie in [0, seconds = {seconds})")
     variations = [
-        _covering(v, command, seconds) for v, command in zip(variations, commands, strict=True)
+        _laid(v, command, seconds) for v, command in zip(variations, commands, strict=True)
     ]
     engine = BatchEngine(robot, gaits)
     frame = engine.frame
@@ -316,13 +316,22 @@ PATH_SPARE = 1.25
 """A body may outwalk its command: the floor is laid for this much more than command × time."""
 
 
-def _covering(variation: Variation, command: np.ndarray, seconds: float) -> Variation:
-    """`variation` with an uneven floor laid far enough for the run: `PATH_SPARE` × the
-    commanded speed × the run's time from the origin (`Floor.covering`)."""
-    if variation.floor is None:
+def _laid(variation: Variation, command: np.ndarray, seconds: float) -> Variation:
+    """`variation` with its uneven floor laid for the run: far enough, `PATH_SPARE` × the
+    commanded speed × the run's time from the origin (`Floor.covering`); and, for a run that
+    walks but whose path stays within the flat spot at the origin (turning in place, a creep),
+    without that spot, so that its steps meet the floor's edges as a walk away does (turning
+    in place never left the spot: the ERS-210's turning was judged on flat ground, 2.34 rad/s
+    against 1.84-2.07 on the floors themselves; docs/performance.md, issue 19). A zero
+    command keeps the spot: the robot stands still where it stood up."""
+    floor = variation.floor
+    if floor is None:
         return variation
     distance = PATH_SPARE * float(np.hypot(command[0], command[1])) * seconds
-    return dataclasses.replace(variation, floor=variation.floor.covering(distance))
+    floor = floor.covering(distance)
+    if np.any(np.asarray(command) != 0.0) and distance < floor.flat_radius:
+        floor = dataclasses.replace(floor, flat_radius=0.0)
+    return dataclasses.replace(variation, floor=floor)
 
 
 def walk_robust(
