@@ -174,6 +174,20 @@ def test_each_robot_of_a_search_walks_uneven_floors_of_its_own(ers210):
         assert {floor.kind for floor in floors} == {condition.floor}
 
 
+def test_a_refused_gait_scores_below_every_gait_the_robot_takes_even_one_that_falls(ers210):
+    # It scored -1, above feasible gaits that fall (-3.8 and lower): a search from the paper's
+    # trot drifted into refused gaits, 180 of its 250 trials.
+    from quadgait.tune.objective import INFEASIBLE, LEAST, evaluate
+
+    gallop = gait.resolve("gallop", ers210)  # beyond the ERS-210's motors: it falls
+    conditions = Conditions.robust(ers210, 1, seed=0, seconds=2.0)
+    refused, falling = evaluate(ers210, [None, gallop], "forward", conditions,
+                                reasons=["refused here"])  # fmt: skip
+    assert not refused.feasible and refused.value == INFEASIBLE
+    assert falling.feasible and not falling.directions[0].upright
+    assert refused.value < LEAST <= falling.value < -1.0
+
+
 def test_a_gait_and_its_point_in_the_unit_cube_round_trip(ers210):
     shipped = space.shipped(ers210)
     start = gait.resolve("ers210-trot", ers210)

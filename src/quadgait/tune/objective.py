@@ -64,8 +64,14 @@ OBJECTIVES: dict[str, tuple[str, ...]] = {
 _ALONG = {"forward": (0, 1.0), "backward": (0, -1.0), "sideways": (1, -1.0), "turn": (2, -1.0)}
 PENALTY = 5.0
 """Score lost per unit share of swing contact above the limit, or of steps past a motor limit."""
-INFEASIBLE = -1.0
-"""The score of a gait the robot refuses (out of range, cannot step in place)."""
+LEAST = -50.0
+"""The lowest score a gait the robot takes can get (a score below it is raised to it: nothing
+between a gait that walks backward under every penalty and one a little worse matters)."""
+INFEASIBLE = -100.0
+"""The score of a gait the robot refuses (out of range, cannot step in place): below every gait
+it takes (`LEAST`), so that a search moves away from the refused ones. (It was -1, above the
+feasible gaits that fall, whose penalties reach -4 and lower: a search from the paper's `trot`,
+whose first trials fell, drifted into refused gaits, 180 of its 250 trials.)"""
 
 
 @dataclass(frozen=True)
@@ -278,7 +284,7 @@ def _value(directions: Sequence[DirectionScore], swing_contact_limit: float) -> 
         )
         guide = GUIDE * (one.mean_share - one.share_of_reference) - GUIDE * (1 - one.standing_share)
         values.append(one.share_of_reference + guide - penalty)
-    return round(float(min(values)), 5)
+    return round(max(LEAST, float(min(values))), 5)
 
 
 def honest(score: Score, swing_contact_limit: float) -> bool:
