@@ -99,6 +99,7 @@ def main() -> None:
                     "upright": upright,
                     "swing_contact": worst.swing_contact,
                     "swing_load": worst.swing_load,
+                    "date": str(datetime.date.today()),  # a --direction run keeps older ones
                 }
                 unit = "rad/s" if direction == "turn" else "m/s"
                 print(
