@@ -56,18 +56,7 @@ def main() -> None:
     parser.add_argument(
         "--direction", action="append", choices=DIRECTIONS, help="directions (default: all four)"
     )
-    parser.add_argument(
-        "--flat-spot",
-        type=float,
-        metavar="M",
-        help="radius of the flat spot each uneven floor leaves at the origin for a run that "
-        "walks away from it, m (default: the robot's, 0.15 m for the ERS-210; 0: none). A "
-        "run whose path stays within it, as a turn in place does, never has one "
-        "(quadgait.sim.run.walk_batch)",
-    )
     arguments = parser.parse_args()
-    if arguments.flat_spot is not None and not 0.0 <= arguments.flat_spot <= 1.0:
-        parser.error(f"--flat-spot {arguments.flat_spot:g} m is outside 0 to 1 m")
     robot = robots.load(arguments.robot)
     names = arguments.gait or [
         path.stem for path in gait_module.gait_files() if path.stem.startswith(f"{robot.name}-")
@@ -77,9 +66,7 @@ def main() -> None:
     print(
         f"bench_floors: {datetime.date.today()}, {platform.node()}, "
         f"{platform.processor() or '?'}; `python bench/bench_floors.py --robot {robot.name} "
-        f"--seeds {shown} --seconds {arguments.seconds:g}"
-        + ("" if arguments.flat_spot is None else f" --flat-spot {arguments.flat_spot:g}")
-        + "`\n"
+        f"--seeds {shown} --seconds {arguments.seconds:g}`\n"
     )
     heads = " | ".join(f"seed {seed}" for seed in arguments.seeds)
     print(f"| gait | direction | command | {heads} | worst | share |")
@@ -96,10 +83,7 @@ def main() -> None:
                 continue
             speeds = []
             for seed in arguments.seeds:
-                _, every = walk_robust(
-                    robot, gait, command, arguments.seconds, seed=seed,
-                    flat_radius=arguments.flat_spot,
-                )  # fmt: skip
+                _, every = walk_robust(robot, gait, command, arguments.seconds, seed=seed)
                 # a fall makes no progress: the worst run's speed, a fallen run's counted as 0
                 speeds.append(
                     min(min(speed_along(r, direction), 0.0) if r.fell else speed_along(r, direction)

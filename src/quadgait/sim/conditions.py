@@ -72,12 +72,9 @@ class Condition:
     gains: tuple[float, float] = (1.0, 1.0)
     latency: int = 0
 
-    def variation(
-        self, robot: Robot, base: Variation, seed: int, flat_radius: float | None = None
-    ) -> Variation:
+    def variation(self, robot: Robot, base: Variation, seed: int) -> Variation:
         """`base` (a robot's own variation: strengths, mass, ...) under this condition, on the
-        floor drawn from `seed`, its flat spot at the origin `flat_radius` across (m; default
-        the robot's `flat_spot`, 0: none)."""
+        floor drawn from `seed`."""
         floor = None
         if self.floor != "flat":
             floor = Floor(
@@ -86,7 +83,7 @@ class Condition:
                 seed,
                 size=FLOOR_SIZE,
                 cell=FLOOR_CELL,
-                flat_radius=flat_spot(robot) if flat_radius is None else flat_radius,
+                flat_radius=flat_spot(robot),
             )
         return dataclasses.replace(
             base,

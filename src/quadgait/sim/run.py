@@ -329,7 +329,7 @@ def _laid(variation: Variation, command: np.ndarray, seconds: float) -> Variatio
         return variation
     distance = PATH_SPARE * float(np.hypot(command[0], command[1])) * seconds
     floor = floor.covering(distance)
-    if np.any(np.asarray(command) != 0.0) and distance < floor.flat_radius:
+    if np.any(command != 0.0) and distance < floor.flat_radius:
         floor = dataclasses.replace(floor, flat_radius=0.0)
     return dataclasses.replace(variation, floor=floor)
 
@@ -343,15 +343,13 @@ def walk_robust(
     variation: Variation | None = None,
     seed: int = 0,
     threads: int = 0,
-    flat_radius: float | None = None,
 ) -> tuple[WalkResult, list[WalkResult]]:
     """The same walk under every `ROBUST_CONDITIONS` condition (its uneven floors drawn from
-    `seed`, their flat spot `flat_radius` across: `Condition.variation`), in one batch;
-    (worst, all)."""
+    `seed`), in one batch; (worst, all)."""
     base = variation or Variation()
     count = len(ROBUST_CONDITIONS)
     variations = [
-        condition.variation(robot, base, floor_seed(seed, 0, count, number), flat_radius)
+        condition.variation(robot, base, floor_seed(seed, 0, count, number))
         for number, condition in enumerate(ROBUST_CONDITIONS)
     ]
     results, _ = walk_batch(
