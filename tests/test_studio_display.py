@@ -196,3 +196,89 @@ def test_a_long_path_is_drawn_in_pieces_and_a_redraw_sends_only_the_newest() -> 
     assert segments[-1, 1, 0] == pytest.approx(0.001 * (walked - 1))
     paths.clear()
     assert len([name for name in scene.lines if name.startswith("/paths/body")]) == 1
+
+
+class _Segments:
+    """Stands in for viser's scene: counts what each line set is sent."""
+
+    def __init__(self) -> None:
+        self.sent: dict[str, int] = {}
+
+    def add_line_segments(self, name: str, **settings):
+        sent = self.sent
+
+        class Line(SimpleNamespace):
+            def __setattr__(self, field: str, value) -> None:
+                if field == "points":
+                    sent[name] = sent.get(name, 0) + 1
+                super().__setattr__(field, value)
+
+        return Line(remove=lambda: None, **settings)
+
+
+def test_a_robot_standing_still_sends_its_page_no_traces_or_paths_to_draw_again() -> None:
+    # A page draws its 3D view anew for every scene message: a standing robot's paws tremble
+    # by micrometres, and sending that kept a software-rendered page drawing all the time.
+    from quadgait.studio.scene import OdometryPaths, PawTraces
+
+    scene = _Segments()
+    server = SimpleNamespace(scene=scene)
+    traces, paths = PawTraces(server, 30.0), OdometryPaths(server)
+    rng = np.random.default_rng(0)
+    paws = np.array([[0.06, 0.07, 0], [0.06, -0.07, 0], [-0.06, 0.07, 0], [-0.06, -0.07, 0]])
+    torso = np.array([0.0, 0.0, 0.1, 1, 0, 0, 0])
+
+    def stand(frames: int) -> None:
+        for _ in range(frames):
+            traces.add(paws + rng.normal(0.0, 5e-6, paws.shape))  # 5 µm: unseen
+            paths.add(torso + np.r_[rng.normal(0.0, 5e-6, 3), 0, 0, 0, 0], np.zeros(3))
+            traces.draw()
+            paths.draw()
+
+    stand(200)  # longer than a trace: it holds the standing paws only
+    before = dict(scene.sent)
+    stand(100)
+    assert scene.sent == before, "nothing new to see, nothing sent"
+    paws[0, 0] += 0.002  # one paw steps 2 mm
+    torso[0] += 0.002
+    stand(1)
+    assert scene.sent["/traces"] == before["/traces"] + 1
+    body, odometry = "/paths/body-1", "/paths/odometry-1"
+    assert scene.sent.get(body, 0) == before.get(body, 0) + 1
+    assert scene.sent.get(odometry, 0) == before.get(odometry, 0)  # it did not move
+
+
+def test_the_timing_figure_and_new_pages_camera_are_sent_only_when_they_change(ers210) -> None:
+    from quadgait.studio.figure_panel import TimingMark
+    from quadgait.studio.scene import Scene
+
+    class Camera:
+        def __init__(self) -> None:
+            self.look_at, self.position, self.sent = np.zeros(3), np.zeros(3), 0
+
+        def __setattr__(self, field: str, value) -> None:
+            if field == "look_at" and hasattr(self, "sent"):
+                self.sent += 1
+            super().__setattr__(field, value)
+
+    camera = Camera()
+    view = SimpleNamespace(server=SimpleNamespace(initial_camera=camera), robot=ers210)
+    for x in (0.0, 0.0002, 0.0004):  # a standing robot: under a millimetre
+        Scene.aim_initial_camera(view, [x, 0.0])
+    assert camera.sent == 1
+    Scene.aim_initial_camera(view, [0.05, 0.0])  # it walked away
+    assert camera.sent == 2 and camera.look_at[0] == pytest.approx(0.05)
+
+    from quadgait.studio.figure_panel import FigurePanel
+
+    plot = SimpleNamespace(_plotly_json_str="")
+    mark = TimingMark(figures.timing(gait_module.preset("trot")))
+    panel = SimpleNamespace(_phase=0.0, _mark=mark, timing_plot=plot)
+    FigurePanel.mark_phase(panel, 0.25)
+    sent = plot._plotly_json_str
+    assert '"x0": 0.25' in sent
+    plot._plotly_json_str = "kept"
+    FigurePanel.mark_phase(panel, 0.25)  # the clock where it was
+    assert plot._plotly_json_str == "kept"
+    FigurePanel.mark_phase(panel, 0.5)
+    assert '"x0": 0.5' in plot._plotly_json_str

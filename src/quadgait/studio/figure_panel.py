@@ -139,6 +139,8 @@ class FigurePanel:
     def mark_phase(self, phase: float) -> None:
         """Move the timing figure's clock mark to the gait clock's `phase` (periods)."""
         # The figure's JSON is what viser sends; its `figure` stays the unmarked one.
+        if abs(phase - self._phase) < 1e-4:
+            return  # a robot standing still: the page has this mark (a redraw costs it)
         self._phase = phase
         self.timing_plot._plotly_json_str = self._mark.json(phase)
 
@@ -179,7 +181,8 @@ class FigurePanel:
                 timing = figures.timing(gait)
                 self._mark = TimingMark(timing)
                 self.timing_plot.figure = timing
-                self.mark_phase(self._phase)  # where it was (a paused replay sends no more)
+                # The mark where it was (a paused replay sends no more).
+                self.timing_plot._plotly_json_str = self._mark.json(self._phase)
             if changed & {"stroke", "steps", "regions"}:
                 self._draw_limits(gait, np.array(command), limits, changed)
             self._drawn.update((name, keys[name]) for name in changed)

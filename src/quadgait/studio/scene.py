@@ -34,7 +34,16 @@ LEG_COLOURS = {
     "rl": (44, 160, 44),
     "rr": (148, 103, 189),
 }
+SEEN = 1e-4
+"""m: the least move of a paw or of the body that a redraw of their paths would show (a
+standing simulated robot's paws tremble by micrometres); smaller, nothing is sent, so that a
+page draws its 3D view only when something in it moved."""
 TRACE_SECONDS = 3.0
+
+
+def _within_seen(points: np.ndarray, drawn: np.ndarray) -> bool:
+    """Whether `points` lie within `SEEN` of `drawn` (the same shape), each coordinate."""
+    return bool(np.allclose(points, drawn, rtol=0.0, atol=SEEN))
 
 
 class RobotView:
@@ -115,6 +124,7 @@ class PawTraces:
         self._colours = np.repeat(
             np.array([LEG_COLOURS[name] for name in LEG_NAMES], dtype=np.uint8)[:, None], 2, axis=1
         )
+        self._drawn: np.ndarray | None = None  # the path last sent (n, 4, 3)
         self._lines = server.scene.add_line_segments(
             root,
             points=self._empty(),
@@ -134,6 +144,10 @@ class PawTraces:
         if len(self.points) < 2:
             return
         path = np.stack(self.points)  # (n, 4, 3)
+        drawn = self._drawn
+        if drawn is not None and drawn.shape == path.shape and _within_seen(path, drawn):
+            return  # a robot standing still: the page has it (and draws nothing anew)
+        self._drawn = path
         segments = np.stack((path[:-1], path[1:]), axis=2)  # (n-1, 4, 2, 3)
         segments = segments.transpose(1, 0, 2, 3).reshape(-1, 2, 3)
         self._lines.points = segments
@@ -141,6 +155,7 @@ class PawTraces:
 
     def clear(self) -> None:
         self.points.clear()
+        self._drawn = None
         self._lines.points = self._empty()
         self._lines.colors = self._colours
 
@@ -172,6 +187,7 @@ class OdometryPaths:
         self._finished: dict[str, deque] = {name: deque() for name in self._colours}
         self._pieces = dict.fromkeys(self._colours, 0)  # pieces made of each path
         self._lines = {name: self._new_piece(name) for name in self._colours}
+        self._changed = dict.fromkeys(self._colours, False)  # a point added since drawn
 
     def _new_piece(self, name: str):
         self._pieces[name] += 1
@@ -189,7 +205,10 @@ class OdometryPaths:
         for name, pose in (("body", torso), ("odometry", odometry)):
             point = np.array([pose[0], pose[1], lift], np.float32)
             getattr(self, name).append(point)
-            self._recent[name].append(point)
+            recent = self._recent[name]
+            if not recent or not _within_seen(point, recent[-1]):
+                recent.append(point)
+                self._changed[name] = True
 
     def error(self) -> float | None:
         """How far the odometry is from the body now, m."""
@@ -200,8 +219,9 @@ class OdometryPaths:
     def draw(self) -> None:
         """Send the newest piece of each path (and start a new piece where it is full)."""
         for name, recent in self._recent.items():
-            if len(recent) < 2:
+            if len(recent) < 2 or not self._changed[name]:
                 continue
+            self._changed[name] = False
             points = np.stack(recent)
             self._lines[name].points = np.stack((points[:-1], points[1:]), axis=1)
             if len(recent) > self.PIECE:
@@ -437,8 +457,12 @@ class Scene:
         x, y = (torso or (0.0, 0.0))[:2]
         camera = self.server.initial_camera
         z = 0.5 * self.robot.gait_limits.height[1]
-        camera.position = np.array([x, y, z]) + FollowCamera.OFFSET
-        camera.look_at = (x, y, z)
+        aim = np.array([x, y, z])
+        if np.allclose(camera.look_at, aim, rtol=0.0, atol=1e-3):
+            return  # every page has it (a new page gets it from viser): sending it again
+            # would only make each page draw its 3D view anew
+        camera.position = aim + FollowCamera.OFFSET
+        camera.look_at = aim
 
 
 def _add_geom(scene, name: str, model: mujoco.MjModel, geom: int, colour) -> None:
