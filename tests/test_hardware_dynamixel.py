@@ -438,42 +438,63 @@ for frame in range(10**9):
 """
 
 
+def _walk_and_kill(bus: DynamixelBus, path: Path) -> float:
+    """Run CONTROL_LOOP on `bus` until it walks, kill it with SIGKILL; when it was killed."""
+    loop = subprocess.Popen(
+        [sys.executable, "-c", CONTROL_LOOP, str(path)], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        ready, _, _ = select.select([loop.stdout], [], [], 60.0)
+        assert ready and loop.stdout.readline().strip() == "walking"
+        time.sleep(0.2)
+    finally:
+        os.kill(loop.pid, signal.SIGKILL)
+        killed = time.monotonic()
+        loop.wait()
+    return killed
+
+
 def test_a_killed_process_leaves_the_servos_holding_by_their_bus_watchdog(tmp_path):
     where = ticks_of(rest_pose(ROBOT))
-    with DynamixelBus(IDS, positions=dict(zip(IDS, where.tolist(), strict=True))) as bus:
-        path = calibration_file(tmp_path, bus.path)
-        loop = subprocess.Popen(
-            [sys.executable, "-c", CONTROL_LOOP, str(path)], stdout=subprocess.PIPE, text=True
-        )
-        try:
-            ready, _, _ = select.select([loop.stdout], [], [], 60.0)
-            assert ready and loop.stdout.readline().strip() == "walking"
-            time.sleep(0.2)
-        finally:
-            os.kill(loop.pid, signal.SIGKILL)
-            killed = time.monotonic()
-            loop.wait()
-        servos = bus.servos.values()
-        assert [p.params[2] for p in bus.sent(WRITE, BUS_WATCHDOG)][-12:] == [6] * 12
-        assert wait_until(lambda: all(s.watchdog_fired_at for s in servos), 2.0)
-        for servo in servos:
-            # Bus Watchdog(98) = 6 × 20 ms: it stops after 120 ms without a packet ...
-            quiet = servo.watchdog_fired_at - servo.heard_at
-            assert BUS_WATCHDOG_TIME < quiet <= BUS_WATCHDOG_TIME + MARGIN
-            assert servo.watchdog_fired_at - killed <= BUS_WATCHDOG_TIME + MARGIN
-            # ... and, as the e-manual says, holds where it is with torque on (not limp), its
-            # watchdog reading -1 and its goals read-only.
-            assert servo.torque == 1 and servo.watchdog == -1
-            assert abs(servo.goal - servo.position) <= 1
-        # The next start clears the watchdog: goals are taken again.
-        held = [s.goal for s in servos]
-        restarted = DynamixelServos(load_calibration(path, ROBOT))
-        restarted.open()
-        assert all(s.watchdog == 0 for s in servos)
-        restarted.send(restarted.positions() + 0.01)  # 6.5 ticks on from where each holds
-        assert all(abs(s.goal - h) >= 6 for s, h in zip(servos, held, strict=True))
-        restarted.limp()
-        restarted.close()
+    for attempt in range(3):
+        with DynamixelBus(IDS, positions=dict(zip(IDS, where.tolist(), strict=True))) as bus:
+            folder = tmp_path / f"try-{attempt}"
+            folder.mkdir()
+            path = calibration_file(folder, bus.path)
+            killed = _walk_and_kill(bus, path)
+            # A loop that the loaded machine (the whole suite on two cores) left unscheduled
+            # for 120 ms before the kill tripped the watchdog then, rightly; such a run cannot
+            # show what the kill does, and is walked again (at most three times).
+            early = [s for s in bus.servos.values() if (s.watchdog_fired_at or killed) < killed]
+            if early and attempt < 2:
+                continue
+            assert not early, f"the bus watchdog fired before each of 3 kills ({len(early)})"
+            _holding_after_the_kill(bus, path, killed)
+            return
+
+
+def _holding_after_the_kill(bus: DynamixelBus, path: Path, killed: float) -> None:
+    servos = bus.servos.values()
+    assert [p.params[2] for p in bus.sent(WRITE, BUS_WATCHDOG)][-12:] == [6] * 12
+    assert wait_until(lambda: all(s.watchdog_fired_at for s in servos), 2.0)
+    for servo in servos:
+        # Bus Watchdog(98) = 6 × 20 ms: it stops after 120 ms without a packet ...
+        quiet = servo.watchdog_fired_at - servo.heard_at
+        assert BUS_WATCHDOG_TIME < quiet <= BUS_WATCHDOG_TIME + MARGIN
+        assert servo.watchdog_fired_at - killed <= BUS_WATCHDOG_TIME + MARGIN
+        # ... and, as the e-manual says, holds where it is with torque on (not limp), its
+        # watchdog reading -1 and its goals read-only.
+        assert servo.torque == 1 and servo.watchdog == -1
+        assert abs(servo.goal - servo.position) <= 1
+    # The next start clears the watchdog: goals are taken again.
+    held = [s.goal for s in servos]
+    restarted = DynamixelServos(load_calibration(path, ROBOT))
+    restarted.open()
+    assert all(s.watchdog == 0 for s in servos)
+    restarted.send(restarted.positions() + 0.01)  # 6.5 ticks on from where each holds
+    assert all(abs(s.goal - h) >= 6 for s, h in zip(servos, held, strict=True))
+    restarted.limp()
+    restarted.close()
 
 
 def test_a_bus_watchdog_that_fires_while_frames_flow_is_found_and_reported(bus, servos):

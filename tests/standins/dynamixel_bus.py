@@ -56,6 +56,8 @@ READ_ONLY = (range(0, 7), range(69, 71), range(120, 148))
 GOALS = (range(100, 108), range(116, 120))  # read-only after the bus watchdog fires
 TABLE_SIZE = 662
 WATCHDOG_UNIT = 0.020  # s
+LATE = 0.050
+"""s: a look at the bus this long after the last is the stand-in's own lateness (`_run`)."""
 VELOCITY_UNIT = 0.229 / 60 * 4096  # ticks/s per unit of Present Velocity (0.229 rev/min)
 NO_LOAD_SPEED = 46 / 60 * 4096  # ticks/s: XM430-W350, 46 rev/min at 12 V
 
@@ -294,12 +296,20 @@ class DynamixelBus:
 
     def _run(self) -> None:
         buffer = bytearray()
+        looked = time.monotonic()
         while not self._stop.is_set():
             ready, _, _ = select.select([self._master], [], [], 0.002)
             with self._busy:
                 now = time.monotonic()
-                for servo in self.servos.values():
-                    servo.advance(now)  # first: a watchdog that ran out before this packet
+                # This thread looks every 2 ms; on a loaded machine it may not run for longer
+                # than a watchdog's time while the host goes on writing. Packets found waiting
+                # then came at some moment it did not see: they are heard before the watchdog
+                # looks, so that the stand-in's own lateness is not taken for the host's
+                # silence (a real servo hears each packet as it comes).
+                late, looked = now - looked > LATE, now
+                if not (late and ready):
+                    for servo in self.servos.values():
+                        servo.advance(now)  # first: a watchdog that ran out before this packet
                 if ready:
                     try:
                         buffer += os.read(self._master, 4096)
@@ -307,6 +317,9 @@ class DynamixelBus:
                         continue
                 while (raw := _take_packet(buffer)) is not None:
                     self._handle(raw, now)
+                if late and ready:
+                    for servo in self.servos.values():
+                        servo.advance(now)
 
     def _handle(self, raw: bytes, now: float) -> None:
         ident, instruction, params = raw[4], raw[7], unstuff(raw[8:-2])
