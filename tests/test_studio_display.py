@@ -248,28 +248,8 @@ def test_a_robot_standing_still_sends_its_page_no_traces_or_paths_to_draw_again(
     assert scene.sent.get(odometry, 0) == before.get(odometry, 0)  # it did not move
 
 
-def test_the_timing_figure_and_new_pages_camera_are_sent_only_when_they_change(ers210) -> None:
-    from quadgait.studio.figure_panel import TimingMark
-    from quadgait.studio.scene import Scene
-
-    class Camera:
-        def __init__(self) -> None:
-            self.look_at, self.position, self.sent = np.zeros(3), np.zeros(3), 0
-
-        def __setattr__(self, field: str, value) -> None:
-            if field == "look_at" and hasattr(self, "sent"):
-                self.sent += 1
-            super().__setattr__(field, value)
-
-    camera = Camera()
-    view = SimpleNamespace(server=SimpleNamespace(initial_camera=camera), robot=ers210)
-    for x in (0.0, 0.0002, 0.0004):  # a standing robot: under a millimetre
-        Scene.aim_initial_camera(view, [x, 0.0])
-    assert camera.sent == 1
-    Scene.aim_initial_camera(view, [0.05, 0.0])  # it walked away
-    assert camera.sent == 2 and camera.look_at[0] == pytest.approx(0.05)
-
-    from quadgait.studio.figure_panel import FigurePanel
+def test_the_timing_figure_is_sent_only_when_its_clock_moved() -> None:
+    from quadgait.studio.figure_panel import FigurePanel, TimingMark
 
     plot = SimpleNamespace(_plotly_json_str="")
     mark = TimingMark(figures.timing(gait_module.preset("trot")))

@@ -457,12 +457,8 @@ class Scene:
         x, y = (torso or (0.0, 0.0))[:2]
         camera = self.server.initial_camera
         z = 0.5 * self.robot.gait_limits.height[1]
-        aim = np.array([x, y, z])
-        if np.allclose(camera.look_at, aim, rtol=0.0, atol=1e-3):
-            return  # every page has it (a new page gets it from viser): sending it again
-            # would only make each page draw its 3D view anew
-        camera.position = aim + FollowCamera.OFFSET
-        camera.look_at = aim
+        camera.position = np.array([x, y, z]) + FollowCamera.OFFSET
+        camera.look_at = (x, y, z)
 
 
 def _add_geom(scene, name: str, model: mujoco.MjModel, geom: int, colour) -> None:
