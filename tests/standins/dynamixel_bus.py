@@ -308,8 +308,7 @@ class DynamixelBus:
                 # silence (a real servo hears each packet as it comes).
                 late, looked = now - looked > LATE, now
                 if not (late and ready):
-                    for servo in self.servos.values():
-                        servo.advance(now)  # first: a watchdog that ran out before this packet
+                    self._advance(now)  # first: a watchdog that ran out before this packet
                 if ready:
                     try:
                         buffer += os.read(self._master, 4096)
@@ -318,8 +317,11 @@ class DynamixelBus:
                 while (raw := _take_packet(buffer)) is not None:
                     self._handle(raw, now)
                 if late and ready:
-                    for servo in self.servos.values():
-                        servo.advance(now)
+                    self._advance(now)
+
+    def _advance(self, now: float) -> None:
+        for servo in self.servos.values():
+            servo.advance(now)
 
     def _handle(self, raw: bytes, now: float) -> None:
         ident, instruction, params = raw[4], raw[7], unstuff(raw[8:-2])
