@@ -107,6 +107,10 @@ ON_TOP = """([x, y]) => {
 """What the page has on top at a point: "canvas", or the element's tag and its start."""
 
 
+ROBOT_SPAN = 20
+"""The fewest pixels the robot's torso and head span, up and across, in either window size."""
+
+
 def robot_in_view(page) -> tuple[int, str]:
     """The torso's pixels inside the 3D view (notes over it left out), and what the page has on
     top at their middle: "canvas" when nothing covers the robot."""
@@ -126,9 +130,17 @@ def robot_in_view(page) -> tuple[int, str]:
         return 0, "no robot"
     # The torso and head: the largest patch of their colour. The view's box takes in the panels
     # floating over it, whose red bars and orange sliders have that colour too: a suite's run
-    # found the middle of all such pixels on a panel, with the robot in plain view.
+    # found the middle of all such pixels on a panel, with the robot in plain view. And a
+    # slider's bar (a few pixels high) is the largest patch in a frame drawn just after the
+    # window's resize, before the 3D view has drawn the robot again (a fresh clone's run):
+    # only a patch at least ROBOT_SPAN pixels both ways can be the robot.
     patches, count = scipy.ndimage.label(torso)
     sizes = np.bincount(patches.ravel(), minlength=count + 1)[1:]
+    for index, (down, across) in enumerate(scipy.ndimage.find_objects(patches)):
+        if down.stop - down.start < ROBOT_SPAN or across.stop - across.start < ROBOT_SPAN:
+            sizes[index] = 0
+    if not sizes.any():
+        return 0, "no robot (only thin bars of its colour)"
     rows, columns = np.nonzero(patches == 1 + int(np.argmax(sizes)))
     on_top = page.evaluate(ON_TOP, [float(np.median(columns)), float(np.median(rows))])
     return len(rows), on_top
