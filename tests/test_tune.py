@@ -29,6 +29,7 @@ import yaml
 
 from quadgait import gait, robots
 from quadgait.cli import main
+from quadgait.measure import WalkResult
 from quadgait.sim.conditions import ROBUST_CONDITIONS
 from quadgait.sim.model import Variation
 from quadgait.tune import space, storage
@@ -186,6 +187,67 @@ def test_a_refused_gait_scores_below_every_gait_the_robot_takes_even_one_that_fa
     assert not refused.feasible and refused.value == INFEASIBLE
     assert falling.feasible and not falling.directions[0].upright
     assert refused.value < LEAST <= falling.value < -1.0
+
+
+def _run(vx=0.0, vy=0.0, wz=0.0, applied_wz=0.0, fell=False) -> WalkResult:
+    """One run's measurement with only its speeds, commanded turn and fall set."""
+    zeros = [0.0] * 12
+    return WalkResult(
+        vx=vx, vy=vy, wz=wz, distance=1.0, heading_drift=wz - applied_wz, roll_rms=0.0,
+        roll_max=0.0, pitch_rms=0.0, pitch_max=0.0, fell=fell, fell_at=None, slip=0.0,
+        sinking=0.0, joint_speed_p99=zeros, joint_speed_limit=zeros, joint_speed_over_limit=0.0,
+        torque_p99=zeros, torque_limit=zeros, swing_contact=0.0, swing_load=0.0,
+        over_no_load_speed=0.0, over_stall_torque=0.0, commanded=[0.0, 0.0, applied_wz],
+        applied=[0.0, 0.0, applied_wz], seconds=8.0, settle=1.0, timestep=0.002,
+        floor_friction=0.9,
+    )  # fmt: skip
+
+
+def test_a_translation_that_turns_uncommanded_makes_good_only_what_ends_where_it_was_sent():
+    # The shipped ers210-trot's worst sideways run walked 0.158 m/s turning -0.276 rad/s, its
+    # heading 1.9 rad off after 7 s: the objective counted all 0.158 m/s.
+    from quadgait.tune.objective import _direction_score, made_good, turn_per_metre
+
+    straight, turning = _run(vy=-0.17), _run(vy=-0.158, wz=-0.276)
+    assert made_good(straight, "sideways") == pytest.approx(0.17)
+    angle = 0.276 / 0.158  # rad a metre
+    assert turn_per_metre(turning, "sideways") == pytest.approx(angle)
+    assert made_good(turning, "sideways") == pytest.approx(0.158 * np.sin(angle) / angle)
+    assert made_good(turning, "sideways") < 0.6 * 0.158
+    # A turn that was commanded is no loss, and turning itself is judged by its rate alone.
+    curve = _run(vx=0.2, wz=0.3, applied_wz=0.3)
+    assert made_good(curve, "forward") == pytest.approx(0.2)
+    assert made_good(_run(wz=-2.0), "turn") == pytest.approx(2.0)
+    # Past half a turn a metre the body ends nowhere along where it was sent.
+    assert made_good(_run(vx=0.1, wz=0.4), "forward") == 0.0
+    score = _direction_score("sideways", np.array([0.0, -0.2, 0.0]), [straight, turning],
+                             np.radians(15), 0.2)  # fmt: skip
+    assert score.speed == pytest.approx(made_good(turning, "sideways"), abs=1e-5)
+    assert score.turn_per_metre == pytest.approx(angle, abs=1e-4)
+    # A fallen run is still no progress, whatever it made good before.
+    fallen = _direction_score("sideways", np.array([0.0, -0.2, 0.0]), [_run(vy=-0.1, fell=True)],
+                              np.radians(15), 0.2)  # fmt: skip
+    assert fallen.speed == 0.0 and not fallen.upright
+
+
+def test_the_verification_table_says_what_a_translation_turned_on_the_way(ers210, tmp_path):
+    from quadgait.tune.objective import Score, _direction_score
+    from quadgait.tune.report import Verification, _markdown
+
+    sideways = _direction_score("sideways", np.array([0.0, -0.2, 0.0]),
+                                [_run(vy=-0.158, wz=-0.276)], np.radians(15), 0.2)  # fmt: skip
+    turning = _direction_score("turn", np.array([0.0, 0.0, -2.2]), [_run(wz=-2.0)],
+                               np.radians(15), 2.2)  # fmt: skip
+    summary = {"command": "quadgait tune", "date": "2026-12-24", "trials": 1, "sampler": "cmaes",
+               "seed": 0, "wall_seconds": 1.0, "best_trial": 0, "best_value": 0.5}  # fmt: skip
+    verification = Verification(Score(0.5, [sideways, turning]), 6, 4.0, 0, 1.0)
+    text = _markdown(tmp_path / "g.yaml", ers210, gait.resolve("ers210-trot", ers210), "omni",
+                     summary, verification)  # fmt: skip
+    rows = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
+    assert "turned per metre" in rows["| direction"]
+    assert rows["| sideways"].endswith(f"| {np.degrees(0.276 / 0.158):.0f}°/m |")  # 100°/m
+    assert rows["| turn"].endswith("| — |")
+    assert f"**{sideways.speed:.3f} m/s**" in rows["| sideways"]  # made good: 0.089, not 0.158
 
 
 def test_a_gait_and_its_point_in_the_unit_cube_round_trip(ers210):

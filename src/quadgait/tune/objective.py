@@ -9,7 +9,9 @@ robots varied as real ones are (servo strength ±15%, centre of mass moved up to
 all those runs:
 
 * speed: the body's measured speed along the direction (a fall, or a roll or pitch past the
-  space's tilt limit, counts as no progress at all);
+  space's tilt limit, counts as no progress at all); for a translation, only what it makes
+  good along the commanded direction while it also turns uncommanded (`made_good`: a body
+  turning θ rad in each metre it walks keeps sin θ / θ of its speed over that metre);
 * swing contact: the share of swing time a paw touched the floor (every physics step), and
   swing load, the share in which a swing paw carried more than a fifth of the weight;
 * joints past their no-load speed, torques past the stall torque: shares of physics steps.
@@ -135,6 +137,8 @@ class DirectionScore:
     pitch_max: float
     joint_speed_p99: list[float]
     torque_p99: list[float]
+    turn_per_metre: float = 0.0
+    """rad turned uncommanded per metre walked, the worst run (translations; 0 for turning)."""
 
 
 @dataclass
@@ -154,6 +158,28 @@ def speed_along(result: WalkResult, direction: str) -> float:
     """The measured body speed along a named direction (sideways: right; turn: clockwise)."""
     axis, sign = _ALONG[direction]
     return sign * (result.vx, result.vy, result.wz)[axis]
+
+
+def turn_per_metre(result: WalkResult, direction: str) -> float:
+    """rad the body turned uncommanded in each metre it walked along a translation `direction`
+    (0 for turning, and for a run that made no progress)."""
+    speed = speed_along(result, direction)
+    if direction == "turn" or speed <= 0:
+        return 0.0
+    return abs(result.wz - result.applied[2]) / speed
+
+
+def made_good(result: WalkResult, direction: str) -> float:
+    """The speed a run makes good along `direction`: its measured speed, less what an
+    uncommanded turn takes. A body that walks a metre turning θ rad on the way (a sideways step
+    that yaws the body) ends sin θ / θ of a metre along where it was sent (none past θ = π);
+    for turning, and where it does not turn, this is `speed_along`. (Sideways, the shipped
+    ers210-trot turned up to 1.4 rad a metre under the robust set: 0.70 of its speed.)"""
+    speed = speed_along(result, direction)
+    angle = turn_per_metre(result, direction)
+    if angle == 0.0:
+        return speed
+    return speed * (math.sin(angle) / angle if angle < math.pi else 0.0)
 
 
 def evaluate(
@@ -231,17 +257,12 @@ def _direction_score(
     axis, sign = _ALONG[direction]
     standing = [not r.fell and max(r.roll_max, r.pitch_max) <= tilt_limit for r in results]
     # A run that fell or tilted too far made no progress, whatever its body did.
-    speed = float(
-        min(
-            speed_along(r, direction) if up else min(0.0, speed_along(r, direction))
-            for r, up in zip(results, standing, strict=True)
-        )
-    )
-    upright = all(standing)
     held = [
-        speed_along(r, direction) if up else min(0.0, speed_along(r, direction))
+        made_good(r, direction) if up else min(0.0, speed_along(r, direction))
         for r, up in zip(results, standing, strict=True)
     ]
+    speed = float(min(held))
+    upright = all(standing)
     return DirectionScore(
         direction=direction,
         command=float(sign * command[axis]),
@@ -256,6 +277,7 @@ def _direction_score(
         over_stall_torque=max(r.over_stall_torque for r in results),
         roll_max=max(r.roll_max for r in results),
         pitch_max=max(r.pitch_max for r in results),
+        turn_per_metre=round(max(turn_per_metre(r, direction) for r in results), 4),
         joint_speed_p99=np.max([r.joint_speed_p99 for r in results], axis=0).round(4).tolist(),
         torque_p99=np.max([r.torque_p99 for r in results], axis=0).round(4).tolist(),
     )

@@ -42,6 +42,7 @@ from quadgait.sim.run import walk
 from quadgait.tune.objective import (
     OBJECTIVES,
     Conditions,
+    DirectionScore,
     Score,
     evaluate,
     honest,
@@ -283,9 +284,12 @@ def _markdown(
             f"limits{_swing_rule(verification.swing_contact_limit)}): "
             f"**{'yes' if verification.honest else 'no'}**.",
             "",
+            "Measured: the speed made good along the direction (a translation that also turns "
+            "keeps sin θ / θ of its speed, θ the rad turned per metre: the last column).",
+            "",
             "| direction | command | measured (worst) | reference | share | swing contact "
-            "| roll / pitch max | past no-load speed | past stall torque |",
-            "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: |",
+            "| roll / pitch max | past no-load speed | past stall torque | turned per metre |",
+            "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: |",
         ]
         for one in verification.score.directions:
             unit = "rad/s" if one.direction == "turn" else "m/s"
@@ -294,7 +298,7 @@ def _markdown(
                 f"| {reference(robot)[one.direction]:g} | {one.share_of_reference:.2f} "
                 f"| {one.swing_contact:.1%} | {math.degrees(one.roll_max):.1f}° / "
                 f"{math.degrees(one.pitch_max):.1f}° | {one.over_no_load_speed:.2%} "
-                f"| {one.over_stall_torque:.2%} |"
+                f"| {one.over_stall_torque:.2%} | {_turned(one)} |"
             )
         lines += ["", "Joints, 99th percentile over every physics step (worst direction):", ""]
         lines += _joint_table(robot, verification.score)
@@ -335,6 +339,13 @@ def _finalists(summary: dict) -> list[str]:
         mark = " (chosen)" if row["trial"] == summary["best_trial"] else ""
         lines.append(f"| {row['trial']}{mark} | {row['search']:.3f} | {row['fresh']:.3f} |")
     return [*lines, ""]
+
+
+def _turned(one: DirectionScore) -> str:
+    """A direction's uncommanded turn per metre walked, in °/m ("—" for turning itself)."""
+    if one.direction == "turn":
+        return "—"
+    return f"{math.degrees(one.turn_per_metre):.0f}°/m"
 
 
 def _joint_table(robot: Robot, score: Score) -> list[str]:
