@@ -365,3 +365,36 @@ def test_a_turn_in_place_stands_on_the_uneven_floor_and_a_walk_away_keeps_the_fl
     assert laid((0.01, 0.0, 2.0)).flat_radius == 0.0  # a creep's 0.1 m stays within the spot
     assert laid((0.2, 0.0, 0.0)).flat_radius == flat_spot(robot)  # it walks away from it
     assert laid((0.0, 0.0, 0.0)).flat_radius == flat_spot(robot)  # it stands where it stood up
+
+
+def test_robots_alike_share_one_model_and_walk_as_robots_built_apart():
+    # A search's batch walks every trial on the same robots and floors: one compiled model each
+    # (an uneven floor's height field is 23 MB; a batch of 576 runs held 12.7 GB).
+    from quadgait import gait, robots
+    from quadgait.engine import Engine
+    from quadgait.sim.body import SimulatedBodies
+    from quadgait.sim.model import Variation
+
+    robot = robots.load("ers210")
+    ridged = Variation(floor=Floor("ridges", HEIGHT, size=1.0), gains=(0.7, 1.3))
+    other = Variation(floor=Floor("ridges", HEIGHT, size=1.0, seed=1))
+    shared = SimulatedBodies(robot, [ridged, ridged, other, ridged])
+    assert shared.models[0] is shared.models[1] is shared.models[3]
+    assert shared.models[2] is not shared.models[0]
+    apart = [SimulatedBodies(robot, [variation]) for variation in (ridged, ridged, other, ridged)]
+    rng = np.random.default_rng(0)
+    standing = Engine(robot, gait.resolve("ers210-trot", robot)).targets
+    start = np.tile(standing, (4, 1))
+    shared.stand(start)
+    for one, row in zip(apart, start, strict=True):
+        one.stand(row[None])
+    for _ in range(25):  # the targets differ per robot: robots sharing a model move apart
+        targets = start + rng.normal(0.0, 0.05, start.shape)
+        shared.write(targets)
+        shared.step()
+        for one, row in zip(apart, targets, strict=True):
+            one.write(row[None])
+            one.step()
+    alone = np.array([one.torso[0] for one in apart])
+    np.testing.assert_array_equal(shared.torso, alone)
+    assert not np.allclose(shared.torso[0], shared.torso[1])

@@ -53,7 +53,15 @@ class SimulatedBodies:
         self.substeps = np.array([_substeps(self.frame, v.timestep) for v in variations])
         # One MjData layout for the batch: every floor holds as many geoms as the most tiled.
         geoms = max((v.floor or Floor()).geoms for v in variations)
-        self.models = [compile_model(robot, variation, geoms) for variation in variations]
+        # Robots alike share one compiled model (the batch only reads its models). A search's
+        # batch walks every trial and direction on the same robots and floors, and each uneven
+        # floor's height field is 23 MB: 576 runs held 12.7 GB, and `tune --robots 3 --jobs 2`
+        # was killed for memory on a 23 GB machine.
+        compiled: dict[Variation, mujoco.MjModel] = {}
+        for variation in variations:
+            if variation not in compiled:
+                compiled[variation] = compile_model(robot, variation, geoms)
+        self.models = [compiled[variation] for variation in variations]
         self.batch = mujoco.batch.Batch(self.models[0], self.count, nthread=threads)
         self.batch.set_models(self.models)
         bind = self.batch.bind
