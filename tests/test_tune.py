@@ -491,6 +491,38 @@ def test_ctrl_c_stops_every_worker_of_tune_jobs(tmp_path):
     assert not trials(sqlite(output), states=(RUNNING, WAITING))
 
 
+def test_a_helper_worker_stops_when_its_command_is_killed(tmp_path):
+    """SIGKILLed (the kernel's answer to a run the machine's memory cannot hold), `tune --jobs
+    2` left its helper walking the study alone; it now sees its command gone and stops."""
+    output = tmp_path / "best.yaml"
+    tune = Tune(output, *FAST, "--jobs", "2", "--trials", "60")
+    own = f":{tune.process.pid}"
+
+    def helpers() -> set[int]:
+        if not polled(output, (RUNNING, COMPLETE)):  # no study yet, or busy
+            return set()
+        with contextlib.suppress(Exception):  # busy ("database is locked")
+            named = {t.user_attrs.get("worker", "") for t in trials(sqlite(output))}
+            return {int(n.rpartition(":")[2]) for n in named if n and not n.endswith(own)}
+        return set()
+
+    wait_for(tune.process, lambda: bool(helpers()), timeout=120)
+    (helper,) = helpers()
+    tune.process.kill()
+    tune.process.wait(timeout=30)
+    deadline = time.monotonic() + 120  # its batch is dropped within a motion frame
+    while storage._alive(helper) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not storage._alive(helper), f"helper {helper} walks on without its command"
+    tune._reader.join(timeout=10)  # the helper held the stderr pipe's last open end
+    assert f"worker {helper}: the command that started it (pid {tune.process.pid}) is gone" in (
+        tune.err
+    )
+    # It left no trial running in its name.
+    assert not [t for t in trials(sqlite(output), states=(RUNNING,))
+                if t.user_attrs.get("worker", "").endswith(f":{helper}")]  # fmt: skip
+
+
 # --- samplers -------------------------------------------------------------------------------
 
 

@@ -388,7 +388,23 @@ def _stop_helpers(helpers: list) -> None:
 
 def _helper(settings: study.Settings) -> None:
     """A second worker process on the same study (`--jobs`): SIGTERM from the first stops
-    it after (or within) its running batch; a second SIGTERM ends it at once."""
+    it after (or within) its running batch; a second SIGTERM ends it at once. It stops the
+    same way when the command that started it is gone without asking (killed: a run the
+    machine's memory could not hold was ended by the kernel, and its helper walked on alone
+    for a quarter of an hour, its 12 GB and a core with it)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = os.getppid()
     with StopOnSignal(None, signals=(signal.SIGTERM,)) as stop:
-        study.work(settings, study.open_study(settings), should_stop=lambda: stop.requested)
+
+        def should_stop() -> bool:
+            if not stop.requested and os.getppid() != parent:
+                print(
+                    f"quadgait tune: worker {os.getpid()}: the command that started it "
+                    f"(pid {parent}) is gone; stopping",
+                    file=sys.stderr,
+                    flush=True,
+                )
+                stop.request()
+            return stop.requested
+
+        study.work(settings, study.open_study(settings), should_stop=should_stop)
