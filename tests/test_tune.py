@@ -204,8 +204,8 @@ def _run(vx=0.0, vy=0.0, wz=0.0, applied_wz=0.0, fell=False) -> WalkResult:
 
 
 def test_a_translation_that_turns_uncommanded_makes_good_only_what_ends_where_it_was_sent():
-    # The shipped ers210-trot's worst sideways run walked 0.158 m/s turning -0.276 rad/s, its
-    # heading 1.9 rad off after 7 s: the objective counted all 0.158 m/s.
+    # A sideways run of the shipped ers210-trot walked 0.172 m/s turning -0.276 rad/s, its
+    # heading 1.9 rad off after 7 s: the objective counted all of its speed.
     from quadgait.tune.objective import _direction_score, made_good, turn_per_metre
 
     straight, turning = _run(vy=-0.17), _run(vy=-0.158, wz=-0.276)

@@ -174,7 +174,7 @@ def made_good(result: WalkResult, direction: str) -> float:
     uncommanded turn takes. A body that walks a metre turning θ rad on the way (a sideways step
     that yaws the body) ends sin θ / θ of a metre along where it was sent (none past θ = π);
     for turning, and where it does not turn, this is `speed_along`. (Sideways, the shipped
-    ers210-trot turned up to 1.4 rad a metre under the robust set: 0.70 of its speed.)"""
+    ers210-trot turned up to 1.6 rad a metre under the robust set: 0.62 of its speed.)"""
     speed = speed_along(result, direction)
     angle = turn_per_metre(result, direction)
     if angle == 0.0:
