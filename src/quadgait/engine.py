@@ -264,18 +264,22 @@ class BatchEngine:
         phase += self._phase_step
         np.remainder(phase, _ONE, out=phase)
         self._come_to_rest()
-        raw = self._frame_targets()
-        previous = self.targets
-        # Servo limits: at most max_speed × frame from the last target, inside the joint range.
-        low = np.maximum(previous - self._speed_step, self._lower)
-        high = np.minimum(previous + self._speed_step, self._upper)
-        # fmax/fmin ignore a NaN: a non-finite angle (which validated gaits and commands never
-        # give: tests fuzz this) becomes a bound of its window, never a servo's target.
-        targets = np.fmin(np.fmax(raw, low), high)
+        targets = self._servo_limits(self._frame_targets())
         self.targets = targets
         self.frame_index += 1
         self.time += self.frame
         return targets
+
+    def _servo_limits(self, raw: np.ndarray) -> np.ndarray:
+        """The targets (N, 12) within the servo limits: each joint at most max_speed × frame
+        from its last target, inside its range, on its own (a leg's other joints keep to their
+        raw targets: `bench/bench_rate_limit.py` measures what that does to a paw's path)."""
+        previous = self.targets
+        low = np.maximum(previous - self._speed_step, self._lower)
+        high = np.minimum(previous + self._speed_step, self._upper)
+        # fmax/fmin ignore a NaN: a non-finite angle (which validated gaits and commands never
+        # give: tests fuzz this) becomes a bound of its window, never a servo's target.
+        return np.fmin(np.fmax(raw, low), high)
 
     def _come_to_rest(self) -> None:
         """The lift share for this frame: 1 at once for a robot with a command, fading to 0 over
