@@ -71,7 +71,7 @@ def paths(robot, walked, command: np.ndarray, limit: str, seconds: float = 4.0) 
         in_leg = np.stack(
             [kinematics.forward(leg, targets[3 * i : 3 * i + 3]) for i, leg in enumerate(legs)]
         )
-        level = np.einsum("lji,lj->li", posture.to_leg[0], in_leg - posture.offset[0])
+        level = posture.level_frame(in_leg[None])[0]
         paws.append(level)
         stance.append(batch.stance[0].copy())
         moved = np.abs(targets - before[0]).reshape(4, 3)

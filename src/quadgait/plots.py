@@ -195,8 +195,6 @@ def commanded_stroke(
             stance[index - first] = engine.stance
     phases = (clock[None, :] + gait.leg_phase_offsets[:, None]) % 1.0  # (4, n)
     posture = GaitArrays.of(robot, [engine.gait]).posture
-    # Leg frame -> level frame: p_leg = M p_level + offset with M = D·Rᵀ (a reflection times a
-    # rotation, orthogonal), so p_level = Mᵀ (p_leg − offset).
     angles = targets.reshape(count, 4, 3)
     in_leg = np.stack(
         [
@@ -205,7 +203,7 @@ def commanded_stroke(
         ],
         axis=1,
     )  # (n, 4, 3)
-    level = np.einsum("lji,nlj->nli", posture.to_leg[0], in_leg - posture.offset[0])
+    level = posture.level_frame(in_leg[None])[0]
     return CommandedStroke(
         phases=phases,
         stance=stance.T,

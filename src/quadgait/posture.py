@@ -143,6 +143,13 @@ class Posture:
         index = (slice(None),) + (None,) * extra
         return (self.to_leg[index] @ paw_level[..., None])[..., 0] + self.offset[index]
 
+    def level_frame(self, paw_leg: np.ndarray) -> np.ndarray:
+        """Paw positions (N, ..., 4, 3) in each leg's own frame -> the level frame: the inverse
+        of `leg_frame` (`to_leg`, a reflection times a rotation, is orthogonal)."""
+        index = (slice(None),) + (None,) * (paw_leg.ndim - 3)
+        back = np.swapaxes(self.to_leg, -1, -2)[index]
+        return (back @ (paw_leg - self.offset[index])[..., None])[..., 0]
+
     def leg_frame_direction(self, vector_level: np.ndarray) -> np.ndarray:
         """Vectors (N, 4, 3) in the level frame (a step, a velocity, a force) -> each leg's frame.
 
