@@ -17,6 +17,7 @@ from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromiu
     pytestmark,
     row,
     screenshot,
+    sent,
 )
 
 ERS210 = robots.load("ers210")
@@ -35,6 +36,7 @@ def _type(page, label: str, text: str) -> None:
     box.press("Control+a")
     box.press_sequentially(text, delay=30)
     box.press("Enter")
+    sent(page)  # before the next click, which would otherwise replace the typed value
 
 
 def _motion(running):
@@ -76,7 +78,9 @@ def test_a_two_pose_motion_designed_on_the_page_plays_on_the_robot(page, running
         for _ in range(20):
             thumb.press("ArrowRight")  # 0.5° a step
         poses.append(math.radians(float(thumb.get_attribute("aria-valuenow"))))
+        sent(page)  # the knee's last step, before the click (see `sent`)
         page.get_by_role("button", name="Add key pose").click()
+        sent(page)  # the click, before the next step
     page.get_by_text("at 2.00 s: fl_knee +10°").wait_for()  # 1 s apart: the default
     assert abs(poses[1] - poses[0] - math.radians(10)) < 1e-9
     # The second key pose moved half a second later, its joints kept (the sliders show it).

@@ -19,6 +19,7 @@ from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromiu
     pytestmark,
     row,
     screenshot,
+    sent,
 )
 
 DRIVE = {"vx": "vx forward m/s", "vy": "vy left m/s", "wz": "wz turn left rad/s"}
@@ -35,6 +36,7 @@ def type_into(page, label: str, text: str) -> None:
     box.press("Control+a")
     box.press_sequentially(text, delay=30)
     box.press("Enter")
+    sent(page)  # before the next click, which would otherwise replace the typed value
 
 
 def command(running) -> list[float]:
