@@ -129,10 +129,10 @@ def sent(page) -> None:
     """Wait until the page has sent the server what was just done on it.
 
     viser's client sends every control's changes through one 50 ms throttle that keeps only the
-    latest message: a click within 50 ms of a slider's move replaces the move, and a move within
-    50 ms of a click replaces the click (measured: a slider step right after a button's click lost
-    14 of 20 clicks). A person is seldom that quick; a test always is. A timer set now fires after
-    the throttle's pending ones, so when it has fired, what was pending has gone out."""
+    latest message: a click within 50 ms of a slider's move can replace the move, and a move
+    within 50 ms of a click the click (`bench/bench_page_throttle.py`). A person is seldom that
+    quick; a test always is. A timer set now fires after the throttle's pending ones, so when it
+    has fired, what was pending has gone out."""
     page.evaluate("() => new Promise(done => setTimeout(done, 120))")
 
 
