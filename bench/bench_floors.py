@@ -27,7 +27,7 @@ from quadgait import feasibility, robots
 from quadgait import gait as gait_module
 from quadgait.gait_arrays import GaitArrays
 from quadgait.sim.run import walk_robust
-from quadgait.tune.objective import speed_along
+from quadgait.tune.objective import progress, speed_along
 
 DIRECTIONS = ("forward", "backward", "sideways", "turn")
 AXIS = {"forward": 0, "backward": 0, "sideways": 1, "turn": 2}
@@ -84,11 +84,8 @@ def main() -> None:
             speeds = []
             for seed in arguments.seeds:
                 _, every = walk_robust(robot, gait, command, arguments.seconds, seed=seed)
-                # a fall makes no progress: the worst run's speed, a fallen run's counted as 0
-                speeds.append(
-                    min(min(speed_along(r, direction), 0.0) if r.fell else speed_along(r, direction)
-                        for r in every)
-                )  # fmt: skip
+                # the worst run's speed, a fallen run's at most 0
+                speeds.append(min(progress(r, direction, speed_along(r, direction)) for r in every))
             scale, unit = (1.0, "rad/s") if direction == "turn" else (1000.0, "mm/s")
             cells = " | ".join(f"{speed * scale:.0f}" if scale > 1 else f"{speed:.2f}"
                                for speed in speeds)  # fmt: skip

@@ -92,7 +92,7 @@ def walk(args: tuple[str, str, str, int]) -> tuple[str, str, int, float, float, 
     """One floor set's robust walk with one limit (in a worker process)."""
     gait_name, limit, direction, seed = args
     from quadgait.sim import run
-    from quadgait.tune.objective import made_good, speed_along, turn_per_metre
+    from quadgait.tune.objective import made_good, progress, speed_along, turn_per_metre
 
     run.BatchEngine = engine_class(limit)  # the simulator builds its engine from this name
     robot = robots.load("ers210")
@@ -100,11 +100,8 @@ def walk(args: tuple[str, str, str, int]) -> tuple[str, str, int, float, float, 
     command = largest(robot, walked, direction)
     _, every = run.walk_robust(robot, walked, command, 8.0, 1.0, seed=seed)
 
-    def fallen_or(value, result) -> float:  # a fall counts as no progress at best
-        return min(0.0, speed_along(result, direction)) if result.fell else value
-
-    speed = min(fallen_or(speed_along(r, direction), r) for r in every)
-    good = min(fallen_or(made_good(r, direction), r) for r in every)
+    speed = min(progress(r, direction, speed_along(r, direction)) for r in every)
+    good = min(progress(r, direction, made_good(r, direction)) for r in every)
     turned = max(turn_per_metre(r, direction) for r in every)
     return limit, direction, seed, speed, good, turned, any(r.fell for r in every)
 

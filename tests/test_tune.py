@@ -203,6 +203,16 @@ def _run(vx=0.0, vy=0.0, wz=0.0, applied_wz=0.0, fell=False) -> WalkResult:
     )  # fmt: skip
 
 
+def test_a_run_that_fell_counts_no_progress_and_backward_if_it_went_backward():
+    from quadgait.tune.objective import progress
+
+    assert progress(_run(vx=0.2), "forward", 0.15) == 0.15  # stood: what it made good
+    assert progress(_run(vx=0.2, fell=True), "forward", 0.15) == 0.0
+    assert progress(_run(vx=-0.05, fell=True), "forward", 0.15) == -0.05
+    assert progress(_run(vx=0.2), "forward", 0.15, stood=False) == 0.0  # tilted too far
+    assert progress(_run(vy=-0.1, fell=True), "sideways", 0.1) == 0.0  # sideways is right
+
+
 def test_a_translation_that_turns_uncommanded_makes_good_only_what_ends_where_it_was_sent():
     # A sideways run of the shipped ers210-trot walked 0.172 m/s turning -0.276 rad/s, its
     # heading 1.9 rad off after 7 s: the objective counted all of its speed.

@@ -160,6 +160,15 @@ def speed_along(result: WalkResult, direction: str) -> float:
     return sign * (result.vx, result.vy, result.wz)[axis]
 
 
+def progress(result: WalkResult, direction: str, value: float, stood: bool | None = None) -> float:
+    """What a run counts for along `direction`: `value` (its speed, or what it made good) if it
+    stood (`stood`; by default, if it did not fall); a run that fell made no progress, whatever
+    its body did: at most 0, less where it went the wrong way."""
+    if stood is None:
+        stood = not result.fell
+    return value if stood else min(0.0, speed_along(result, direction))
+
+
 def turn_per_metre(result: WalkResult, direction: str) -> float:
     """rad the body turned uncommanded in each metre it walked along a translation `direction`
     (0 for turning, and for a run that made no progress)."""
@@ -256,9 +265,9 @@ def _direction_score(
 ) -> DirectionScore:
     axis, sign = _ALONG[direction]
     standing = [not r.fell and max(r.roll_max, r.pitch_max) <= tilt_limit for r in results]
-    # A run that fell or tilted too far made no progress, whatever its body did.
+    # A run that fell or tilted too far made no progress.
     held = [
-        made_good(r, direction) if up else min(0.0, speed_along(r, direction))
+        progress(r, direction, made_good(r, direction), stood=up)
         for r, up in zip(results, standing, strict=True)
     ]
     speed = float(min(held))
