@@ -19,6 +19,7 @@ from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromiu
     pytestmark,
     robot_pixels,
     screenshot,
+    sent,
     slider_row,
 )
 
@@ -181,6 +182,7 @@ def test_the_kinematic_preview_draws_the_engine_without_physics(page, running):
 def test_a_gait_saved_from_the_page_is_kept_on_the_robot(page, running):
     box = slider_row(page, "name").locator("input")
     box.fill("my-trot")
+    sent(page)  # the name, before the click (see `sent`)
     page.get_by_role("button", name="Save on the robot").click()
     eventually(lambda: "my-trot" in running.client.list_gaits()["saved"], what="saved on the robot")
     gait = page.get_by_role("combobox", name="gait", exact=True)
