@@ -1066,52 +1066,6 @@ def test_every_live_plot_line_is_a_column_the_live_data_gives(ers210) -> None:
         assert len(columns) == len(lines) + 1 and all(len(c) == 3 for c in columns)
 
 
-def test_the_live_speed_charts_scale_to_what_the_robot_does_not_to_zero(ers210) -> None:
-    """A robot at rest was drawn on 0 to 100 m/s (uPlot's auto scale of all zeros): the speed,
-    turning and tilt charts range about zero, no narrower than their least span, and widen in
-    round steps as the robot speeds up; the servo chart keeps its fixed 0-110%."""
-    import viser.uplot  # noqa: F401 - the plots' series
-
-    from quadgait.studio.live import PLOTS, LivePlots, nice_span
-
-    class Chart:
-        def __init__(self, scales):
-            self.scales, self.data, self.scale_changes = scales, None, 0
-
-        def __setattr__(self, name, value):
-            if name == "scales" and hasattr(self, "scales"):
-                self.scale_changes += 1
-            object.__setattr__(self, name, value)
-
-    class Gui:
-        def __init__(self):
-            self.charts = []
-
-        def add_uplot(self, data, series, *, scales, **_):
-            self.charts.append(Chart(scales))
-            return self.charts[-1]
-
-    assert [nice_span(v) for v in (0.1, 0.11, 0.24, 0.3, 0.7, 2.2)] == [0.1, 0.2, 0.25, 0.5, 1, 2.5]
-    live, gui = LiveData(ers210), Gui()
-    plots = LivePlots(gui, live)
-    for k in range(40):  # standing still
-        live.add(message(k * 0.05))
-    plots.draw()
-    ranges = [chart.scales["y"]["range"] for chart in gui.charts]
-    titles = [title for title, *_ in PLOTS]
-    assert ranges[titles.index("speed m/s: applied (dashed) vs measured")] == [-0.1, 0.1]
-    assert ranges[titles.index("turning rad/s: applied vs measured")] == [-0.5, 0.5]
-    assert ranges[titles.index("body roll and pitch, degrees")] == [-2.0, 2.0]
-    assert ranges[-1] == [0, 110]
-    for k in range(40, 80):  # walking 0.3 m/s
-        live.add(message(k * 0.05, xy=(0.3 * (k - 40) * 0.05, 0.0), applied=(0.3, 0.0, 0.0)))
-        plots.draw()
-    speed = gui.charts[titles.index("speed m/s: applied (dashed) vs measured")]
-    assert speed.scales["y"]["range"] == [-0.5, 0.5]  # 1.1 × 0.3 m/s, rounded up
-    assert speed.scales["x"]["range"] == [-live.history, 0.0]
-    assert speed.scale_changes <= 3  # not a new scale every frame
-
-
 def test_the_sender_survives_a_value_json_cannot_carry() -> None:
     """NaN never reaches the robot, and the studio keeps sending what comes after it."""
     sent, notes = [], []

@@ -29,9 +29,10 @@ CHART_STATE = """() => Object.values((window.__viserTestpoints || {}).uplots || 
     .map(({chart}) => ({
         shown: chart.root.getBoundingClientRect().width > 0,
         min: chart.scales.x.min, max: chart.scales.x.max,
+        low: chart.scales.y.min, high: chart.scales.y.max,
         first: chart.data[0][0], last: chart.data[0][chart.data[0].length - 1],
     }))"""
-"""uPlot's x scale and the time span of the data each chart holds (viser's test hook)."""
+"""uPlot's x and y scales and the time span of the data each chart holds (viser's test hook)."""
 
 
 def _pixels(png: bytes) -> np.ndarray:
@@ -79,6 +80,14 @@ def _switch_tabs_and_check_the_charts(page) -> None:
         show=lambda: page.evaluate(CHART_STATE),
     )
     screenshot(page, "live-after-tab-switches")
+    # The y scales: about zero and at least their least span (a robot at rest was drawn on 0 to
+    # 100 m/s), not wider than a walk needs; the servo chart's fixed 0-110%.
+    for state, (title, _, _, y_scale) in zip(page.evaluate(CHART_STATE), PLOTS, strict=True):
+        if isinstance(y_scale, dict):
+            assert [state["low"], state["high"]] == y_scale["range"], title
+        else:
+            assert state["low"] <= -y_scale and state["high"] >= y_scale, (title, state)
+            assert state["high"] - state["low"] < 20 * y_scale, (title, state)
     for index in range(len(PLOTS)):
         chart = charts.nth(index)
         chart.scroll_into_view_if_needed()

@@ -64,9 +64,8 @@ PLOTS: tuple[tuple[str, float, tuple[tuple[str, str, str, bool], ...], dict | fl
     ),
 )
 """The live plots: title, aspect, (column, label, colour, dashed) per line, and the y scale:
-fixed (a uPlot scale), or a number: the least half-span of a range about zero that grows with
-the data, in steps of 1, 2, 2.5 and 5 (an auto scale drew a robot at rest, all zeros, on 0 to
-100 m/s)."""
+fixed (a uPlot scale), or a number: the least the scale spans either side of zero, wider as the
+data needs (uPlot's auto scale drew a robot at rest, all zeros, on 0 to 100 m/s)."""
 PADDING = (10, 24, 0, 0)
 """px above, right of, below and left of each chart: above, room for the half of a y label that
 sits at the top of the scale (viser's default, 0 px, cuts it)."""
@@ -201,39 +200,27 @@ class LivePlots:
             # and a chart hidden in another tab (width 0) has no window, so it came back
             # showing 0 to 1 s, past the newest sample.
             scales: dict = {"x": {"time": False, "range": [-live.history, 0.0]}}
-            least = None
-            if isinstance(y_scale, dict):
-                scales["y"] = y_scale
-            else:
-                least = float(y_scale)
-                scales["y"] = _about_zero(least)
+            scales["y"] = y_scale if isinstance(y_scale, dict) else _at_least(y_scale)
             chart = gui.add_uplot(
                 (np.zeros(2),) * len(series), tuple(series), title=title, scales=scales,
                 aspect=aspect, padding=PADDING,
             )  # fmt: skip
-            self._charts.append((chart, tuple(column for column, *_ in lines), least))
+            self._charts.append((chart, tuple(column for column, *_ in lines)))
 
     def draw(self) -> None:
         if len(self.live.samples) < 2:
             return
-        for chart, columns, least in self._charts:
-            data = self.live.series(*columns)
-            if least is not None:
-                peak = max((float(np.abs(values).max()) for values in data[1:]), default=0.0)
-                wanted = _about_zero(nice_span(max(least, 1.1 * peak)))
-                if chart.scales is not None and chart.scales.get("y") != wanted:
-                    chart.scales = {**chart.scales, "y": wanted}
-            chart.data = data
+        for chart, columns in self._charts:
+            chart.data = self.live.series(*columns)
 
 
-def nice_span(value: float) -> float:
-    """The least of 1, 2, 2.5 and 5 times a power of ten that is at least `value` (> 0)."""
-    power = 10.0 ** np.floor(np.log10(value))
-    for step in (1.0, 2.0, 2.5, 5.0, 10.0):
-        if step * power >= value * (1 - 1e-9):
-            return float(round(step * power, 12))
-    return float(10.0 * power)
-
-
-def _about_zero(span: float) -> dict:
-    return {"auto": False, "range": [-span, span]}
+def _at_least(span: float) -> dict:
+    """A y scale that follows the data but never spans less than -`span` to `span` (uPlot's soft
+    limits, mode 1: kept while the data lies within them)."""
+    return {
+        "auto": True,
+        "range": {
+            "min": {"soft": -span, "mode": 1, "pad": 0.1},
+            "max": {"soft": span, "mode": 1, "pad": 0.1},
+        },
+    }
