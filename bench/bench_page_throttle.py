@@ -20,8 +20,7 @@ import time
 import viser
 from playwright.sync_api import sync_playwright
 
-CHROMIUM = "/usr/bin/chromium"
-BROWSER_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+from bench_page import ARGS, CHROMIUM  # Debian's Chromium, WebGL in software
 
 
 def main() -> None:
@@ -37,7 +36,7 @@ def main() -> None:
     server.gui.add_button("Add").on_click(lambda _: heard.append(1))
     try:
         with sync_playwright() as playwright:
-            browser = playwright.chromium.launch(executable_path=CHROMIUM, args=BROWSER_ARGS)
+            browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
             page = browser.new_page()
             page.goto(f"http://127.0.0.1:{port}")
             button = page.get_by_role("button", name="Add")
