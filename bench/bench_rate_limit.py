@@ -65,6 +65,7 @@ def paths(robot, walked, command: np.ndarray, limit: str, seconds: float = 4.0) 
     legs = list(robot.legs.values())
     posture = batch.gaits.posture
     paws, stance, saturated = [], [], []
+    step = (robot.joint_array("max_speed").ravel() * batch.frame).reshape(4, 3)
     for _ in range(round(seconds / batch.frame)):
         before = batch.targets.copy()
         targets = batch.step(command[None])[0]
@@ -75,7 +76,7 @@ def paths(robot, walked, command: np.ndarray, limit: str, seconds: float = 4.0) 
         paws.append(level)
         stance.append(batch.stance[0].copy())
         moved = np.abs(targets - before[0]).reshape(4, 3)
-        saturated.append((moved >= 0.999 * batch._speed_step[0].reshape(4, 3)).all(axis=-1))
+        saturated.append((moved >= 0.999 * step).all(axis=-1))
     skip = round(1.0 / batch.frame)
     paws, stance = np.array(paws)[skip:], np.array(stance)[skip:].astype(bool)
     velocity = np.diff(paws, axis=0) / batch.frame
