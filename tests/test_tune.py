@@ -213,6 +213,25 @@ def test_a_run_that_fell_counts_no_progress_and_backward_if_it_went_backward():
     assert progress(_run(vy=-0.1, fell=True), "sideways", 0.1) == 0.0  # sideways is right
 
 
+def test_a_translation_that_drifts_across_makes_good_its_speed_less_the_drift():
+    # A Go1 trot tuned with only the turn charged walked 0.50 m/s sideways and 0.23 m/s
+    # backward with it, and its turn in place 0.22 m/s backward: the objective counted 0.50.
+    from quadgait.tune.objective import _direction_score, drift, made_good
+
+    astray = _run(vx=-0.23, vy=-0.5)
+    assert drift(astray, "sideways") == pytest.approx(0.23)
+    assert made_good(astray, "sideways") == pytest.approx(0.5 - 0.23)
+    assert made_good(_run(vx=1.1, vy=0.2), "forward") == pytest.approx(0.9)
+    assert made_good(_run(vx=-1.4, vy=-0.1), "backward") == pytest.approx(1.3)
+    # Turning is judged by its rate alone; a straight walk loses nothing.
+    assert drift(_run(vx=-0.22, wz=-1.0), "turn") == 0.0
+    assert made_good(_run(vx=-0.22, wz=-1.0), "turn") == pytest.approx(1.0)
+    assert made_good(_run(vy=-0.17), "sideways") == pytest.approx(0.17)
+    score = _direction_score("sideways", np.array([0.0, -0.5, 0.0]), [astray, _run(vy=-0.5)],
+                             np.radians(15), 0.2)  # fmt: skip
+    assert score.speed == pytest.approx(0.27, abs=1e-5) and score.drift == pytest.approx(0.23)
+
+
 def test_a_translation_that_turns_uncommanded_makes_good_only_what_ends_where_it_was_sent():
     # A sideways run of the shipped ers210-trot walked 0.172 m/s turning -0.276 rad/s, its
     # heading 1.9 rad off after 7 s: the objective counted all of its speed.
@@ -254,9 +273,9 @@ def test_the_verification_table_says_what_a_translation_turned_on_the_way(ers210
     text = _markdown(tmp_path / "g.yaml", ers210, gait.resolve("ers210-trot", ers210), "omni",
                      summary, verification)  # fmt: skip
     rows = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
-    assert "turned per metre" in rows["| direction"]
-    assert rows["| sideways"].endswith(f"| {np.degrees(0.276 / 0.158):.0f}°/m |")  # 100°/m
-    assert rows["| turn"].endswith("| — |")
+    assert "turned per metre" in rows["| direction"] and "drifted across" in rows["| direction"]
+    assert rows["| sideways"].endswith(f"| {np.degrees(0.276 / 0.158):.0f}°/m | 0.000 m/s |")
+    assert rows["| turn"].endswith("| — | — |")
     assert f"**{sideways.speed:.3f} m/s**" in rows["| sideways"]  # made good: 0.089, not 0.158
 
 

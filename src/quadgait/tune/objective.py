@@ -139,6 +139,8 @@ class DirectionScore:
     torque_p99: list[float]
     turn_per_metre: float = 0.0
     """rad turned uncommanded per metre walked, the worst run (translations; 0 for turning)."""
+    drift: float = 0.0
+    """m/s walked across the direction uncommanded, the worst run (`drift`; 0 for turning)."""
 
 
 @dataclass
@@ -180,15 +182,27 @@ def turn_per_metre(result: WalkResult, direction: str) -> float:
 
 def made_good(result: WalkResult, direction: str) -> float:
     """The speed a run makes good along `direction`: its measured speed, less what an
-    uncommanded turn takes. A body that walks a metre turning θ rad on the way (a sideways step
-    that yaws the body) ends sin θ / θ of a metre along where it was sent (none past θ = π);
-    for turning, and where it does not turn, this is `speed_along`. (Sideways, the shipped
-    ers210-trot turned up to 1.6 rad a metre under the robust set: 0.62 of its speed.)"""
+    uncommanded turn takes, less the speed it drifted across. A body that walks a metre turning
+    θ rad on the way (a sideways step that yaws the body) ends sin θ / θ of a metre along where
+    it was sent (none past θ = π); one that also walks across its direction (`drift`) strays
+    from where it was sent as fast as it drifts, which costs as much as speed lost. For
+    turning, and where it neither turns nor drifts, this is `speed_along`. (Sideways, the
+    shipped ers210-trot turned up to 1.6 rad a metre under the robust set: 0.62 of its speed; a
+    Go1 trot tuned with the turn charged alone walked 0.5 m/s sideways and 0.23 m/s backward.)"""
     speed = speed_along(result, direction)
     angle = turn_per_metre(result, direction)
-    if angle == 0.0:
-        return speed
-    return speed * (math.sin(angle) / angle if angle < math.pi else 0.0)
+    if angle != 0.0:
+        speed *= math.sin(angle) / angle if angle < math.pi else 0.0
+    return speed - drift(result, direction)
+
+
+def drift(result: WalkResult, direction: str) -> float:
+    """m/s the body walked across a translation `direction` uncommanded (forward or backward:
+    sideways; sideways: fore and aft); 0 for turning."""
+    if direction == "turn":
+        return 0.0
+    across = 1 - _ALONG[direction][0]  # the other translation axis
+    return abs((result.vx, result.vy)[across] - result.applied[across])
 
 
 def evaluate(
@@ -287,6 +301,7 @@ def _direction_score(
         roll_max=max(r.roll_max for r in results),
         pitch_max=max(r.pitch_max for r in results),
         turn_per_metre=round(max(turn_per_metre(r, direction) for r in results), 4),
+        drift=round(max(drift(r, direction) for r in results), 4),
         joint_speed_p99=np.max([r.joint_speed_p99 for r in results], axis=0).round(4).tolist(),
         torque_p99=np.max([r.torque_p99 for r in results], axis=0).round(4).tolist(),
     )

@@ -285,11 +285,13 @@ def _markdown(
             f"**{'yes' if verification.honest else 'no'}**.",
             "",
             "Measured: the speed made good along the direction (a translation that also turns "
-            "keeps sin θ / θ of its speed, θ the rad turned per metre: the last column).",
+            "keeps sin θ / θ of its speed, θ the rad turned per metre, less the speed it "
+            "drifted across: the last two columns).",
             "",
             "| direction | command | measured (worst) | reference | share | swing contact "
-            "| roll / pitch max | past no-load speed | past stall torque | turned per metre |",
-            "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: |",
+            "| roll / pitch max | past no-load speed | past stall torque | turned per metre "
+            "| drifted across |",
+            "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: |",
         ]
         for one in verification.score.directions:
             unit = "rad/s" if one.direction == "turn" else "m/s"
@@ -298,7 +300,7 @@ def _markdown(
                 f"| {reference(robot)[one.direction]:g} | {one.share_of_reference:.2f} "
                 f"| {one.swing_contact:.1%} | {math.degrees(one.roll_max):.1f}° / "
                 f"{math.degrees(one.pitch_max):.1f}° | {one.over_no_load_speed:.2%} "
-                f"| {one.over_stall_torque:.2%} | {_turned(one)} |"
+                f"| {one.over_stall_torque:.2%} | {_turned(one)} | {_drifted(one)} |"
             )
         lines += ["", "Joints, 99th percentile over every physics step (worst direction):", ""]
         lines += _joint_table(robot, verification.score)
@@ -339,6 +341,11 @@ def _finalists(summary: dict) -> list[str]:
         mark = " (chosen)" if row["trial"] == summary["best_trial"] else ""
         lines.append(f"| {row['trial']}{mark} | {row['search']:.3f} | {row['fresh']:.3f} |")
     return [*lines, ""]
+
+
+def _drifted(one: DirectionScore) -> str:
+    """A translation's uncommanded walk across its direction, m/s ("—" for turning)."""
+    return "—" if one.direction == "turn" else f"{one.drift:.3f} m/s"
 
 
 def _turned(one: DirectionScore) -> str:
