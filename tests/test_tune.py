@@ -277,6 +277,8 @@ def test_the_verification_table_says_what_a_translation_turned_on_the_way(ers210
     assert rows["| sideways"].endswith(f"| {np.degrees(0.276 / 0.158):.0f}°/m | 0.000 m/s |")
     assert rows["| turn"].endswith("| — | — |")
     assert f"**{sideways.speed:.3f} m/s**" in rows["| sideways"]  # made good: 0.089, not 0.158
+    # The joint table's limits are the robot file's; the varied robots are judged on their own.
+    assert "stall (nominal)" in rows["| joint"] and "judged against its own servos" in text
 
 
 def test_a_gait_and_its_point_in_the_unit_cube_round_trip(ers210):

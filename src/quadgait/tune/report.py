@@ -302,7 +302,14 @@ def _markdown(
                 f"{math.degrees(one.pitch_max):.1f}° | {one.over_no_load_speed:.2%} "
                 f"| {one.over_stall_torque:.2%} | {_turned(one)} | {_drifted(one)} |"
             )
-        lines += ["", "Joints, 99th percentile over every physics step (worst direction):", ""]
+        lines += [
+            "",
+            "Joints, 99th percentile over every physics step (worst direction). The no-load "
+            "speed and stall torque are the robot file's; the varied robots' servos differ "
+            "from them (strength ±15%), and each run is judged against its own servos: the "
+            '"past" columns above.',
+            "",
+        ]
         lines += _joint_table(robot, verification.score)
         recorded = summary.get("verification_recording")
         if recorded:
@@ -359,7 +366,7 @@ def _joint_table(robot: Robot, score: Score) -> list[str]:
     speeds = np.max([one.joint_speed_p99 for one in score.directions], axis=0)
     torques = np.max([one.torque_p99 for one in score.directions], axis=0)
     rows = [
-        "| joint | speed p99 | recommended | no-load | torque p99 | stall |",
+        "| joint | speed p99 | recommended | no-load (nominal) | torque p99 | stall (nominal) |",
         "| --- | ---: | ---: | ---: | ---: | ---: |",
     ]
     joints = [joint for leg in robot.legs.values() for joint in leg.joints]
