@@ -306,8 +306,8 @@ def _markdown(
             "",
             "Joints, 99th percentile over every physics step (worst direction). The no-load "
             "speed and stall torque are the robot file's; the varied robots' servos differ "
-            "from them (strength ±15%), and each run is judged against its own servos: the "
-            '"past" columns above.',
+            "from them (`Variation.sample`), and each run is judged against its own servos: "
+            'the "past" columns above.',
             "",
         ]
         lines += _joint_table(robot, verification.score)
