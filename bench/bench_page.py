@@ -1,6 +1,6 @@
 """Benchmark: what an open studio page costs the machine, with the robot standing and walking.
 
-Run:  .venv/bin/python bench/bench_page.py [--seconds 10]
+Run:  .venv/bin/python bench/bench_page.py [--seconds 10] [--light full,plain]
 
 Starts the simulated ERS-210 (its own process) and the studio, opens the page in Debian's
 headless Chromium (1600×1000, WebGL in software, as the tests and a machine without a GPU
@@ -13,7 +13,8 @@ trot at 0.1 m/s, counts:
 * the messages the studio sends the page per second: scene messages (each makes the page draw
   its 3D view anew) apart from the controls' and figures' (GUI) updates.
 On a 2-core machine a page that draws all the time takes a core from the simulation and from
-whatever runs beside it (the test suite's other worker).
+whatever runs beside it (the test suite's other worker). `--light` measures each way of lighting
+the 3D view (`quadgait studio --light`) in turn, each on a new studio and page.
 """
 
 from __future__ import annotations
@@ -98,9 +99,37 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--json", help="also write the figures to this file")
+    parser.add_argument(
+        "--light", default="full", help="comma-separated: full, plain (studio --light)"
+    )
     arguments = parser.parse_args()
+    results = {}
+    for light in arguments.light.split(","):
+        for state, row in measure_page(light, arguments.seconds).items():
+            results[f"{state}, {light} light"] = row
+    print(f"{'robot':<30} {'GPU process':>12} {'page':>6} {'frames/s':>9} {'scene msg/s':>12} "
+          f"{'GUI msg/s':>10}")  # fmt: skip
+    for state, row in results.items():
+        print(
+            f"{state:<30} {row['gpu_process_cpu']:>10.2f} c {row['page_cpu']:>4.2f} c "
+            f"{row['frames_per_s']:>9.1f} {row['scene_messages_per_s']:>12.1f} "
+            f"{row['gui_messages_per_s']:>10.1f}"
+        )
+    print("(c: cores, CPU seconds per second)")
+    if arguments.json:
+        report = {
+            "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "machine": f"{platform.node()} {platform.machine()}, {os.cpu_count()} CPUs",
+            "command": " ".join(sys.argv),
+            "results": results,
+        }
+        Path(arguments.json).write_text(json.dumps(report, indent=2))
+
+
+def measure_page(light: str, seconds: float) -> dict[str, dict[str, float]]:
+    """A new robot, studio lit `light` and page: the figures standing, then walking."""
     robot = SimulatedRobot(port=0, gaits_dir=tempfile.mkdtemp())
-    studio = Studio("127.0.0.1", robot.port, port=0)
+    studio = Studio("127.0.0.1", robot.port, port=0, light=light)
     client = RobotClient("127.0.0.1", robot.port, name="bench")
     results = {}
     try:
@@ -117,29 +146,13 @@ def main() -> None:
                 else:
                     client.set_command(*command)
                 time.sleep(3.0)  # the page settles on it
-                results[state] = measure(page, arguments.seconds)
+                results[state] = measure(page, seconds)
             browser.close()
     finally:
         client.close()
         studio.close()
         robot.close()
-    print(f"{'robot':<18} {'GPU process':>12} {'page':>6} {'frames/s':>9} {'scene msg/s':>12} "
-          f"{'GUI msg/s':>10}")  # fmt: skip
-    for state, row in results.items():
-        print(
-            f"{state:<18} {row['gpu_process_cpu']:>10.2f} c {row['page_cpu']:>4.2f} c "
-            f"{row['frames_per_s']:>9.1f} {row['scene_messages_per_s']:>12.1f} "
-            f"{row['gui_messages_per_s']:>10.1f}"
-        )
-    print("(c: cores, CPU seconds per second)")
-    if arguments.json:
-        report = {
-            "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-            "machine": f"{platform.node()} {platform.machine()}, {os.cpu_count()} CPUs",
-            "command": " ".join(sys.argv),
-            "results": results,
-        }
-        Path(arguments.json).write_text(json.dumps(report, indent=2))
+    return results
 
 
 if __name__ == "__main__":

@@ -62,12 +62,21 @@ def eventually(
     raise AssertionError(f"not within {waited:g} s: {what} {show()}")
 
 
+LIGHT = "plain"
+"""How the shared studio lights its 3D view (`quadgait studio --light`). Plain: Chromium here
+draws WebGL in software, and with the full light's shadows and environment map its page drew
+about half as many frames a second (bench/bench_page.py --light); every click, key and
+screenshot waits on the page's frames, and a browser module took about 40% longer
+(test_studio_trust_browser.py alone, 204 s against 142 s). The modules that judge the look at
+both window sizes (test_studio_display_browser.py) and the replays keep the full light."""
+
+
 class Running:
     """A simulated robot process, a studio on it, and a client for checking the robot."""
 
-    def __init__(self, gaits_dir: Path) -> None:
+    def __init__(self, gaits_dir: Path, light: str = LIGHT) -> None:
         self.robot = SimulatedRobot(port=0, gaits_dir=str(gaits_dir))
-        self.studio = Studio("127.0.0.1", self.robot.port, port=0)  # 0: a free port
+        self.studio = Studio("127.0.0.1", self.robot.port, port=0, light=light)  # 0: a free port
         self.client = RobotClient("127.0.0.1", self.robot.port, name="test", timeout=PATIENCE)
 
     def gait(self) -> dict:

@@ -962,8 +962,18 @@ def test_studio_help_names_its_options(capsys) -> None:
         main(["studio", "--help"])
     assert exited.value.code == 0
     out = capsys.readouterr().out
-    for option in ("--robot", "--port", "--host", "--model", "--gait", "--token"):
+    for option in ("--robot", "--port", "--host", "--model", "--gait", "--token", "--light"):
         assert option in out
+    assert "without a GPU" in " ".join(out.split())  # what --light plain is for
+
+
+@pytest.mark.parametrize("command", [["studio"], ["replay", "run.mcap"]])
+def test_a_light_the_studio_does_not_have_is_refused_naming_the_choices(capsys, command) -> None:
+    with pytest.raises(SystemExit) as exited:
+        main([*command, "--light", "dim"])
+    assert exited.value.code == 2
+    err = capsys.readouterr().err
+    assert "--light" in err and "'dim'" in err and "full" in err and "plain" in err
 
 
 def test_studio_with_a_bad_robot_address_says_so(capsys) -> None:

@@ -262,3 +262,33 @@ def test_the_timing_figure_is_sent_only_when_its_clock_moved() -> None:
     assert plot._plotly_json_str == "kept"
     FigurePanel.mark_phase(panel, 0.5)
     assert '"x0": 0.5' in plot._plotly_json_str
+
+
+class _Lights:
+    """A viser scene that records how it was asked to light the view."""
+
+    def __init__(self) -> None:
+        self.asked: list[tuple] = []
+
+    def configure_default_lights(self, enabled: bool = True, cast_shadow: bool = True) -> None:
+        self.asked.append(("default lights", enabled, cast_shadow))
+
+    def configure_environment_map(self, hdri) -> None:
+        self.asked.append(("environment map", hdri))
+
+    def add_light_hemisphere(self, name: str, **_) -> None:
+        self.asked.append(("hemisphere", name))
+
+
+def test_plain_light_has_no_shadows_or_environment_map_but_lights_the_robot() -> None:
+    from quadgait.studio.scene import light
+
+    full, plain = _Lights(), _Lights()
+    light(SimpleNamespace(scene=full), "full")
+    light(SimpleNamespace(scene=plain), "plain")
+    assert full.asked == [], "full: viser's own lights, shadows and environment map"
+    assert ("default lights", True, False) in plain.asked
+    assert ("environment map", None) in plain.asked
+    assert any(asked[0] == "hemisphere" for asked in plain.asked), "a light the robot is seen by"
+    with pytest.raises(ValueError, match="light: one of full, plain; got 'dim'"):
+        light(SimpleNamespace(scene=_Lights()), "dim")

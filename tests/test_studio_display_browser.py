@@ -19,6 +19,7 @@ from quadgait.studio.live import PLOTS
 from quadgait.studio.scene import TORSO_COLOUR, Floor
 from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromium
     CHROMIUM,
+    Running,
     eventually,
     open_studio,
     pytestmark,
@@ -33,6 +34,14 @@ CHART_STATE = """() => Object.values((window.__viserTestpoints || {}).uplots || 
         first: chart.data[0][0], last: chart.data[0][chart.data[0].length - 1],
     }))"""
 """uPlot's x and y scales and the time span of the data each chart holds (viser's test hook)."""
+
+
+@pytest.fixture(scope="module")
+def running(tmp_path_factory):
+    """This module judges the look: the studio as `quadgait studio` starts it (full light)."""
+    setup = Running(tmp_path_factory.mktemp("robot-gaits"), light="full")
+    yield setup
+    setup.close()
 
 
 def _pixels(png: bytes) -> np.ndarray:

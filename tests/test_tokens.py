@@ -137,7 +137,7 @@ def test_the_studio_takes_the_robots_token_and_its_pages_secret_from_files_or_th
     token_file = secret_file(tmp_path, "token-from-its-file", name="token")
     page_file = secret_file(tmp_path, "secret-from-its-file", name="page")
     assert main(["studio", "--token-file", str(token_file), "--secret-file", str(page_file)]) == 0
-    (*_, token, _, secret), (*_, token_read, _, secret_read) = asked
+    (*_, token, _, secret, _), (*_, token_read, _, secret_read, _) = asked
     assert (token, secret) == (TOKEN, SECRET)
     assert (token_read, secret_read) == ("token-from-its-file", "secret-from-its-file")
 

@@ -42,8 +42,8 @@ def command_options(sub: argparse.ArgumentParser, default_vx: float = 0.0) -> No
 
 
 def page_options(sub: argparse.ArgumentParser, what: str = "") -> None:
-    """`--port`, `--host` and `--secret-file` of a studio page (`what` prefixes their help:
-    "studio: "); `page_secret` reads the secret."""
+    """`--port`, `--host`, `--secret-file` and `--light` of a studio page (`what` prefixes
+    their help: "studio: "); `page_secret` reads the secret."""
     sub.add_argument("--port", type=int, default=8080, help=f"{what}web page port (8080)")
     sub.add_argument(
         "--host",
@@ -57,6 +57,14 @@ def page_options(sub: argparse.ArgumentParser, what: str = "") -> None:
         help=f"{what}the secret the page asks for, read from this file (only its owner may "
         f"read it: chmod 600), else from ${SECRET_VARIABLE}; by default a new one each "
         "start when --host is beyond loopback, printed in the page's address",
+    )
+    sub.add_argument(
+        "--light",
+        choices=("full", "plain"),
+        default="full",
+        help=f"{what}how the 3D view is lit: full (shadows, environment light) or plain (no "
+        "shadows: for a browser without a GPU, which then draws about twice as many frames "
+        "a second)",
     )
 
 

@@ -64,7 +64,7 @@ def _replay(arguments: argparse.Namespace) -> int | None:
     if not arguments.physics:
         if arguments.json:
             raise ValueError("--json goes with --physics (the studio prints its URL)")
-        studio_replay(run, arguments.port, arguments.host, page_secret(arguments))
+        studio_replay(run, arguments.port, arguments.host, page_secret(arguments), arguments.light)
         return 0  # stopped by Ctrl-C or SIGTERM: a server's ordinary end
     report = physics_replay(run)
     if arguments.json:
@@ -88,16 +88,18 @@ def studio_replay(
     port: int = 8080,
     host: str = "127.0.0.1",
     secret: str | None = None,
+    light: str = "full",
 ) -> None:
     """`quadgait replay RUN.mcap`: the studio on a recording until Ctrl-C. Beyond loopback the
-    page asks for `secret` (by default a new one), as the studio's does."""
+    page asks for `secret` (by default a new one), as the studio's does; `light`: how its 3D
+    view is lit (`scene.LIGHTS`)."""
     from quadgait.studio.app import Studio
     from quadgait.studio.gate import secret_note
     from quadgait.studio.launch import ensure_free
     from quadgait.studio.replay import ReplaySession
 
     ensure_free(host, port, "--port")
-    studio = Studio(host=host, port=port, session=ReplaySession(run), secret=secret)
+    studio = Studio(host=host, port=port, session=ReplaySession(run), secret=secret, light=light)
     try:
         print(
             f"quadgait replay: {run.path} ({len(run)} frames, {run.time[-1] - run.time[0]:.2f} s)"

@@ -224,5 +224,6 @@ def _studio(arguments: argparse.Namespace) -> int:
         token,
         arguments.recordings_dir,
         secret,
+        arguments.light,
     )
     return 0  # stopped by Ctrl-C or SIGTERM: a server's ordinary end

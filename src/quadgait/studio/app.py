@@ -39,7 +39,7 @@ from quadgait.studio.motions import MotionsTab
 from quadgait.studio.panel import ControlPanel
 from quadgait.studio.recording import RecordButton
 from quadgait.studio.replay import ReplaySession
-from quadgait.studio.scene import Scene
+from quadgait.studio.scene import Scene, check_light
 from quadgait.studio.servo_calibration import LIFT, ServosTab
 from quadgait.studio.session import TELEMETRY_RATE, Refusal, Session
 from quadgait.studio.timeline import Timeline
@@ -60,7 +60,8 @@ class Studio:
     `model` is the robot's file (name or path) when it is not one quadgait ships. `session`:
     one to use instead of connecting (a `ReplaySession` shows a recording). `secret`: what the
     page asks of a browser (`quadgait.studio.gate`); by default a new one when `host` is beyond
-    loopback (then `url` carries it), and none on loopback.
+    loopback (then `url` carries it), and none on loopback. `light`: how the 3D view is lit,
+    one of `scene.LIGHTS` ("plain" for a browser without a GPU).
     """
 
     def __init__(
@@ -73,7 +74,9 @@ class Studio:
         model: str | None = None,
         session: Session | ReplaySession | None = None,
         secret: str | None = None,
+        light: str = "full",
     ) -> None:
+        check_light(light)  # before anything starts
         if secret is None and not is_loopback(host):
             secret = new_secret()
         self.secret = None if secret is None else check_secret(secret)
@@ -116,7 +119,7 @@ class Studio:
         self.host, self.port = host, self.gate.port if self.gate else self.server.get_port()
         self.live = LiveData(self.robot)
         self.live.fit_to_period(session.gait.period)
-        self.scene = Scene(self.server, self.robot, TELEMETRY_RATE)
+        self.scene = Scene(self.server, self.robot, TELEMETRY_RATE, light)
         self.preview = KinematicPreview(
             self.robot, lambda: session.command, self._show_preview, TELEMETRY_RATE
         )

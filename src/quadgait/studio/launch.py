@@ -165,11 +165,12 @@ def run(
     token: str | None = None,
     recordings_dir: str = "robot-recordings",
     secret: str | None = None,
+    light: str = "full",
 ) -> None:
     """`quadgait studio`: serve the studio until Ctrl-C (and end the robot it started).
 
     `secret`: what the page asks of a browser; by default one is made up when `host` is beyond
-    loopback (`quadgait.studio.gate`)."""
+    loopback (`quadgait.studio.gate`). `light`: how the 3D view is lit (`scene.LIGHTS`)."""
     from quadgait.studio.app import Studio
     from quadgait.studio.gate import check_secret, secret_note
 
@@ -189,7 +190,9 @@ def run(
         address = parse_address(robot)
     studio = None
     try:
-        studio = Studio(*address, host=host, port=port, token=token, model=model, secret=secret)
+        studio = Studio(
+            *address, host=host, port=port, token=token, model=model, secret=secret, light=light
+        )
         print(f"quadgait studio: open {studio.url} in a browser (Ctrl-C stops)", flush=True)
         if studio.secret is not None:
             print(secret_note(studio.host, secret is None), flush=True)

@@ -332,6 +332,30 @@ class FollowCamera:
                     camera.position = eye + shift
 
 
+LIGHTS = ("full", "plain")
+"""How the 3D view is lit. `full`: viser's lights, their shadows and its environment map (image
+based light), as a browser with a GPU draws them at no cost. `plain`: one sky light and viser's
+lights without shadows or environment map, for a browser that draws WebGL in software (viser
+then notes "Software WebGL rendering detected"): there it draws about twice as many frames a
+second at the same CPU (bench/bench_page.py --light), and what waits on its frames (a click,
+a key) is answered sooner."""
+
+
+def check_light(kind: str) -> str:
+    """`kind` if it is one of `LIGHTS`, else a ValueError naming them."""
+    if kind not in LIGHTS:
+        raise ValueError(f"light: one of {', '.join(LIGHTS)}; got {kind!r}")
+    return kind
+
+
+def light(server: viser.ViserServer, kind: str) -> None:
+    """Light the 3D view as `kind` (one of `LIGHTS`) says."""
+    if check_light(kind) == "plain":
+        server.scene.configure_default_lights(enabled=True, cast_shadow=False)
+        server.scene.configure_environment_map(None)
+        server.scene.add_light_hemisphere("/sky", intensity=2.0)
+
+
 class Floor:
     """A floor grid that stays under the robot however far it walks.
 
@@ -414,8 +438,11 @@ class Scene:
     PATH_PERIOD = 1.0
     """Seconds between redraws of the odometry and body paths (minutes of segments each)."""
 
-    def __init__(self, server: viser.ViserServer, robot: Robot, rate: float) -> None:
+    def __init__(
+        self, server: viser.ViserServer, robot: Robot, rate: float, lights: str = "full"
+    ) -> None:
         self.server, self.robot = server, robot
+        light(server, lights)
         self.floor = Floor(server)
         self.view = RobotView(server, robot)
         self.traces = PawTraces(server, rate)
