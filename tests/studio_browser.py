@@ -67,8 +67,9 @@ LIGHT = "plain"
 draws WebGL in software, and with the full light's shadows and environment map its page drew
 about half as many frames a second (bench/bench_page.py --light); every click, key and
 screenshot waits on the page's frames, and a browser module took about 40% longer
-(test_studio_trust_browser.py alone, 204 s against 142 s). The modules that judge the look at
-both window sizes (test_studio_display_browser.py) and the replays keep the full light."""
+(test_studio_trust_browser.py alone, 204 s against 142 s). The replays and the studio the
+Servos tab's test starts (`--light plain`) use it too; the module that judges the look at both
+window sizes (test_studio_display_browser.py) keeps the full light, as a user starts it."""
 
 
 class Running:

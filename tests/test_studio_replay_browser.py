@@ -19,6 +19,7 @@ from quadgait.studio.launch import SimulatedRobot
 from quadgait.studio.replay import ReplaySession
 from replay_recording import trot_then_pace
 from studio_browser import (
+    LIGHT,
     PAGE_TIMEOUT,
     eventually,
     free_port,
@@ -33,7 +34,7 @@ from studio_browser import (
 def replay(tmp_path_factory):
     path = tmp_path_factory.mktemp("replay") / "trot-then-pace.mcap"
     change = trot_then_pace(path)
-    studio = Studio(port=free_port(), session=ReplaySession(record.read(path)))
+    studio = Studio(port=free_port(), session=ReplaySession(record.read(path)), light=LIGHT)
     yield studio, change
     studio.close()
 
@@ -132,7 +133,7 @@ def test_scrubbing_a_recording_moves_the_robot_and_shows_the_gait_then(browser, 
 def test_the_record_button_records_the_robot_and_says_so(browser, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # the robot starts here, its recordings directory relative
     robot = SimulatedRobot(port=0, gaits_dir=str(tmp_path / "gaits"), recordings_dir="runs")
-    studio = Studio("127.0.0.1", robot.port, port=free_port())
+    studio = Studio("127.0.0.1", robot.port, port=free_port(), light=LIGHT)
     try:
         page = open_studio(browser, studio)
         page.get_by_role("tab", name="Drive").click()
@@ -168,7 +169,7 @@ def test_a_replay_of_a_changed_gait_says_modified(browser, tmp_path):
     path = tmp_path / "trot-then-pace.mcap"
     trot_then_pace(path)
     changed = modified_recording((path, None), tmp_path / "modified.mcap")
-    studio = Studio(port=free_port(), session=ReplaySession(record.read(changed)))
+    studio = Studio(port=free_port(), session=ReplaySession(record.read(changed)), light=LIGHT)
     page = browser.new_page(viewport={"width": 1600, "height": 1000})
     page.set_default_timeout(PAGE_TIMEOUT)
     try:

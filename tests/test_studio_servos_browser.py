@@ -21,6 +21,7 @@ from quadgait.hardware.servo_guide import reference_pose
 from quadgait.link import RobotClient, RobotError
 from standins.pigpiod import StandInPigpiodProcess
 from studio_browser import (  # noqa: F401 - pytestmark: the skip mark
+    LIGHT,
     PAGE_TIMEOUT,
     PATIENCE,
     eventually,
@@ -64,8 +65,10 @@ def pupper_robot(tmp_path):
 
 
 def start_studio(robot_port: int, cwd) -> tuple[subprocess.Popen, str]:
-    """`quadgait studio --robot 127.0.0.1:PORT` and the URL it says to open."""
+    """`quadgait studio --robot 127.0.0.1:PORT --light plain` and the URL it says to open (the
+    plain light: this machine's Chromium draws WebGL in software, `studio_browser.LIGHT`)."""
     command = [sys.executable, "-m", "quadgait", "studio", "--robot", f"127.0.0.1:{robot_port}"]
+    command += ["--light", LIGHT]
     studio, line = start([*command, "--port", str(free_port())], cwd, "open http")
     return studio, line.split("open ", 1)[1].split()[0]
 
