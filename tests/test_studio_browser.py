@@ -12,6 +12,7 @@ import pytest
 from quadgait.studio.keys import KEY_SPEEDS
 from quadgait.studio.launch import SimulatedRobot
 from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromium
+    LIGHT,
     PAGE_TIMEOUT,
     Running,
     eventually,
@@ -177,6 +178,26 @@ def test_the_kinematic_preview_draws_the_engine_without_physics(page, running):
     screenshot(page, "preview")
     switch.click()
     eventually(lambda: studio.preview.walk is None, what="preview off")
+
+
+def test_the_view_tabs_light_changes_how_the_robot_is_drawn_and_it_stays_in_view(page, running):
+    """What a newcomer told "Software WebGL rendering detected" can change on the page."""
+    lighting = running.studio.scene.lighting
+    page.get_by_role("tab", name="View").click()
+    light = page.get_by_role("combobox", name="light", exact=True)
+    assert light.input_value() == LIGHT == lighting.kind  # as the shared studio started
+    try:
+        drawn = {}
+        for kind in ("full", "plain"):
+            light.click()
+            page.get_by_role("option", name=kind, exact=True).click()
+            eventually(lambda kind=kind: lighting.kind == kind, what=f"the {kind} light")
+            eventually(lambda kind=kind: light.input_value() == kind, what=f"the page: {kind}")
+            page.wait_for_timeout(1000)  # the new light drawn
+            drawn[kind] = robot_pixels(screenshot(page, f"light-{kind}"))
+        assert min(drawn.values()) > 400, f"the robot in its colours in either light: {drawn}"
+    finally:
+        lighting.set(LIGHT)  # the module's other tests share this studio
 
 
 def test_a_gait_saved_from_the_page_is_kept_on_the_robot(page, running):

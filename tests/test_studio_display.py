@@ -276,19 +276,33 @@ class _Lights:
     def configure_environment_map(self, hdri) -> None:
         self.asked.append(("environment map", hdri))
 
-    def add_light_hemisphere(self, name: str, **_) -> None:
-        self.asked.append(("hemisphere", name))
+    def add_light_hemisphere(self, name: str, **_):
+        self.asked.append(("sky light", name))
+        return SimpleNamespace(remove=lambda: self.asked.append(("removed", name)))
 
 
-def test_plain_light_has_no_shadows_or_environment_map_but_lights_the_robot() -> None:
-    from quadgait.studio.scene import light
+def test_plain_light_has_no_shadows_or_environment_map_and_full_light_has_them_back() -> None:
+    from quadgait.studio.scene import Lighting
 
     full, plain = _Lights(), _Lights()
-    light(SimpleNamespace(scene=full), "full")
-    light(SimpleNamespace(scene=plain), "plain")
-    assert full.asked == [], "full: viser's own lights, shadows and environment map"
-    assert ("default lights", True, False) in plain.asked
-    assert ("environment map", None) in plain.asked
-    assert any(asked[0] == "hemisphere" for asked in plain.asked), "a light the robot is seen by"
+    Lighting(SimpleNamespace(scene=full), "full")
+    assert full.asked == [], "full: the page's own lights, shadows and environment map"
+    lighting = Lighting(SimpleNamespace(scene=plain), "plain")
+    assert plain.asked == [
+        ("default lights", True, False),
+        ("environment map", None),
+        ("sky light", "/sky"),  # a light the robot is seen by, in its colours
+    ]
+    plain.asked.clear()
+    lighting.set("plain")
+    assert plain.asked == [], "already so: nothing sent"
+    lighting.set("full")  # the View tab's light, chosen back
+    assert plain.asked == [
+        ("default lights", True, True),
+        ("environment map", "city"),  # viser's page lights with it before it is told otherwise
+        ("removed", "/sky"),
+    ]
+    assert lighting.kind == "full"
     with pytest.raises(ValueError, match="light: one of full, plain; got 'dim'"):
-        light(SimpleNamespace(scene=_Lights()), "dim")
+        lighting.set("dim")
+    assert lighting.kind == "full"

@@ -28,7 +28,7 @@ from quadgait.robots import Robot
 from quadgait.stroke import Shape
 from quadgait.studio.controls import COMMAND_RANGES, Parameter, in_page_words, parameters
 from quadgait.studio.keys import KEYS, HeldKeys, Key, let_go_hotkey, send_let_go_script
-from quadgait.studio.scene import Scene
+from quadgait.studio.scene import LIGHTS, Scene
 from quadgait.studio.session import Outbox
 
 
@@ -361,6 +361,14 @@ class ControlPanel:
             initial_value=False,
             hint="show the motion engine's targets on the commanded path, without the simulation",
         )
+        light = gui.add_dropdown(
+            "light",
+            LIGHTS,
+            initial_value=scene.lighting.kind,
+            hint="plain: no shadows or environment light, for a browser without a GPU (the "
+            "page says 'Software WebGL rendering detected'): it then draws about twice as many "
+            "frames a second; quadgait studio --light plain starts so",
+        )
 
         @follow.on_update
         def _(_) -> None:
@@ -377,6 +385,10 @@ class ControlPanel:
         @preview.on_update
         def _(_) -> None:
             self._preview(preview.value)
+
+        @light.on_update
+        def _(_) -> None:
+            scene.lighting.set(light.value)
 
 
 DRIVE_UNITS = {"vx": "m/s", "vy": "m/s", "wz": "rad/s"}

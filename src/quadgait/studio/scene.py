@@ -348,12 +348,28 @@ def check_light(kind: str) -> str:
     return kind
 
 
-def light(server: viser.ViserServer, kind: str) -> None:
-    """Light the 3D view as `kind` (one of `LIGHTS`) says."""
-    if check_light(kind) == "plain":
-        server.scene.configure_default_lights(enabled=True, cast_shadow=False)
-        server.scene.configure_environment_map(None)
-        server.scene.add_light_hemisphere("/sky", intensity=2.0)
+class Lighting:
+    """The 3D view's light, one of `LIGHTS`, changed at any time (the View tab's "light")."""
+
+    def __init__(self, server: viser.ViserServer, kind: str = "full") -> None:
+        self.server, self.kind = server, "full"  # a page's own light until told otherwise
+        self._sky: viser.HemisphereLightHandle | None = None
+        self.set(kind)
+
+    def set(self, kind: str) -> None:
+        """Light the view as `kind` says, on every page open now or later."""
+        if check_light(kind) == self.kind:
+            return
+        scene = self.server.scene
+        plain = kind == "plain"
+        scene.configure_default_lights(enabled=True, cast_shadow=not plain)
+        scene.configure_environment_map(None if plain else "city")  # city: viser's default
+        if plain:
+            self._sky = scene.add_light_hemisphere("/sky", intensity=2.0)
+        elif self._sky is not None:
+            self._sky.remove()
+            self._sky = None
+        self.kind = kind
 
 
 class Floor:
@@ -442,7 +458,7 @@ class Scene:
         self, server: viser.ViserServer, robot: Robot, rate: float, lights: str = "full"
     ) -> None:
         self.server, self.robot = server, robot
-        light(server, lights)
+        self.lighting = Lighting(server, lights)
         self.floor = Floor(server)
         self.view = RobotView(server, robot)
         self.traces = PawTraces(server, rate)
