@@ -60,7 +60,7 @@ def page_options(sub: argparse.ArgumentParser, what: str = "") -> None:
     )
     sub.add_argument(
         "--light",
-        choices=("full", "plain"),
+        choices=("full", "plain"),  # quadgait.studio.scene.LIGHTS, not imported for a --help
         default="full",
         help=f"{what}how the 3D view is lit: full (shadows, environment light) or plain (no "
         "shadows: for a browser without a GPU, which then draws about twice as many frames "

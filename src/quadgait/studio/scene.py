@@ -455,10 +455,10 @@ class Scene:
     """Seconds between redraws of the odometry and body paths (minutes of segments each)."""
 
     def __init__(
-        self, server: viser.ViserServer, robot: Robot, rate: float, lights: str = "full"
+        self, server: viser.ViserServer, robot: Robot, rate: float, light: str = "full"
     ) -> None:
         self.server, self.robot = server, robot
-        self.lighting = Lighting(server, lights)
+        self.lighting = Lighting(server, light)
         self.floor = Floor(server)
         self.view = RobotView(server, robot)
         self.traces = PawTraces(server, rate)
