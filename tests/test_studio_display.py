@@ -306,3 +306,15 @@ def test_plain_light_has_no_shadows_or_environment_map_and_full_light_has_them_b
     with pytest.raises(ValueError, match="light: one of full, plain; got 'dim'"):
         lighting.set("dim")
     assert lighting.kind == "full"
+
+
+def test_the_command_lines_light_choices_are_the_scenes() -> None:
+    import argparse
+
+    from quadgait.cli.options import page_options
+    from quadgait.studio.scene import LIGHTS
+
+    parser = argparse.ArgumentParser()
+    page_options(parser)
+    (light,) = [action for action in parser._actions if action.dest == "light"]
+    assert tuple(light.choices) == LIGHTS and light.default == "full"
