@@ -1,7 +1,7 @@
 """Speed figures of the shipped gaits on the simulated robots, each measured with `--robust`.
 
 Run:  .venv/bin/python bench/bench_speed.py [--seconds 8] [--sensitivity ROBOT:GAIT:DIRS]
-          [--servo-corners ROBOT:GAIT:DIRS]
+          [--servo-corners ROBOT:GAIT:DIRS [--corners-on-every-condition] [--seed S]]
 
 Each figure is what `quadgait walk --robot R --gait G --max DIR --seconds 8 --robust --json`
 measures on the simulated torso: the worst over the robust set of conditions
@@ -36,7 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from quadgait import feasibility, robots
 from quadgait import gait as gait_module
 from quadgait.gait_arrays import GaitArrays
-from quadgait.sim.conditions import ROBUST_CONDITIONS
+from quadgait.sim.conditions import ROBUST_CONDITIONS, floor_seed
 from quadgait.sim.model import Variation
 from quadgait.sim.run import walk_batch, walk_robust
 from quadgait.speed_limit import physical_limit
@@ -137,37 +137,58 @@ SERVO_CORNERS = (
 ±1 frame), each alone: (label, (kp, kd) scales, latency change in frames)."""
 
 
-def servo_corners(robot, gait_name, directions, seconds):
+def servo_corners(robot, gait_name, directions, seconds, every_condition=False, seed=0):
     """The gait's speed at its largest command with the servo's gains or latency changed, each
     alone, on the robust set's first condition (flat, 2 ms, μ 0.9): against the nominal servo
-    there, so that the change is the servo's and not the floor's."""
+    there, so that the change is the servo's and not the floor's. With `every_condition`, the
+    same on each condition of the robust set (its time step, friction and floor, drawn from
+    `seed` as `walk --robust --seed` draws it; the servo nominal but for the corner), and each
+    corner's worst over them: so that a gait is not judged on one floor's luck."""
     gait = gait_module.resolve(gait_name, robot)
     arrays = GaitArrays.of(robot, [gait])
     limits = feasibility.step_limits(robot, arrays)
-    base = ROBUST_CONDITIONS[0]
+    conditions = list(enumerate(ROBUST_CONDITIONS))[: None if every_condition else 1]
+    where = "each condition of the robust set" if every_condition else conditions[0][1].describe()
     print(
         f"\n#### {gait.name}: speed with the servo's gains or latency changed "
-        f"({base.describe()}, {seconds:g} s)\n"
+        f"({where}, {seconds:g} s)\n"
     )
-    print("| direction | servo | command | measured | against nominal | fell |")
-    print("| --- | --- | ---: | ---: | ---: | --- |")
+    print("| direction | condition | servo | command | measured | against nominal | fell |")
+    print("| --- | --- | --- | ---: | ---: | ---: | --- |")
     cases = [("nominal", (1.0, 1.0), 0), *SERVO_CORNERS]
+    count = len(ROBUST_CONDITIONS)
     variations = [
-        dataclasses.replace(base, gains=gains, latency=latency).variation(robot, Variation(), 0)
+        dataclasses.replace(condition, gains=gains, latency=latency).variation(
+            robot, Variation(), floor_seed(seed, 0, count, number)
+        )
+        for number, condition in conditions
         for _, gains, latency in cases
     ]
     for direction in directions:
         command = feasibility.largest_command(arrays, limits, direction)[0]
         results, _ = walk_batch(
-            robot, [gait] * len(cases), [command] * len(cases), seconds, 1.0, variations
+            robot, [gait] * len(variations), [command] * len(variations), seconds, 1.0, variations
         )
-        nominal = speed_along(results[0], direction)
-        for (label, _, _), result in zip(cases, results, strict=True):
-            speed = speed_along(result, direction)
+        worst = dict.fromkeys([label for label, _, _ in SERVO_CORNERS], np.inf)
+        for index, (_, condition) in enumerate(conditions):
+            runs = results[index * len(cases) : (index + 1) * len(cases)]
+            nominal = speed_along(runs[0], direction)
+            floor = dataclasses.replace(condition, gains=(1.0, 1.0), latency=0).describe()
+            for (label, _, _), result in zip(cases, runs, strict=True):
+                speed = speed_along(result, direction)
+                if label in worst:
+                    worst[label] = min(worst[label], speed / nominal - 1)
+                print(
+                    f"| {direction} | {floor} | {label} "
+                    f"| {np.abs(command).max():.3f} | {speed:.3f} | {speed / nominal - 1:+.1%} "
+                    f"| {'yes' if result.fell else 'no'} |",
+                    flush=True,
+                )
+        if every_condition:
             print(
-                f"| {direction} | {label} | {np.abs(command).max():.3f} | {speed:.3f} "
-                f"| {speed / nominal - 1:+.1%} | {'yes' if result.fell else 'no'} |",
-                flush=True,
+                f"| {direction} | **worst over the set** | "
+                + ", ".join(f"{label} {change:+.1%}" for label, change in worst.items())
+                + " | | | | |"
             )
 
 
@@ -192,6 +213,15 @@ def main() -> None:
         default=[],
         help="ROBOT:GAIT:DIRECTION,...: the speed with the servo's gains ±30%% or latency "
         "±1 frame, each alone, against the nominal servo (none by default)",
+    )
+    parser.add_argument(
+        "--corners-on-every-condition",
+        action="store_true",
+        help="measure the servo corners on each condition of the robust set (its time step, "
+        "friction and floor), not only on its flat one, and give each corner's worst",
+    )
+    parser.add_argument(
+        "--seed", type=int, default=0, help="the robust set's floors (as walk --robust --seed)"
     )
     arguments = parser.parse_args()
     started = time.perf_counter()
@@ -218,7 +248,14 @@ def main() -> None:
         sensitivity(robot, gait_name, directions.split(","), arguments.seconds, limits[robot_name])
     for triple in arguments.servo_corners:
         robot_name, gait_name, directions = triple.split(":")
-        servo_corners(robots.load(robot_name), gait_name, directions.split(","), arguments.seconds)
+        servo_corners(
+            robots.load(robot_name),
+            gait_name,
+            directions.split(","),
+            arguments.seconds,
+            arguments.corners_on_every_condition,
+            arguments.seed,
+        )
     print(f"\n(bench took {time.perf_counter() - started:.0f} s)")
 
 
