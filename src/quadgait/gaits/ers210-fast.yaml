@@ -7,6 +7,9 @@
 # (2026-12-20): 310 of 354 mm/s worst of the set (88%), upright; on the tuner's held-out
 # conditions with varied robots 271-346 mm/s. Above the best reported real ERS-210 walk
 # (296.5 mm/s), short of the issue's aim of 330. A forward gait: walked backward it falls.
+# On a mixed floor with 4 mm steps at 1 ms and μ 1 with the nominal servo (`walk --max forward
+# --floor mixed --floor-height 4 --seed S --timestep 0.001 --friction 1.0`, 2026-12-25) it fell
+# in 3 of 8 placements (S = 4, 5, 7); ers210-trot walked all 8 (docs/performance.md).
 name: ers210-fast
 description: Fast forward trot for the simulated ERS-210 (issue 19 model), tuned by
   quadgait tune forward; see docs/performance.md.
