@@ -19,6 +19,7 @@ from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from quadgait.hardware import pupper
 from quadgait.hardware.servo_guide import reference_pose
 from quadgait.link import RobotClient, RobotError
+from quadgait.studio.scene import LoadingNote
 from standins.pigpiod import StandInPigpiodProcess
 from studio_browser import (  # noqa: F401 - pytestmark: the skip mark
     LIGHT,
@@ -86,6 +87,9 @@ def test_a_builder_calibrates_a_pupper_from_the_studio_and_saves(browser, pupper
         # (counted once the robot has stopped: decoding pictures in this process would hold up
         # the stand-in daemon's replies).
         page.wait_for_timeout(3000)
+        # A loaded machine draws the first 3D frame later: the page says so until it has.
+        page.get_by_text(LoadingNote.TITLE).first.wait_for(state="hidden", timeout=PAGE_TIMEOUT)
+        page.wait_for_timeout(500)
         drawn = page.screenshot()
         page.get_by_role("tab", name="Servos").click()
         page.get_by_text("Lift the robot so its paws hang free").wait_for()
