@@ -9,7 +9,9 @@
 # (296.5 mm/s), short of the issue's aim of 330. A forward gait: walked backward it falls.
 # On a mixed floor with 4 mm steps at 1 ms and μ 1 with the nominal servo (`walk --max forward
 # --floor mixed --floor-height 4 --seed S --timestep 0.001 --friction 1.0`, 2026-12-25) it fell
-# in 3 of 8 placements (S = 4, 5, 7); ers210-trot walked all 8 (docs/performance.md).
+# in 3 of 8 placements (S = 4, 5, 7) and in none of 16 others (S = 8-23); ers210-trot walked
+# S = 0-7. Worst of the robust set on floor seeds 0-4: 310 / 303 / 307 / 293 / 302 mm/s
+# (docs/performance.md).
 name: ers210-fast
 description: Fast forward trot for the simulated ERS-210 (issue 19 model), tuned by
   quadgait tune forward; see docs/performance.md.
