@@ -367,7 +367,8 @@ class ControlPanel:
             initial_value=scene.lighting.kind,
             hint="plain: no shadows or environment light, for a browser without a GPU (the "
             "page says 'Software WebGL rendering detected'): it then draws about twice as many "
-            "frames a second; quadgait studio --light plain starts so",
+            "frames a second; quadgait studio --light plain starts so. Without a GPU, full "
+            "fades the view in over some seconds while its environment light is prepared",
         )
 
         @follow.on_update
