@@ -40,7 +40,13 @@ from quadgait.studio import Studio
 from quadgait.studio.launch import SimulatedRobot
 
 CHROMIUM = os.environ.get("QUADGAIT_CHROMIUM", "/usr/bin/chromium")
-ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+RENDERERS = {
+    "swiftshader": ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
+    "llvmpipe": ["--use-angle=gl-egl", "--ignore-gpu-blocklist"],
+}
+"""Chromium's arguments for each software WebGL: SwiftShader (Chromium's own, what the tests
+use) or Mesa's llvmpipe through ANGLE's EGL backend (Debian's libgl1-mesa-dri, which the tests
+install for MuJoCo's renderer)."""
 TICKS = os.sysconf("SC_CLK_TCK")
 COUNT_FRAMES = """window.__frames = 0;
 const __paint = window.requestAnimationFrame.bind(window);
@@ -102,16 +108,22 @@ def main() -> None:
     parser.add_argument(
         "--light", default="full", help="comma-separated: full, plain (studio --light)"
     )
+    parser.add_argument(
+        "--renderer",
+        default="swiftshader",
+        help=f"comma-separated software WebGL for Chromium: {', '.join(RENDERERS)}",
+    )
     arguments = parser.parse_args()
     results = {}
-    for light in arguments.light.split(","):
-        for state, row in measure_page(light, arguments.seconds).items():
-            results[f"{state}, {light} light"] = row
-    print(f"{'robot':<30} {'GPU process':>12} {'page':>6} {'frames/s':>9} {'scene msg/s':>12} "
+    for renderer in arguments.renderer.split(","):
+        for light in arguments.light.split(","):
+            for state, row in measure_page(light, arguments.seconds, renderer).items():
+                results[f"{state}, {light} light, {renderer}"] = row
+    print(f"{'robot':<44} {'GPU process':>12} {'page':>6} {'frames/s':>9} {'scene msg/s':>12} "
           f"{'GUI msg/s':>10}")  # fmt: skip
     for state, row in results.items():
         print(
-            f"{state:<30} {row['gpu_process_cpu']:>10.2f} c {row['page_cpu']:>4.2f} c "
+            f"{state:<44} {row['gpu_process_cpu']:>10.2f} c {row['page_cpu']:>4.2f} c "
             f"{row['frames_per_s']:>9.1f} {row['scene_messages_per_s']:>12.1f} "
             f"{row['gui_messages_per_s']:>10.1f}"
         )
@@ -126,15 +138,18 @@ def main() -> None:
         Path(arguments.json).write_text(json.dumps(report, indent=2))
 
 
-def measure_page(light: str, seconds: float) -> dict[str, dict[str, float]]:
-    """A new robot, studio lit `light` and page: the figures standing, then walking."""
+def measure_page(
+    light: str, seconds: float, renderer: str = "swiftshader"
+) -> dict[str, dict[str, float]]:
+    """A new robot, studio lit `light` and page drawn by `renderer`: the figures standing, then
+    walking."""
     robot = SimulatedRobot(port=0, gaits_dir=tempfile.mkdtemp())
     studio = Studio("127.0.0.1", robot.port, port=0, light=light)
     client = RobotClient("127.0.0.1", robot.port, name="bench")
     results = {}
     try:
         with sync_playwright() as driver:
-            browser = driver.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            browser = driver.chromium.launch(executable_path=CHROMIUM, args=RENDERERS[renderer])
             page = browser.new_page(viewport={"width": 1600, "height": 1000})
             page.add_init_script(COUNT_FRAMES)
             page.goto(studio.url)
