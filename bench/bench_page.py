@@ -1,6 +1,7 @@
 """Benchmark: what an open studio page costs the machine, with the robot standing and walking.
 
 Run:  .venv/bin/python bench/bench_page.py [--seconds 10] [--light full,plain]
+          [--renderer swiftshader,llvmpipe]
 
 Starts the simulated ERS-210 (its own process) and the studio, opens the page in Debian's
 headless Chromium (1600×1000, WebGL in software, as the tests and a machine without a GPU
@@ -14,7 +15,8 @@ trot at 0.1 m/s, counts:
   its 3D view anew) apart from the controls' and figures' (GUI) updates.
 On a 2-core machine a page that draws all the time takes a core from the simulation and from
 whatever runs beside it (the test suite's other worker). `--light` measures each way of lighting
-the 3D view (`quadgait studio --light`) in turn, each on a new studio and page.
+the 3D view (`quadgait studio --light`) in turn, each on a new studio and page; `--renderer`
+each software WebGL (`RENDERERS`) for each light.
 """
 
 from __future__ import annotations
