@@ -180,11 +180,6 @@ def test_the_kinematic_preview_draws_the_engine_without_physics(page, running):
     eventually(lambda: studio.preview.walk is None, what="preview off")
 
 
-VIEW_SHOWN = """() => [...document.querySelectorAll("canvas")].every(
-    (canvas) => canvas.style.opacity === "" || Number(canvas.style.opacity) === 1)"""
-"""The page's canvases are all drawn fully opaque: the 3D view is not fading in."""
-
-
 def test_the_view_tabs_light_changes_how_the_robot_is_drawn_and_it_stays_in_view(page, running):
     """What a newcomer told "Software WebGL rendering detected" can change on the page."""
     lighting = running.studio.scene.lighting
@@ -198,12 +193,18 @@ def test_the_view_tabs_light_changes_how_the_robot_is_drawn_and_it_stays_in_view
             page.get_by_role("option", name=kind, exact=True).click()
             eventually(lambda kind=kind: lighting.kind == kind, what=f"the {kind} light")
             eventually(lambda kind=kind: light.input_value() == kind, what=f"the page: {kind}")
-            # With an environment map, viser shows the view faded (opacity 0.05) until the map
-            # is decoded and then fades it in over five frames: seconds in software WebGL.
-            page.wait_for_function(VIEW_SHOWN, timeout=PAGE_TIMEOUT)
-            page.wait_for_timeout(500)  # a frame or two in the new light
-            drawn[kind] = robot_pixels(screenshot(page, f"light-{kind}"))
-        assert min(drawn.values()) > 400, f"the robot in its colours in either light: {drawn}"
+
+            # With an environment map viser shows the view faded (opacity 0.05) from when the
+            # map arrives until it is decoded, then fades it in over five frames: seconds in
+            # software WebGL, and under load the map may arrive after the dropdown shows the
+            # choice. So look, as a person would, until the robot is there in its colours.
+            def in_its_colours(kind=kind) -> bool:
+                drawn[kind] = robot_pixels(screenshot(page, f"light-{kind}"))
+                return drawn[kind] > 400
+
+            eventually(
+                in_its_colours, 60, f"the robot in its colours in the {kind} light", lambda: drawn
+            )
     finally:
         lighting.set(LIGHT)  # the module's other tests share this studio
 
