@@ -25,7 +25,7 @@ CHROMIUM = Path(os.environ.get("QUADGAIT_CHROMIUM", "/usr/bin/chromium"))
 ARTIFACTS = Path(
     os.environ.get("QUADGAIT_ARTIFACTS", Path(__file__).parent.parent / "test-artifacts")
 )
-# WebGL without a GPU: Chromium's software renderer.
+# WebGL without a GPU: drawn in software.
 BROWSER_ARGS = ["--use-angle=gl-egl", "--ignore-gpu-blocklist"]
 """Chromium draws WebGL with Mesa's llvmpipe (Debian's libgl1-mesa-dri, which the tests install
 for MuJoCo's renderer) through ANGLE's EGL backend, as a Linux machine without a GPU driver does;
