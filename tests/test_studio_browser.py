@@ -151,6 +151,10 @@ def test_a_fall_is_shown_and_reset_stands_the_robot_up(page, running):
     running.client.reset()
     running.client.set_command(vx=0.1)
     eventually(lambda: running.client.get_state()["odometry"][0] > 0.02, what="walked 2 cm")
+    # Stopped, so that the odometry stays where it is until the reset: the reset keeps the
+    # command, and a robot walking on at 0.1 m/s leaves 2 cm of the origin in 0.2 s, sooner than
+    # a loaded machine's polls may see it (a fresh clone missed it so).
+    running.client.stop()
     # A real fall is hard to cause on purpose; the page is told of one as telemetry says it.
     state = {**running.studio.session.state, "fallen": True}
     running.studio.session._on_telemetry(state)
