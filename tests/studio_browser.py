@@ -26,13 +26,11 @@ ARTIFACTS = Path(
     os.environ.get("QUADGAIT_ARTIFACTS", Path(__file__).parent.parent / "test-artifacts")
 )
 # WebGL without a GPU: drawn in software.
-BROWSER_ARGS = ["--use-angle=gl-egl", "--ignore-gpu-blocklist"]
-"""Chromium draws WebGL with Mesa's llvmpipe (Debian's libgl1-mesa-dri, which the tests install
-for MuJoCo's renderer) through ANGLE's EGL backend, as a Linux machine without a GPU driver does;
-viser's page says "Software WebGL rendering detected" for it as for SwiftShader, Chromium's own.
-Measured (bench/bench_page.py --renderer, docs/performance.md): llvmpipe drew the walking
-robot's page at 16.0 frames a second for 1.15 cores against SwiftShader's 9.1 for 1.28, and the
-studio and trust browser modules took 239 s against 300 s."""
+BROWSER_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+"""Chromium draws WebGL with SwiftShader, its own software renderer. Mesa's llvmpipe
+(`--use-angle=gl-egl --ignore-gpu-blocklist`) drew the page 1.5-1.9 times as fast
+(bench/bench_page.py --renderer, docs/performance.md), but in four fresh clones with it two old
+browser tests failed by chance that had not before; kept out until those races are mended."""
 PAGE_TIMEOUT = 240_000
 """ms: a liveness deadline for a page's load and its steps. The first load ships plotly.js (3 MB)
 to a software-rendered page; with two pages open while another worker's Chromium and robots
