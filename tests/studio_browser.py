@@ -8,6 +8,7 @@ $QUADGAIT_ARTIFACTS) for a person to look at.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import time
@@ -64,6 +65,22 @@ def eventually(
             return
         time.sleep(0.1)
     raise AssertionError(f"not within {waited:g} s: {what} {show()}")
+
+
+def shown(page, text: str, what: str, show=lambda: "") -> None:
+    """Wait for `text` on the page, as `locator.wait_for` does; if it never shows, save a
+    screenshot (`failed-<what>`) and fail saying `what` was awaited and what `show()` reports
+    (the robot's and the studio's side), so that a failure met once can be read afterwards."""
+    from playwright.sync_api import TimeoutError as PageTimeout
+
+    try:
+        page.get_by_text(text, exact=False).first.wait_for(timeout=PAGE_TIMEOUT)
+    except PageTimeout:
+        with contextlib.suppress(Exception):
+            screenshot(page, f"failed-{what.replace(' ', '-')}")
+        raise AssertionError(
+            f"not shown within {PAGE_TIMEOUT / 1000:g} s: {text!r} ({what}); {show()}"
+        ) from None
 
 
 LIGHT = "plain"

@@ -20,6 +20,7 @@ from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromiu
     row,
     screenshot,
     sent,
+    shown,
 )
 
 DRIVE = {"vx": "vx forward m/s", "vy": "vy left m/s", "wz": "wz turn left rad/s"}
@@ -123,9 +124,17 @@ def test_the_gait_dropdown_offers_only_gaits_this_robot_can_walk(page, running):
 def test_a_refusal_speaks_mm_clears_when_a_change_passes_and_no_new_page_sees_it(
     page, running, browser
 ):
+    studio = running.studio
+
+    def sides() -> str:
+        return (
+            f"robot front_height {running.gait()['front_height']}, page box "
+            f"{number_box(page, 'FH front height mm').input_value()!r}, studio refusal "
+            f"{studio.session.refusal}, message {studio.message.content!r}"
+        )
+
     type_into(page, "FH front height mm", "150")  # in range, but the legs cannot reach from there
-    rejected = page.get_by_text("Rejected: FH front height 150 mm", exact=False).first
-    rejected.wait_for(timeout=PAGE_TIMEOUT)
+    shown(page, "Rejected: FH front height 150 mm", "the first refusal", sides)
     assert running.gait()["front_height"] == pytest.approx(0.11)
     # The notification gives the robot's reason once, in mm.
     notice = page.locator(".mantine-Notification-root", has_text="FH front height 150 mm")
