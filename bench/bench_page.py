@@ -1,7 +1,7 @@
 """Benchmark: what an open studio page costs the machine, with the robot standing and walking.
 
 Run:  .venv/bin/python bench/bench_page.py [--seconds 10] [--light full,plain]
-          [--renderer swiftshader,llvmpipe]
+          [--renderer swiftshader,llvmpipe] [--frame-cap 0,10,5]
 
 Starts the simulated ERS-210 (its own process) and the studio, opens the page in Debian's
 headless Chromium (1600×1000, WebGL in software, as the tests and a machine without a GPU
@@ -16,7 +16,8 @@ trot at 0.1 m/s, counts:
 On a 2-core machine a page that draws all the time takes a core from the simulation and from
 whatever runs beside it (the test suite's other worker). `--light` measures each way of lighting
 the 3D view (`quadgait studio --light`) in turn, each on a new studio and page; `--renderer`
-each software WebGL (`RENDERERS`) for each light.
+each software WebGL (`RENDERERS`) for each light; `--frame-cap` each limit on the frames a
+second the page may draw (0: none; `FRAME_CAP`).
 """
 
 from __future__ import annotations
@@ -53,6 +54,35 @@ TICKS = os.sysconf("SC_CLK_TCK")
 COUNT_FRAMES = """window.__frames = 0;
 const __paint = window.requestAnimationFrame.bind(window);
 window.requestAnimationFrame = (callback) => { window.__frames++; return __paint(callback); };"""
+
+FRAME_CAP = """(() => {
+  const paint = window.requestAnimationFrame.bind(window);
+  const unpaint = window.cancelAnimationFrame.bind(window);
+  const gap = 1000 / FPS;
+  const waiting = new Map();
+  let last = 0;
+  window.requestAnimationFrame = (callback) => {
+    const id = ++last;
+    waiting.set(id, setTimeout(() => {
+      waiting.set(id, -paint((time) => { waiting.delete(id); callback(time); }));
+    }, gap));
+    return id;
+  };
+  window.cancelAnimationFrame = (id) => {
+    const handle = waiting.get(id);
+    if (handle === undefined) return;
+    if (handle < 0) unpaint(-handle); else clearTimeout(handle);
+    waiting.delete(id);
+  };
+})();"""
+"""A page script that holds each requestAnimationFrame callback back by 1/FPS s before the next
+frame runs it (its ids kept apart from the browser's, so that cancelling still works): at most
+FPS frames a second."""
+
+
+def frame_cap(fps: float) -> str:
+    return FRAME_CAP.replace("FPS", repr(float(fps)))
+
 
 sent: collections.Counter[str] = collections.Counter()
 _queue = _infra.WebsockMessageHandler.queue_message
@@ -115,12 +145,14 @@ def main() -> None:
         default="swiftshader",
         help=f"comma-separated software WebGL for Chromium: {', '.join(RENDERERS)}",
     )
+    parser.add_argument("--frame-cap", default="0", help="comma-separated fps caps (0: none)")
     arguments = parser.parse_args()
     results = {}
     for renderer in arguments.renderer.split(","):
         for light in arguments.light.split(","):
-            for state, row in measure_page(light, arguments.seconds, renderer).items():
-                results[f"{state}, {light} light, {renderer}"] = row
+            for cap in map(float, arguments.frame_cap.split(",")):
+                for state, row in measure_page(light, arguments.seconds, renderer, cap).items():
+                    results[f"{state}, {light} light, {renderer}, cap {cap:g}"] = row
     print(f"{'robot':<44} {'GPU process':>12} {'page':>6} {'frames/s':>9} {'scene msg/s':>12} "
           f"{'GUI msg/s':>10}")  # fmt: skip
     for state, row in results.items():
@@ -141,7 +173,7 @@ def main() -> None:
 
 
 def measure_page(
-    light: str, seconds: float, renderer: str = "swiftshader"
+    light: str, seconds: float, renderer: str = "swiftshader", cap: float = 0.0
 ) -> dict[str, dict[str, float]]:
     """A new robot, studio lit `light` and page drawn by `renderer`: the figures standing, then
     walking."""
@@ -153,6 +185,8 @@ def measure_page(
         with sync_playwright() as driver:
             browser = driver.chromium.launch(executable_path=CHROMIUM, args=RENDERERS[renderer])
             page = browser.new_page(viewport={"width": 1600, "height": 1000})
+            if cap:
+                page.add_init_script(frame_cap(cap))
             page.add_init_script(COUNT_FRAMES)
             page.goto(studio.url)
             page.get_by_text("β power ratio").wait_for(timeout=240_000)
