@@ -159,6 +159,24 @@ def test_a_refusal_speaks_mm_clears_when_a_change_passes_and_no_new_page_sees_it
     page.get_by_text("Rejected:", exact=False).first.wait_for(state="hidden", timeout=PAGE_TIMEOUT)
 
 
+def test_a_value_typed_at_a_persons_pace_is_answered_once_whole(page, running):
+    """viser's number box sends each keystroke (1, 15, 150): the robot refuses FH 1 mm at once,
+    and the page must not set the box back under the typing (it had: 150 typed became 1519)."""
+    box = number_box(page, "FH front height mm")
+    box.click()
+    box.press("Control+a")
+    box.press_sequentially("150", delay=250)  # a key every 0.25 s, as a person types
+    assert box.input_value() == "150"  # what was typed, whole
+    box.press("Enter")
+    shown(page, "Rejected: FH front height 150 mm", "the refusal of 150 mm")
+    eventually(lambda: box.input_value() == "110", what="FH back to the robot's 110 mm")
+    notices = page.locator(".mantine-Notification-root", has_text="FH front height")
+    assert notices.all_inner_texts() and all("150 mm" in n for n in notices.all_inner_texts()), (
+        notices.all_inner_texts()  # no notification for the first digits
+    )
+    assert running.gait()["front_height"] == pytest.approx(0.11)
+
+
 def test_a_changed_gait_says_modified_until_one_is_loaded(page, running):
     status = page.get_by_text("Sony AIBO ERS-210 at", exact=False).first
     status.wait_for()

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -253,6 +254,14 @@ class Studio:
         self._show_status()
 
     def _on_rejection(self, refusal: Refusal) -> None:
+        wait = self.panel.editing()
+        if wait > 0:  # a person is still typing (or dragging): answer once they have stopped
+            later = threading.Timer(wait + 0.05, self._on_rejection, args=(refusal,))
+            later.daemon = True
+            later.start()
+            return
+        if self.session.refusal is not refusal:  # a later change passed, or its refusal answers
+            return
         self.panel.show(self.session.gait)  # back to what the robot really has
         self._notify(
             "The robot refused the change",
@@ -386,6 +395,8 @@ class Studio:
             )
         self.status.content = "  \n".join(lines)
         refusal = session.current_refusal()
+        if refusal is not None and self.panel.editing():
+            refusal = None  # one made while a person types: said once they stop (_on_rejection)
         self.message.content = f"⚠️ **Rejected:** {self._refusal_text(refusal)}" if refusal else ""
 
     def _refusal_text(self, refusal: Refusal) -> str:

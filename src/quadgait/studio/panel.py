@@ -10,11 +10,18 @@ gaits this robot can walk; the others are listed, with the robot's reason, under
 The Drive sliders are read and written under one lock: viser runs each callback on its own
 thread, and a callback that read the sliders before a newer change must not send (or show)
 its older values after it.
+
+viser's number boxes send every keystroke: typing 150 into FH sends 1, then 15, then 150. The
+robot answers each; `editing` says how long until the gait controls have rested `EDITING` s,
+so that the page answers a refused change (setting the controls back, a notification) once the
+person has stopped typing, not into the box they type in.
 """
 
 from __future__ import annotations
 
+import math
 import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -62,6 +69,7 @@ class ControlPanel:
         self.read_only = read_only is not None
         self._drive, self._preview, self._notify = drive, preview, notify
         self._shown_name = gait.name
+        self.last_edit = -math.inf  # time.monotonic() of a person's last gait-control change
         self._driving = threading.RLock()  # the Drive sliders and the command sent from them
         self.held = HeldKeys()  # the drive keys down now (under `_driving`)
         self.tabs = tabs = gui.add_tab_group()
@@ -94,6 +102,11 @@ class ControlPanel:
             self.reset_button,
             self.preview_switch,
         ]
+
+    def editing(self, now: float | None = None) -> float:
+        """Seconds until the gait controls have rested `EDITING` s (0: they have)."""
+        now = time.monotonic() if now is None else now
+        return max(0.0, EDITING - (now - self.last_edit))
 
     def show(self, gait: Gait) -> None:
         """Show the robot's gait on every control (without sending anything back)."""
@@ -241,6 +254,7 @@ class ControlPanel:
     def _choice_callback(self, field: str, dropdown: viser.GuiDropdownHandle):
         def callback(event) -> None:
             if event.client is not None:  # None: set by the studio, to show the robot's value
+                self.last_edit = time.monotonic()
                 self.outbox.put(gait={field: dropdown.value})
 
         return callback
@@ -249,6 +263,7 @@ class ControlPanel:
         def callback(event) -> None:
             if event.client is None:  # set by the studio itself, to show the robot's value
                 return
+            self.last_edit = time.monotonic()
             value = self.sliders[parameter].value / parameter.scale
             if parameter.coordinate is None:
                 self.outbox.put(gait={parameter.field: value})
@@ -391,6 +406,12 @@ class ControlPanel:
         def _(_) -> None:
             scene.lighting.set(light.value)
 
+
+EDITING = 1.0
+"""Seconds the gait controls must rest before the page answers a refused change. Typing 150 at
+a person's pace (a key every 0.2 s) sent FH 1 mm, then 1519 mm and 1019 mm: the refusal of the
+first digit set the box back to the robot's 119 mm under the typing, and the next digits were
+added to that. A person types a key every 0.1-0.5 s."""
 
 DRIVE_UNITS = {"vx": "m/s", "vy": "m/s", "wz": "rad/s"}
 
