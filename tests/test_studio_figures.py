@@ -193,6 +193,21 @@ class _Robot:
         pass
 
 
+def test_step_limits_with_no_bound_in_a_direction_are_read_as_unbounded(ers210) -> None:
+    """A gait the robot accepts can leave a direction unbounded: with β 0 no paw is ever on the
+    floor, and the robot says `null` for every part of every largest command (it did; the
+    studio could not read the reply and stopped following the robot's step limits)."""
+    from quadgait.link.robot import step_limits_reply
+
+    gait = gait_module.resolve(ers210.default_gait).replace(power_ratio=0.0)
+    arrays = GaitArrays.of(ers210, [gait])
+    reply = {"step_limits_id": 3, **step_limits_reply(arrays, step_limits(ers210, arrays), True)}
+    assert None in reply["largest"]["forward"]  # as the robot sends it
+    read = RobotStepLimits.from_reply(json.loads(json.dumps(reply)))
+    assert read.id == 3 and read.gait == gait.name
+    assert all(np.isinf(part) for part in read.largest["forward"] if part != 0.0)
+
+
 def test_new_step_limits_are_fetched_once_announced_and_never_on_the_listener(
     monkeypatch, ers210, trot
 ) -> None:

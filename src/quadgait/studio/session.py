@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import threading
 import time
 from collections.abc import Callable
@@ -95,7 +96,10 @@ class RobotStepLimits:
             gait=str(reply["gait"]),
             final=bool(reply["final"]),
             limits=StepLimits(np.asarray(reply["directions"], dtype=float), length, reach),
-            largest={name: tuple(map(float, value)) for name, value in reply["largest"].items()},
+            largest={  # null: no limit that way (no leg's stroke grows along it)
+                name: tuple(math.inf if part is None else float(part) for part in value)
+                for name, value in reply["largest"].items()
+            },
         )
 
 
