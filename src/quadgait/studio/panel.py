@@ -411,7 +411,8 @@ EDITING = 1.0
 """Seconds the gait controls must rest before the page answers a refused change. Typing 150 at
 a person's pace (a key every 0.2 s) sent FH 1 mm, then 1519 mm and 1019 mm: the refusal of the
 first digit set the box back to the robot's 119 mm under the typing, and the next digits were
-added to that. A person types a key every 0.1-0.5 s."""
+added to that. 1 s is an estimate with room: typing at 40 words a minute is a key about every
+0.3 s; a person who pauses longer inside a number gets the answer to what they had typed."""
 
 DRIVE_UNITS = {"vx": "m/s", "vy": "m/s", "wz": "rad/s"}
 
