@@ -38,6 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from playwright.sync_api import sync_playwright
 from viser.infra import _infra
 
+from bench_suite_cpu import processes  # the same reading of /proc (bench/ is on the path)
 from quadgait.link import RobotClient
 from quadgait.studio import Studio
 from quadgait.studio.launch import SimulatedRobot
@@ -50,7 +51,6 @@ RENDERERS = {
 """Chromium's arguments for each software WebGL: SwiftShader (Chromium's own, what the tests
 use) or Mesa's llvmpipe through ANGLE's EGL backend (Debian's libgl1-mesa-dri, which the tests
 install for MuJoCo's renderer)."""
-TICKS = os.sysconf("SC_CLK_TCK")
 COUNT_FRAMES = """window.__frames = 0;
 const __paint = window.requestAnimationFrame.bind(window);
 window.requestAnimationFrame = (callback) => { window.__frames++; return __paint(callback); };"""
@@ -100,13 +100,8 @@ _infra.WebsockMessageHandler.queue_message = _counting  # a bench's look inside 
 def chromium_cpu() -> dict[str, float]:
     """CPU seconds so far of each kind of Chromium process (gpu, page, other)."""
     used: dict[str, float] = collections.defaultdict(float)
-    for pid in filter(str.isdigit, os.listdir("/proc")):
-        try:
-            # Chromium rewrites its processes' command lines as one string: looked for inside.
-            command = Path(f"/proc/{pid}/cmdline").read_bytes()
-            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
+    for _, command, cpu in processes():
+        # Chromium rewrites its processes' command lines as one string: looked for inside.
         if not command.startswith(b"/usr/lib/chromium/") and b"chromium" not in command[:80]:
             continue
         kind = "other"
@@ -114,7 +109,7 @@ def chromium_cpu() -> dict[str, float]:
             kind = "gpu"
         elif b"--type=renderer" in command:
             kind = "page"
-        used[kind] += (int(fields[11]) + int(fields[12])) / TICKS  # utime + stime
+        used[kind] += cpu
     return used
 
 

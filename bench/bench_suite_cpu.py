@@ -24,6 +24,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 TICKS = os.sysconf("SC_CLK_TCK")
@@ -62,6 +63,18 @@ def machine_ticks() -> tuple[int, int]:
     return sum(fields) - idle, idle
 
 
+def processes() -> Iterator[tuple[tuple[str, str], bytes, float]]:
+    """Every process now: (its pid and start time, which name one process; its command line, NULs
+    as spaces; its CPU seconds so far, user and system)."""
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            command = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ")
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:  # ended meanwhile
+            continue
+        yield (pid, fields[19]), command, (int(fields[11]) + int(fields[12])) / TICKS
+
+
 class Sampler:
     """Reads every process's CPU time every `every` s until stopped; `used()` by kind."""
 
@@ -75,16 +88,9 @@ class Sampler:
         self._thread.start()
 
     def _read(self, first: bool = False) -> None:
-        for pid in filter(str.isdigit, os.listdir("/proc")):
-            try:
-                command = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ")
-                fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:  # ended meanwhile
+        for key, command, cpu in processes():
+            if int(key[0]) == os.getpid():
                 continue
-            if int(pid) == os.getpid():
-                continue
-            key = (pid, fields[19])  # a pid with its start time: one process
-            cpu = (int(fields[11]) + int(fields[12])) / TICKS  # utime + stime
             if first:
                 self._first[key] = cpu
             seen = self._last.get(key)
