@@ -318,36 +318,3 @@ def test_the_command_lines_light_choices_are_the_scenes() -> None:
     page_options(parser)
     (light,) = [action for action in parser._actions if action.dest == "light"]
     assert tuple(light.choices) == LIGHTS and light.default == "full"
-
-
-class _InitialCamera:
-    """Stands in for viser's `initial_camera`: counts what it would send every page."""
-
-    def __init__(self) -> None:
-        self.sent = 0
-
-    def __setattr__(self, name: str, value) -> None:
-        if name in ("position", "look_at"):
-            self.sent += 1
-        object.__setattr__(self, name, value)
-
-
-def test_a_robot_standing_still_does_not_aim_the_pages_view_again() -> None:
-    # Each aim goes to every open page, which draws its 3D view anew for it: aimed twice a
-    # second at a robot standing still, a software-rendered page drew all the time.
-    from quadgait.studio.scene import Scene
-
-    view = Scene.__new__(Scene)  # only what aiming needs: a server and a robot
-    view.server = SimpleNamespace(initial_camera=_InitialCamera())
-    view.robot, view._aimed = robots.load("ers210"), None
-    camera = view.server.initial_camera
-    view.aim_initial_camera(None)
-    assert camera.sent == 2 and tuple(camera.look_at[:2]) == (0.0, 0.0)
-    rng = np.random.default_rng(1)
-    for _ in range(200):  # standing, swaying by millimetres
-        view.aim_initial_camera([*rng.normal(0.0, 0.003, 2), 0.1, 1, 0, 0, 0])
-    assert camera.sent == 2, "standing still, nothing sent"
-    for x in np.arange(0.0, 1.0, 0.01):  # walks 1 m
-        view.aim_initial_camera([x, 0.0, 0.1, 1, 0, 0, 0])
-    assert camera.sent == 2 + 2 * 4  # once each 0.2 m walked, both halves
-    assert 0.99 - camera.look_at[0] < Scene.REAIM  # Reset View finds the robot in view

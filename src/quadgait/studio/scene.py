@@ -468,7 +468,6 @@ class Scene:
         self.loading = LoadingNote(server)
         self.show_traces = True
         self._traced = self._pathed = 0.0
-        self._aimed: tuple[float, float] | None = None  # body x, y the initial view aims at
         self.aim_initial_camera(None)
 
     def show(self, torso: np.ndarray, joints: np.ndarray) -> None:
@@ -496,22 +495,9 @@ class Scene:
         self.show_traces = on
         self.traces.clear()
 
-    REAIM = 0.2
-    """m: how far the body moves before a new page's view (and Reset View) is aimed at it
-    again. Each aim is sent to every open page, and a page draws its 3D view anew for it
-    (viser's 250 ms of frames a change): re-aimed twice a second at a robot standing still, a
-    page drawing WebGL in software took 1.4 cores instead of 0.4 (bench/bench_page.py,
-    docs/performance.md). Within 0.2 m the robot is still in the middle of that view (its
-    camera stands 0.75 m away)."""
-
     def aim_initial_camera(self, torso) -> None:
-        """Where a new page (and viser's Reset View) looks from: behind the robot's left, once
-        the body has moved `REAIM` from where it was last aimed at."""
+        """Where a new page (and viser's Reset View) looks from: behind the robot's left."""
         x, y = (torso or (0.0, 0.0))[:2]
-        aimed = self._aimed
-        if aimed is not None and np.hypot(x - aimed[0], y - aimed[1]) < self.REAIM:
-            return
-        self._aimed = (x, y)
         camera = self.server.initial_camera
         z = 0.5 * self.robot.gait_limits.height[1]
         camera.position = np.array([x, y, z]) + FollowCamera.OFFSET
