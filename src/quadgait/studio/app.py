@@ -48,7 +48,12 @@ from quadgait.studio.timeline import Timeline
 PERIODS = {"status": 0.5, "live": 0.25, "timing": 0.25}
 """Seconds between refreshes of the slower parts of the page."""
 FIGURES_WIDTH = 420
-"""px: the figures' panel, at the left edge (the controls' panel takes 384 at the right)."""
+"""px: the figures' panel, at the left edge."""
+CONTROLS_WIDTH = 384
+"""px: the controls' panel, at the right edge: viser's "large" control width (24 em), room for
+its five tabs on one row. Docked without a width, viser laid it out 388 px wide in eight of nine
+pages opened at 1600×1000, and once 324 px (the Servos tab on a row of its own; not reproduced
+since): the width is said here rather than left to the dock's layout."""
 READ_ONLY = (
     "**A recording, read only**: these controls show the gait in force at the time shown; "
     "no robot runs."
@@ -212,6 +217,7 @@ class Studio:
         # Both panels docked, one at each edge: the 3D view is the space between them, so no
         # panel covers the robot at any window size (the camera aims at its middle).
         gui.main_panel.dock_right()
+        gui.main_panel.set_width(CONTROLS_WIDTH)
         side = gui.add_panel()
         self.figures = FigurePanel(
             gui,
