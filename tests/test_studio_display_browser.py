@@ -201,7 +201,7 @@ def test_the_panels_leave_the_robot_in_view_and_the_step_figure_fits(page, runni
     # The 3D view is the space between the two docked panels.
     view = page.evaluate(VIEW)["view"]
     assert view[2] >= 0.3 * width and view[0] > 300 and view[0] + view[2] < width - 300
-    # The controls' tabs on one row: docked without a width, viser gave the panel 324 px at
+    # The controls' tabs on one row: docked without a width, viser once gave the panel 324 px at
     # 1600×1000 and put the last tab on a row of its own.
     rows = {
         tab: round(page.get_by_role("tab", name=tab, exact=True).bounding_box()["y"])
