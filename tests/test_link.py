@@ -136,6 +136,19 @@ def test_set_command_is_applied_and_clipping_reported(robot):
         assert client.get_state()["command"] == [0.0, 0.0, 0.0]
 
 
+def test_the_state_says_when_the_legs_rest_while_the_gait_clock_runs_on(robot):
+    with connect(robot.port) as client:
+        client.stop()
+        standing = walk_frames(client, 150)  # a 0.18 s period: several strides put down
+        later = walk_frames(client, 5)
+        assert standing["resting"] == later["resting"] == 1.0
+        assert later["phase"] != standing["phase"]  # the clock runs on, the paws stay down
+        client.set_command(vx=0.1)
+        walking = walk_frames(client, 150)
+        assert walking["resting"] == 0.0
+        client.stop()
+
+
 def test_telemetry_arrives_at_about_the_requested_rate_with_finite_targets(robot):
     with connect(robot.port) as client:
         client.subscribe(50)

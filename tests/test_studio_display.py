@@ -318,3 +318,22 @@ def test_the_command_lines_light_choices_are_the_scenes() -> None:
     page_options(parser)
     (light,) = [action for action in parser._actions if action.dest == "light"]
     assert tuple(light.choices) == LIGHTS and light.default == "full"
+
+
+def test_the_timing_mark_stays_while_the_legs_rest() -> None:
+    # At a zero command the gait clock runs on but no paw lifts: a mark moving through the
+    # timing figure would say the legs step.
+    from quadgait.studio.app import Studio
+
+    marked: list[float] = []
+    studio = SimpleNamespace(
+        live=SimpleNamespace(add=lambda message: None),
+        _drafting=lambda: False,
+        preview=SimpleNamespace(on=False),
+        _due=lambda name, now: name == "timing",
+        figures=SimpleNamespace(mark_phase=marked.append),
+        replay=None,
+    )
+    for phase, resting in ((0.1, 0.0), (0.2, 0.5), (0.3, 1.0), (0.4, 1.0), (0.5, None)):
+        Studio._on_telemetry(studio, {"frame": 1, "phase": phase, "resting": resting})
+    assert marked == [0.1, 0.2, 0.5]  # not while standing; a robot that does not say: as ever

@@ -718,6 +718,7 @@ class Controller:
             "frame": engine.frame_index,
             "time": engine.time,
             "phase": round(engine.clock, 6),
+            "resting": round(engine.resting, 3),
             "targets": _finite(self.conductor.targets),
             "joints": _finite(state.joints) if state is not None else None,
             "torso": _finite(state.torso)

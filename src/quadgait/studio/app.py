@@ -308,7 +308,8 @@ class Studio:
             self.scene.show(np.asarray(torso), np.asarray(joints))
         if self._due("live", now):
             self.live_plots.draw()
-        if self._due("timing", now):
+        if self._due("timing", now) and float(message.get("resting") or 0.0) < 1.0:
+            # Standing, the gait clock runs on but no paw lifts: the mark stays where it was.
             self.figures.mark_phase(float(message.get("phase", 0.0)))
         if self._due("status", now):
             self._show_status()
