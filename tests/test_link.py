@@ -126,6 +126,19 @@ def test_a_rejected_value_keeps_the_last_valid_gait(robot):
         assert client.get_state()["gait_parameters"]["front_height"] == 0.11
 
 
+def test_a_value_past_every_robots_range_is_told_this_robots_range(robot):
+    # FH 1.5 m is outside the range every robot shares (1 mm to 1 m) too: the robot names its
+    # own, the one a person can choose within.
+    with connect(robot.port) as client:
+        for field, value in (("FH", 1.5), ("front_height", 0.0), ("period", 100.0)):
+            with pytest.raises(RobotError) as caught:
+                client.set_gait(**{field: value})
+            assert caught.value.code == "invalid_gait"
+            assert caught.value.field in ("front_height", "period")
+            assert "outside the ers210 range" in caught.value.message, caught.value.message
+        assert client.get_state()["gait_parameters"]["front_height"] == 0.11
+
+
 def test_set_command_is_applied_and_clipping_reported(robot):
     with connect(robot.port) as client:
         client.set_command(vx=5.0)
@@ -139,7 +152,7 @@ def test_set_command_is_applied_and_clipping_reported(robot):
 def test_the_state_says_when_the_legs_rest_while_the_gait_clock_runs_on(robot):
     with connect(robot.port) as client:
         client.stop()
-        standing = walk_frames(client, 150)  # a 0.18 s period: several strides put down
+        standing = walk_frames(client, 150)  # 1.2 s: three strides of the trot
         later = walk_frames(client, 5)
         assert standing["resting"] == later["resting"] == 1.0
         assert later["phase"] != standing["phase"]  # the clock runs on, the paws stay down

@@ -249,23 +249,40 @@ ROBOT_LIMITS: dict[str, str] = {
 table `check` applies and the studio's ranges follow."""
 
 
+def _outside(field: str, value: float, robot: Robot) -> str | None:
+    """What is wrong with `value` for a field the robot narrows (`ROBOT_LIMITS`), or None."""
+    low, high = getattr(robot.gait_limits, ROBOT_LIMITS[field])
+    if low <= value <= high:  # NaN is outside
+        return None
+    symbol, unit = BOUNDS[field][0], BOUNDS[field][3]
+    return (
+        f"{field} ({symbol}) = {value:g} {unit} is outside the {robot.name} range "
+        f"{low:g} to {high:g} {unit}"
+    )
+
+
 def check(gait: Gait, robot: Robot) -> None:
     """Raise `GaitError` if the gait's posture lies outside the robot's gait limits."""
-    problems, fields = [], []
-    for field, limit in ROBOT_LIMITS.items():
-        low, high = getattr(robot.gait_limits, limit)
-        symbol, unit = BOUNDS[field][0], BOUNDS[field][3]
-        value = getattr(gait, field)
-        if not low <= value <= high:
-            fields.append(field)
-            problems.append(
-                f"  {field} ({symbol}) = {value:g} {unit} is outside the {robot.name} range "
-                f"{low:g} to {high:g} {unit}"
-            )
+    problems = {field: _outside(field, getattr(gait, field), robot) for field in ROBOT_LIMITS}
+    problems = {field: problem for field, problem in problems.items() if problem}
     if problems:
         raise GaitError(
-            f"gait {gait.name!r} does not suit {robot.name}:\n" + "\n".join(problems), fields[0]
+            f"gait {gait.name!r} does not suit {robot.name}:\n"
+            + "\n".join(f"  {problem}" for problem in problems.values()),
+            next(iter(problems)),
         )
+
+
+def check_change(changes: dict[str, Any], robot: Robot) -> None:
+    """Raise `GaitError` if a changed value (by name or paper symbol) of a field the robot
+    narrows lies outside the robot's range: checked before the ranges every robot shares
+    (`BOUNDS`), so that a typed FH of 1020 mm is told the robot's 50 to 150 mm, not 1 to 1000."""
+    for key, value in changes.items():
+        field = SYMBOLS.get(key, key)
+        if field not in ROBOT_LIMITS or isinstance(value, bool):
+            continue
+        if isinstance(value, int | float) and (problem := _outside(field, value, robot)):
+            raise GaitError(problem, field)
 
 
 def load(path: str | os.PathLike[str], robot: Robot | None = None) -> Gait:
