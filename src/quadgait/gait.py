@@ -172,9 +172,10 @@ class Gait(BaseModel):
             raise ValueError(f"unknown {label} {value!r}; allowed: {allowed}")
         return value
 
-    def replace(self, **changes: Any) -> Gait:
-        """A validated copy with some parameters changed (names or the paper's symbols)."""
-        return parse({**self.model_dump(), **normalise(changes)})
+    def replace(self, robot: Robot | None = None, /, **changes: Any) -> Gait:
+        """A validated copy with some parameters changed (names or the paper's symbols); with a
+        robot, also checked against that robot's ranges (`parse`)."""
+        return parse({**self.model_dump(), **normalise(changes)}, robot)
 
     @property
     def leg_phase_offsets(self) -> np.ndarray:
@@ -225,6 +226,8 @@ def parse(data: dict[str, Any] | Gait, robot: Robot | None = None) -> Gait:
     else:
         if not isinstance(data, dict):
             raise GaitError(f"a gait is a mapping of parameters, got {type(data).__name__}")
+        if robot is not None:  # the robot's own range named first, not the one all share
+            _check_narrowed(normalise(data), robot)
         try:
             gait = Gait.model_validate(normalise(data))
         except pydantic.ValidationError as error:
@@ -273,15 +276,13 @@ def check(gait: Gait, robot: Robot) -> None:
         )
 
 
-def check_change(changes: dict[str, Any], robot: Robot) -> None:
-    """Raise `GaitError` if a changed value (by name or paper symbol) of a field the robot
-    narrows lies outside the robot's range: checked before the ranges every robot shares
+def _check_narrowed(data: dict[str, Any], robot: Robot) -> None:
+    """Raise `GaitError` if a given value (`data` normalised) of a field the robot narrows lies
+    outside the robot's range: `parse` checks it before the ranges every robot shares
     (`BOUNDS`), so that a typed FH of 1020 mm is told the robot's 50 to 150 mm, not 1 to 1000."""
-    for key, value in changes.items():
-        field = SYMBOLS.get(key, key)
-        if field not in ROBOT_LIMITS or isinstance(value, bool):
-            continue
-        if isinstance(value, int | float) and (problem := _outside(field, value, robot)):
+    for field, value in data.items():
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if field in ROBOT_LIMITS and number and (problem := _outside(field, value, robot)):
             raise GaitError(problem, field)
 
 

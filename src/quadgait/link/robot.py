@@ -50,7 +50,7 @@ from quadgait.command import DIRECTIONS, Command
 from quadgait.conductor import Conductor, MotionBusyError, Phase
 from quadgait.engine import Engine, PreparedGaits
 from quadgait.feasibility import StepLimits, largest_command, step_limits
-from quadgait.gait import Gait, GaitError, check_change
+from quadgait.gait import Gait, GaitError
 from quadgait.gait_arrays import GaitArrays
 from quadgait.link import protocol
 from quadgait.link.background import Background
@@ -305,8 +305,7 @@ class Controller:
         base, running = self.engine.gait, self.engine.step_limits
         try:
             if request.type == "set_gait":
-                check_change(request.fields["gait"], self.engine.robot)
-                wanted = base.replace(**request.fields["gait"])
+                wanted = base.replace(self.engine.robot, **request.fields["gait"])
             else:
                 wanted = self.gaits.load(request.fields["name"])
                 calibration = self.gaits.calibration(request.fields["name"])
