@@ -54,6 +54,40 @@ def _coloured(png: bytes) -> int:
     return int((pixels.max(axis=-1) - pixels.min(axis=-1) > 60).sum())
 
 
+PLOT_LEFTS = """() => [...document.querySelectorAll(".uplot-container .u-over")]
+    .filter((over) => over.offsetParent !== null).map((over) => over.offsetLeft)"""
+"""Each shown chart's plot area: its left edge in its canvas (the y axis lies left of it)."""
+
+
+def _tick_labels(png: bytes, plot_left: int) -> int:
+    """Dark grey pixels left of a chart's plot area: its y axis's tick labels."""
+    pixels = _pixels(png)[:, : max(plot_left - 2, 0)]
+    grey = pixels.max(axis=-1) - pixels.min(axis=-1) < 30
+    return int((grey & (pixels.max(axis=-1) < 160)).sum())
+
+
+def test_the_live_charts_draw_their_axes_the_first_time_they_are_shown(browser, running) -> None:
+    # A newcomer's first look at the Live tab (Chromium without a GPU, the page given time to
+    # load, as `look-at-studio` does): four charts drew their lines without grid or tick labels
+    # in 4 of 5 pages, until a tab switch sized them again.
+    without_gpu = browser.browser_type.launch(executable_path=str(CHROMIUM), args=["--disable-gpu"])
+    try:
+        page = open_studio(without_gpu, running.studio)
+        page.wait_for_timeout(6000)
+        page.get_by_role("tab", name="Live").click()
+        charts = page.locator(".uplot-container canvas")
+        eventually(lambda: len(page.evaluate(PLOT_LEFTS)) == len(PLOTS), what="the live charts")
+
+        def labels() -> list[int]:
+            lefts = page.evaluate(PLOT_LEFTS)
+            return [_tick_labels(charts.nth(i).screenshot(), left) for i, left in enumerate(lefts)]
+
+        eventually(lambda: min(labels()) > 50, 5, "every chart's tick labels", show=labels)
+        screenshot(page, "live-first-shown")
+    finally:
+        without_gpu.close()
+
+
 def test_the_live_charts_draw_the_last_seconds_after_switching_tabs(browser, running) -> None:
     # Chromium without a GPU, as a newcomer's look found it: slow enough that a chart rebuilt
     # at a tab switch takes new data before its first drawing (viser then kept a 0-1 s window).

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 
-from viser import _messages
+from quadgait.studio.page_script import run_on_every_page
 
 Key = tuple[str, str | None]
 """A drive key as viser's hotkey names it: (key, modifier)."""
@@ -83,12 +83,9 @@ LET_GO_SCRIPT = """(() => {
 
 
 def send_let_go_script(gui) -> None:
-    """Have every page (those open and those to come) run `LET_GO_SCRIPT`.
-
-    viser has no public call for a page's own script; this is the message it sends plotly.js
-    with, kept for pages that open later (tests/test_studio_browser.py checks that it works).
-    """
-    gui._websock_interface.queue_message(_messages.RunJavascriptMessage(source=LET_GO_SCRIPT))
+    """Have every page (those open and those to come) run `LET_GO_SCRIPT`
+    (tests/test_studio_browser.py checks that it works)."""
+    run_on_every_page(gui, LET_GO_SCRIPT)
 
 
 class HeldKeys:

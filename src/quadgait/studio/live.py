@@ -24,6 +24,7 @@ import numpy as np
 from quadgait import measure
 from quadgait.posture import yaw_roll_pitch
 from quadgait.robots import Robot
+from quadgait.studio.page_script import run_on_every_page
 
 HISTORY_SECONDS = 10.0
 PLOTS: tuple[tuple[str, float, tuple[tuple[str, str, str, bool], ...], dict | float], ...] = (
@@ -69,6 +70,26 @@ data needs (uPlot's auto scale drew a robot at rest, all zeros, on 0 to 100 m/s)
 PADDING = (10, 24, 0, 0)
 """px above, right of, below and left of each chart: above, room for the half of a y label that
 sits at the top of the scale (viser's default, 0 px, cuts it)."""
+AXES_SCRIPT = """(() => {
+  if (window.quadgaitChartAxes) return;  // once a page (viser sends it again on a reconnect)
+  window.quadgaitChartAxes = true;
+  setInterval(() => {
+    const charts = (window.__viserTestpoints || {}).uplots || {};
+    for (const { chart } of Object.values(charts)) {
+      const unmeasured = chart.axes.some((axis) => axis.show && axis._show && axis._found
+        && axis._found[1] === 0);
+      if (chart.width > 0 && chart.height > 0 && unmeasured) chart.redraw(false, true);
+    }
+  }, 500);
+})();"""
+"""Draw a live chart's axes when it is first shown. viser builds a chart when its tab opens,
+0 px wide, and sizes it a moment later; uPlot lays out the axes for the new size in a queued
+step, which the redraw that uplot-react makes for new data in the same tick cancels
+(`uPlot.redraw` sets `shouldConvergeSize` to its `recalcAxes`, false). Then the axes keep the
+layout of a 0 px chart, which draws no grid and no tick labels until the next resize: a
+newcomer's first look at the Live tab showed four charts without axes in 4 of 5 pages. Twice a
+second the page lays out again the axes of any chart shown with that layout. It finds the
+charts through viser's test hook (`__viserTestpoints.uplots`); without it, it does nothing."""
 SPEED_WINDOW = 0.5
 """Seconds of torso motion averaged into one measured speed (a trot's stroke is 0.3–0.5 s)."""
 
@@ -206,6 +227,7 @@ class LivePlots:
                 aspect=aspect, padding=PADDING,
             )  # fmt: skip
             self._charts.append((chart, tuple(column for column, *_ in lines)))
+        run_on_every_page(gui, AXES_SCRIPT)
 
     def draw(self) -> None:
         if len(self.live.samples) < 2:
