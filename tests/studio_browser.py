@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import socket
 import time
 from collections.abc import Callable
@@ -32,6 +33,8 @@ BROWSER_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 (`--use-angle=gl-egl --ignore-gpu-blocklist`) drew the page 1.5-1.9 times as fast
 (bench/bench_page.py --renderer, docs/performance.md), but in four fresh clones with it two old
 browser tests failed by chance that had not before; kept out until those races are mended."""
+CONNECTED = re.compile(r"· (walking|standing, ready to walk)")
+"""The status line of a page connected to a robot whose walk is in charge (stepping or standing)."""
 PAGE_TIMEOUT = 240_000
 """ms: a liveness deadline for a page's load and its steps. The first load ships plotly.js (3 MB)
 to a software-rendered page; with two pages open while another worker's Chromium and robots

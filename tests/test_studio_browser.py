@@ -12,6 +12,7 @@ import pytest
 from quadgait.studio.keys import KEY_SPEEDS
 from quadgait.studio.launch import SimulatedRobot
 from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromium
+    CONNECTED,
     LIGHT,
     PAGE_TIMEOUT,
     Running,
@@ -26,7 +27,7 @@ from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromiu
 
 
 def test_the_page_loads_and_shows_the_walking_robot(page, running):
-    page.get_by_text("walking").first.wait_for()
+    page.get_by_text(CONNECTED).first.wait_for()
     try:
         eventually(lambda: robot_pixels(page.screenshot()) > 400, 60, "the robot in the view")
     finally:

@@ -337,3 +337,31 @@ def test_the_timing_mark_stays_while_the_legs_rest() -> None:
     for phase, resting in ((0.1, 0.0), (0.2, 0.5), (0.3, 1.0), (0.4, 1.0), (0.5, None)):
         Studio._on_telemetry(studio, {"frame": 1, "phase": phase, "resting": resting})
     assert marked == [0.1, 0.2, 0.5]  # not while standing; a robot that does not say: as ever
+
+
+def test_the_status_says_standing_while_the_legs_rest() -> None:
+    # At a zero command the walk is in charge but every paw is down: "walking" misled.
+    from quadgait.studio.app import Studio
+
+    def status(resting) -> str:
+        studio = SimpleNamespace(
+            replay=None,
+            robot=SimpleNamespace(title="Sony AIBO ERS-210"),
+            session=SimpleNamespace(
+                state={"frame": 9, "resting": resting}, address=("127.0.0.1", 7710),
+                connected=True, fallen=False, modified=False, driven=True,
+                gait=SimpleNamespace(name="ers210-trot"), current_refusal=lambda: None,
+            ),
+            _drafting=lambda: False,
+            preview=SimpleNamespace(on=False),
+            scene=SimpleNamespace(paths=SimpleNamespace(error=lambda: None)),
+            status=SimpleNamespace(content=""),
+            message=SimpleNamespace(content=""),
+            panel=SimpleNamespace(editing=lambda: False),
+        )  # fmt: skip
+        Studio._show_status(studio)
+        return studio.status.content.splitlines()[0].rstrip()
+
+    assert status(1.0).endswith("· standing, ready to walk")
+    assert status(0.4).endswith("· walking")  # stepping, or settling into a stand
+    assert status(None).endswith("· walking")  # a robot or recording that does not say

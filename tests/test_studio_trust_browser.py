@@ -13,6 +13,7 @@ import time
 import pytest
 
 from studio_browser import (  # noqa: F401 - pytestmark: skipped without Chromium
+    CONNECTED,
     PAGE_TIMEOUT,
     eventually,
     open_studio,
@@ -145,7 +146,7 @@ def test_a_refusal_speaks_mm_clears_when_a_change_passes_and_no_new_page_sees_it
     screenshot(page, "trust-refusal")
     newcomer = open_studio(browser, running.studio)
     try:
-        newcomer.get_by_text("walking").first.wait_for()
+        newcomer.get_by_text(CONNECTED).first.wait_for()
         # The page's controls are shared by every page: viser sends a new page their state,
         # then tells the studio, which clears the old refusal at once (a moment later).
         refusal = newcomer.get_by_text("Rejected:", exact=False).first

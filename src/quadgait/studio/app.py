@@ -378,6 +378,8 @@ class Studio:
             condition = "kinematic preview (no physics)"
         elif state.get("motion") is not None:
             condition = f"motion **{state['motion'].get('name', '?')}** (Motions tab)"
+        elif float(state.get("resting") or 0.0) >= 1.0:
+            condition = "standing, ready to walk"  # the walk's clock runs; no paw lifts
         else:
             condition = "walking"
         modified = " (modified)" if session.modified else ""
