@@ -24,6 +24,7 @@ def test_motion_list_names_the_shipped_motions(capsys):
     assert all(row["seconds"] > 0 for row in listed["motions"])
     status, out, _ = run(capsys, "motion", "list")
     assert status == 0 and "kick-forward" in out
+    assert " 1 key pose " in out and " 1 key poses" not in out  # `sit`, `lie`: one key pose
 
 
 def test_play_reports_the_body_as_one_json_object(capsys):

@@ -89,7 +89,8 @@ def _list(arguments: argparse.Namespace) -> None:
         return
     print(f"motions shipped for {robot.title}:")
     for m in found:
-        print(f"  {m.name:18s} {m.duration:5.2f} s  {len(m.poses):2d} key poses  {m.description}")
+        poses = f"{len(m.poses):2d} key pose{'s' if len(m.poses) != 1 else ' '}"
+        print(f"  {m.name:18s} {m.duration:5.2f} s  {poses}  {m.description}")
 
 
 def simulate(
