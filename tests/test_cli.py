@@ -60,6 +60,21 @@ def test_unreachable_point_is_one_clear_error(capsys):
     assert err.startswith("quadgait: error: leg fl: paw (0.3000, 0.0000, 0.0000) m is out of reach")
 
 
+@pytest.mark.parametrize(
+    ("arguments", "said"),
+    [
+        (("walk", "--seconds", "-1"), "--seconds must be more than 0 s, got -1"),
+        (("walk", "--seconds", "nan"), "--seconds must be more than 0 s, got nan"),
+        (("walk", "--settle", "7"), "--settle must lie in 0 to --seconds (5 s), got 7"),
+        (("preview", "--seconds", "0", "--video", "x.mp4"), "--seconds must be more than 0 s"),
+    ],
+)
+def test_a_run_of_no_time_is_refused_naming_the_option(capsys, arguments, said):
+    status, out, err = run(capsys, *arguments)
+    assert status == 2 and out == ""
+    assert err.startswith(f"quadgait: error: {said}"), err
+
+
 def test_gait_show_reports_step_limits_and_largest_commands(capsys):
     status, out, _ = run(capsys, "gait", "show", "trot", "--json")
     assert status == 0

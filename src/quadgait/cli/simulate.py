@@ -119,6 +119,13 @@ def _walk(arguments: argparse.Namespace) -> None:
     from quadgait.sim import run
     from quadgait.sim.model import Variation
 
+    if not arguments.seconds > 0:
+        raise ValueError(f"--seconds must be more than 0 s, got {arguments.seconds:g}")
+    if not 0 <= arguments.settle < arguments.seconds:
+        raise ValueError(
+            f"--settle must lie in 0 to --seconds ({arguments.seconds:g} s), "
+            f"got {arguments.settle:g}: the run is measured after it"
+        )
     robot = robots.load(arguments.robot)
     gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
     if arguments.max:
@@ -247,6 +254,8 @@ def _preview(arguments: argparse.Namespace) -> None:
 
     robot = robots.load(arguments.robot)
     gait = gait_module.resolve(arguments.gait or robot.default_gait, robot)
+    if not arguments.seconds > 0:
+        raise ValueError(f"--seconds must be more than 0 s, got {arguments.seconds:g}")
     command = Command(arguments.vx, arguments.vy, arguments.wz).as_array()
     recording = preview(robot, gait, command, arguments.seconds)
     frames = render(robot, recording, arguments.video)
