@@ -34,7 +34,7 @@ from quadgait.studio import gate as gate_module
 from quadgait.studio.gate import FIRST_LOCKOUT, SECRET, check_secret
 from quadgait.studio.launch import SimulatedRobot
 from replay_recording import trot_then_pace
-from studio_browser import PAGE_TIMEOUT, eventually, slider_row
+from studio_browser import CONNECTED, PAGE_TIMEOUT, eventually, slider_row
 
 browser_test = studio_browser.pytestmark  # skipped without Chromium
 
@@ -324,7 +324,7 @@ def test_a_browser_with_the_secret_gets_the_studio_and_drives_the_robot(browser,
         page.get_by_text("β power ratio").wait_for()
         assert "secret" not in urllib.parse.urlsplit(page.url).query  # traded for the cookie
         assert slider_row(page, "β power ratio").get_by_role("slider").count() == 1
-        page.get_by_text("walking").first.wait_for()  # telemetry arrives
+        page.get_by_text(CONNECTED).first.wait_for()  # telemetry arrives
         page.mouse.click(800, 700)  # on the 3D view, away from the panels
         page.keyboard.down("w")
         eventually(lambda: still.command()[0] > 0, what="W drives the robot forward")
