@@ -881,6 +881,46 @@ class _FakeRobot:
         pass
 
 
+class _SlowListRobot(_FakeRobot):
+    """A robot whose first `list_gaits` answers too late (a loaded machine)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.asked = 0
+        self.info["step_limits_id"] = None
+
+    def list_gaits(self):
+        self.asked += 1
+        if self.asked == 1:
+            raise TimeoutError("no reply within 5 s")
+        walkable = [{"name": "trot", "walkable": True}, {"name": "bound", "walkable": False}]
+        return {"shipped": ["trot", "bound"], "saved": [], "gaits": walkable}
+
+    def get_state(self):
+        return {"gait_parameters": self.gait.model_dump(mode="json")}
+
+    def get_step_limits(self):
+        raise RobotError("not_supported", "no step limits here", None)
+
+
+def test_the_gait_list_is_asked_again_until_the_robot_answers(monkeypatch) -> None:
+    # Under load the studio's one ask at start timed out, and the page's dropdown kept every
+    # preset (bound among them) for good (a fresh clone's browser test saw it).
+    robot = _SlowListRobot()
+    monkeypatch.setattr(Session, "_connect", lambda self: robot)
+    session = Session("127.0.0.1", 1)  # threads not started: the test calls the fetcher's step
+    got: list[dict] = []
+    session.on_gait_names = got.append
+    assert session.gait_names() is None  # the page is built without the robot's list
+    session.fetch()
+    assert robot.asked == 2 and [entry["name"] for entry in got[0]["gaits"]] == ["trot", "bound"]
+    session.fetch()
+    assert robot.asked == 2 and len(got) == 1  # known: not asked again
+    assert session._reconnect()  # a robot that came back may have other gaits saved
+    session.fetch()
+    assert robot.asked == 3 and len(got) == 2
+
+
 @pytest.fixture
 def session(monkeypatch) -> Session:
     monkeypatch.setattr(Session, "_connect", lambda self: _FakeRobot())

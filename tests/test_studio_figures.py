@@ -189,6 +189,9 @@ class _Robot:
     def get_state(self):
         return {"gait_parameters": self.gait.model_dump(mode="json")}
 
+    def list_gaits(self):
+        return {"shipped": [self.gait.name], "saved": []}
+
     def close(self) -> None:
         pass
 

@@ -134,6 +134,7 @@ class Studio:
         session.on_rejection = self._on_rejection
         session.on_telemetry = self._on_telemetry
         session.on_step_limits = lambda _: self.figures.request()
+        session.on_gait_names = self.panel.set_gait_names
         session.on_connection = lambda _: self._show_status()
         session.on_done = self._on_done
         session.on_notice = self._notify

@@ -8,6 +8,8 @@ the robot really did through callbacks, each called from one of its threads:
 * `on_rejection(refusal)` — the robot refused a change (`Refusal`) and keeps its last valid gait;
 * `on_telemetry(message)` — one telemetry message (about `TELEMETRY_RATE` Hz);
 * `on_step_limits(limits)` — the step limits the robot walks with now (`RobotStepLimits`);
+* `on_gait_names(names)` — the robot's `list_gaits` reply, once the fetcher got one the page
+  has not had (its first ask timed out on a loaded machine, or the robot came back);
 * `on_connection(connected)` — the connection was lost or is back;
 * `on_done(kind, argument)` — an action ("save", "reset") the robot carried out, or its
   answer to "start_recording" / "stop_recording" (its `recording`, or {"error": why not});
@@ -19,8 +21,9 @@ dragged fast costs one request per frame at most. The listener thread reads tele
 when the connection is gone, reconnects; it never waits on a request, so each telemetry
 message costs the page only its drawing. The fetcher thread asks the robot what telemetry says
 has changed: the step limits whenever telemetry carries a new `step_limits_id` (the robot
-computed them; the studio never computes them again), and the robot's gait then and every
-`SYNC_PERIOD` seconds, to follow changes made by anyone else.
+computed them; the studio never computes them again), the robot's gait then and every
+`SYNC_PERIOD` seconds, to follow changes made by anyone else, and the robot's list of gaits
+until it has one (after a start whose ask went unanswered, and after each reconnection).
 
 Besides the robot's gait the session keeps what the page needs to say about it: the gait as
 last loaded or saved (`loaded`, so the page can say "modified"), the last refusal until a later
@@ -169,6 +172,7 @@ class Session:
         self.on_rejection: Callable[[Refusal], None] = _ignore
         self.on_telemetry: Callable[[dict[str, Any]], None] = _ignore
         self.on_step_limits: Callable[[RobotStepLimits], None] = _ignore
+        self.on_gait_names: Callable[[dict[str, Any]], None] = _ignore
         self.on_connection: Callable[[bool], None] = _ignore
         self.on_done: Callable[[str, Any], None] = _ignore
         self.on_notice: Callable[..., None] = _ignore
@@ -176,6 +180,7 @@ class Session:
         self._fetch = threading.Event()  # the fetcher has something to ask (or is closing)
         self._fetch.set()  # the step limits, at once
         self._synced = 0.0
+        self._gait_names_known = False  # whether a `list_gaits` reply reached the page
         self._threads = [
             threading.Thread(target=self._send_loop, name="studio-sender", daemon=True),
             threading.Thread(target=self._listen_loop, name="studio-listener", daemon=True),
@@ -233,7 +238,9 @@ class Session:
         if self.client is None:
             return None
         with contextlib.suppress(RobotError, ConnectionError, TimeoutError, OSError):
-            return self.client.list_gaits()
+            names = self.client.list_gaits()
+            self._gait_names_known = True
+            return names
         return None
 
     def motion_names(self) -> list[str] | None:
@@ -282,6 +289,7 @@ class Session:
         self.connected = True
         self._limits_announced = client.info.get("step_limits_id")
         self.step_limits = None  # a restarted robot counts its limits afresh
+        self._gait_names_known = False  # ... and may have other gaits saved
         self._fetch.set()
         self._accepted(Gait.model_validate(client.info["gait"]), loaded=True)
         self.on_notice("Robot connected", "The robot is back; its gait is shown.", "green", 4.0)
@@ -417,8 +425,9 @@ class Session:
                 log.exception("could not follow the robot's gait and step limits")
 
     def fetch(self) -> None:
-        """Ask the robot for the step limits it announced, if they are new, and for its gait
-        (when the limits changed, as at a gait switch, or `SYNC_PERIOD` after the last time)."""
+        """Ask the robot for the step limits it announced, if they are new, for its gait
+        (when the limits changed, as at a gait switch, or `SYNC_PERIOD` after the last time),
+        and for its list of gaits while the page has none from this connection."""
         client = self.client
         if client is None or not self.connected:
             return
@@ -433,6 +442,10 @@ class Session:
             if new_limits:
                 self.step_limits = RobotStepLimits.from_reply(client.get_step_limits())
                 self.on_step_limits(self.step_limits)
+        if not self._gait_names_known:
+            names = self.gait_names()
+            if names is not None:
+                self.on_gait_names(names)
 
     def _sync(self, client: RobotClient) -> None:
         """Follow gait changes made by anyone else (another studio, a script)."""
